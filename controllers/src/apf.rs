@@ -1,0 +1,137 @@
+//! The artificial-potential-field (APF) formation baseline (the paper's [30], which it
+//! does not define; this is the standard form).
+//!
+//! For follower a with desired slot s_a(t) = T_r + F_r·Rot(ψ)·c_a and slot velocity ṡ_a:
+//!
+//! u_a = ṡ_a + k_att·sat(s_a − p_a, e_max)
+//!       + Σ_{b≠a, d_ab<ρ} k_rep·(1/d_ab − 1/ρ)/d_ab² · (p_a − p_b)/d_ab
+//!       + Σ_obstacles, o<ρ_o k_obs·(1/o − 1/ρ_o)/o² · n_o
+//!
+//! i.e. the negative gradient of a quadratic attraction to the slot plus Khatib's FIRAS
+//! repulsion between UAVs and from obstacles (o = distance, n_o = unit vector away), with
+//! the slot velocity as feed-forward. The leader (node 0) is virtual and repels nobody.
+
+use crate::graph::Formation;
+use crate::{clamp_norm, norm, sub, ControlError, FormationRef, V2};
+
+/// APF gains (defaults used in every comparison).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ApfGains {
+    /// Attraction gain k_att (1/s).
+    pub k_att: f64,
+    /// Saturation of the attraction error e_max (m).
+    pub e_max: f64,
+    /// Inter-UAV repulsion gain k_rep (m³/s) and range ρ (m).
+    pub k_rep: f64,
+    pub rho: f64,
+    /// Obstacle repulsion gain k_obs (m³/s) and range ρ_o (m).
+    pub k_obs: f64,
+    pub rho_obs: f64,
+    /// Saturation of each commanded velocity (m/s).
+    pub u_max: f64,
+}
+
+impl Default for ApfGains {
+    fn default() -> Self {
+        Self {
+            k_att: 1.0,
+            e_max: 5.0,
+            k_rep: 1.0,
+            rho: 2.0,
+            k_obs: 2.0,
+            rho_obs: 3.0,
+            u_max: 8.0,
+        }
+    }
+}
+
+/// Obstacle seen by one agent: distance and unit direction pointing away from it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObstacleSense {
+    pub distance: f64,
+    pub away: V2,
+}
+
+/// The APF formation law.
+#[derive(Debug, Clone)]
+pub struct Apf {
+    pub formation: Formation,
+    pub gains: ApfGains,
+}
+
+impl Apf {
+    pub fn new(formation: Formation, gains: ApfGains) -> Result<Self, ControlError> {
+        for (what, v) in [
+            ("k_att", gains.k_att),
+            ("rho", gains.rho),
+            ("rho_obs", gains.rho_obs),
+            ("u_max", gains.u_max),
+            ("e_max", gains.e_max),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(ControlError::BadParameter { what, value: v });
+            }
+        }
+        Ok(Self { formation, gains })
+    }
+
+    /// Velocity commands for the followers; `obstacles[i]` lists what follower i senses
+    /// (may be empty).
+    pub fn control(
+        &self,
+        followers: &[V2],
+        r: &FormationRef,
+        obstacles: &[&[ObstacleSense]],
+        out: &mut [V2],
+    ) -> Result<(), ControlError> {
+        let nf = self.formation.followers();
+        if followers.len() != nf || out.len() != nf {
+            return Err(ControlError::WrongAgentCount {
+                expected: nf,
+                got: followers.len().min(out.len()),
+            });
+        }
+        if !r.is_finite()
+            || followers
+                .iter()
+                .any(|p| !(p[0].is_finite() && p[1].is_finite()))
+        {
+            return Err(ControlError::NonFinite("APF"));
+        }
+        let g = self.gains;
+        for (a, o) in out.iter_mut().enumerate() {
+            let slot = self.formation.slots[a + 1];
+            let target = r.slot(slot);
+            let ff = r.slot_velocity(slot);
+            let att = clamp_norm(sub(target, followers[a]), g.e_max);
+            let mut u = [ff[0] + g.k_att * att[0], ff[1] + g.k_att * att[1]];
+            for (b, pb) in followers.iter().enumerate() {
+                if b == a {
+                    continue;
+                }
+                let d = sub(followers[a], *pb);
+                let dist = norm(d).max(1e-3);
+                if dist < g.rho {
+                    let mag = g.k_rep * (1.0 / dist - 1.0 / g.rho) / (dist * dist);
+                    u[0] += mag * d[0] / dist;
+                    u[1] += mag * d[1] / dist;
+                }
+            }
+            if let Some(obs) = obstacles.get(a) {
+                for ob in obs.iter() {
+                    let dist = ob.distance.max(1e-3);
+                    if dist < g.rho_obs && dist.is_finite() {
+                        let mag = g.k_obs * (1.0 / dist - 1.0 / g.rho_obs) / (dist * dist);
+                        u[0] += mag * ob.away[0];
+                        u[1] += mag * ob.away[1];
+                    }
+                }
+            }
+            *o = clamp_norm(u, g.u_max);
+            if !(o[0].is_finite() && o[1].is_finite()) {
+                *o = [0.0, 0.0];
+            }
+        }
+        Ok(())
+    }
+}

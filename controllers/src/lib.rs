@@ -1,0 +1,139 @@
+//! skyguide-controllers: the control laws of the scheme, free of any physics engine.
+//!
+//! - [`graph`]: formation templates, minimally rigid edge sets, the rigidity matrix (3)/(4)
+//!   and its rank test;
+//! - [`rgc`]: the rigid-graph controller (15) with a virtual leader, and the per-agent
+//!   gradient form (20);
+//! - [`apf`]: the artificial-potential-field baseline;
+//! - [`flight`]: quadrotor flight control (velocity → attitude → rotor thrusts), eqs. (1)–(2);
+//! - [`ugv`]: UGV guidance from distances to the UAVs (least squares + PID);
+//! - [`kinematic`]: single-integrator runner (the paper's "ideal" validation).
+//!
+//! Positions are horizontal 2D vectors `[x, y]` in metres unless stated otherwise.
+
+pub mod apf;
+pub mod flight;
+pub mod graph;
+pub mod kinematic;
+pub mod rgc;
+pub mod ugv;
+
+/// What the formation should do now: the virtual leader's state on T_r(t) and the
+/// formation plan F_r(t).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FormationRef {
+    /// Leader (formation centre) position T_r(t).
+    pub leader: V2,
+    /// Leader velocity v_0 = Ṫ_r(t).
+    pub velocity: V2,
+    /// Formation turn rate ω_0 of eq. (19): (v_x a_y − v_y a_x)/(v_x² + v_y²).
+    pub omega: f64,
+    /// Heading ψ(t) of the trajectory (orientation of the template).
+    pub heading: f64,
+    /// Size F_r(t) ∈ (0, 1].
+    pub scale: f64,
+    /// Ḟ_r(t).
+    pub scale_rate: f64,
+}
+
+impl FormationRef {
+    /// Desired position of node `i` with template offset `slot`: T_r + F_r·Rot(ψ)·c_i.
+    pub fn slot(&self, slot: V2) -> V2 {
+        let r = rotate(slot, self.heading);
+        [
+            self.leader[0] + self.scale * r[0],
+            self.leader[1] + self.scale * r[1],
+        ]
+    }
+
+    /// Velocity of that slot: v_0 + ω × (F_r Rot c) + Ḟ_r Rot c.
+    pub fn slot_velocity(&self, slot: V2) -> V2 {
+        let r = rotate(slot, self.heading);
+        [
+            self.velocity[0] - self.omega * self.scale * r[1] + self.scale_rate * r[0],
+            self.velocity[1] + self.omega * self.scale * r[0] + self.scale_rate * r[1],
+        ]
+    }
+
+    pub fn is_finite(&self) -> bool {
+        [
+            self.leader[0],
+            self.leader[1],
+            self.velocity[0],
+            self.velocity[1],
+            self.omega,
+            self.heading,
+            self.scale,
+            self.scale_rate,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+    }
+}
+
+/// Turn rate of eq. (19) from velocity and acceleration; 0 when nearly at rest.
+pub fn turn_rate(v: V2, a: V2) -> f64 {
+    let s = v[0] * v[0] + v[1] * v[1];
+    if s < 1e-6 {
+        0.0
+    } else {
+        (v[0] * a[1] - v[1] * a[0]) / s
+    }
+}
+
+/// A horizontal vector.
+pub type V2 = [f64; 2];
+
+/// Errors of the control laws' configuration.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ControlError {
+    #[error("formation needs at least 3 nodes (leader + 2 followers), got {0}")]
+    TooFewNodes(usize),
+    #[error("edge ({0}, {1}) is invalid: nodes must differ and be below {2}")]
+    BadEdge(usize, usize, usize),
+    #[error("edge ({0}, {1}) appears twice")]
+    DuplicateEdge(usize, usize),
+    #[error("graph is not minimally rigid: {edges} edges for {nodes} nodes need exactly {needed}")]
+    WrongEdgeCount {
+        edges: usize,
+        nodes: usize,
+        needed: usize,
+    },
+    #[error("graph is not rigid: rigidity matrix rank {rank}, needed {needed} (edges are redundant or leave a node free)")]
+    NotRigid { rank: usize, needed: usize },
+    #[error("non-finite input to the {0} controller")]
+    NonFinite(&'static str),
+    #[error("expected {expected} agent positions, got {got}")]
+    WrongAgentCount { expected: usize, got: usize },
+    #[error("{what} must be finite and positive, got {value}")]
+    BadParameter { what: &'static str, value: f64 },
+}
+
+#[inline]
+pub(crate) fn sub(a: V2, b: V2) -> V2 {
+    [a[0] - b[0], a[1] - b[1]]
+}
+#[inline]
+pub(crate) fn dot(a: V2, b: V2) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+#[inline]
+pub(crate) fn norm(a: V2) -> f64 {
+    a[0].hypot(a[1])
+}
+/// Rotate by angle `psi`.
+#[inline]
+pub fn rotate(v: V2, psi: f64) -> V2 {
+    let (s, c) = psi.sin_cos();
+    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
+}
+/// Clamp a vector's length to `max`.
+#[inline]
+pub fn clamp_norm(v: V2, max: f64) -> V2 {
+    let n = norm(v);
+    if n > max && n > 0.0 {
+        [v[0] * max / n, v[1] * max / n]
+    } else {
+        v
+    }
+}

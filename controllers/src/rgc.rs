@@ -1,0 +1,264 @@
+//! The rigid-graph controller (RGC) of Section III-D with a virtual leader.
+//!
+//! Full form, eq. (15) split by leader and follower columns (DESIGN.md §3):
+//! u_F = R_F⁺(p̄)(−k_v z + d_v) + v_{d,F}, R_F⁺ = R_Fᵀ(R_F R_Fᵀ)⁻¹, with
+//! z_ab = |p̄_ab|² − d_ab² (10), d_v = [d_ab ḋ_ab] (13), d_ab(t) = d*_ab·F_r(t) (19) and the
+//! rigid-motion velocity v_da = v_0 + ω_0 × (p_a − p_L) (16)/(19). The leader moves on
+//! T_r(t) exactly, so R·v = −k_v z + d_v and V̇ = −4k_v V (17): V(t) = V(0)·e^{−4k_v t}.
+//!
+//! Per-agent form, eq. (20) read as the gradient law each agent computes from its own
+//! edges: u_a = Σ_b p̄_ab(−k_v z_ab + d_ab ḋ_ab) + v_da, i.e. Rᵀ in place of R⁺ (k_v then
+//! has units 1/(m²·s)).
+//!
+//! Distances fix neither rotation nor reflection. An optional weak heading term adds a
+//! rotation about the leader, ω_h = −k_heading·θ, θ the least-squares angle between the
+//! actual and desired spoke directions; a rigid rotation is in the null space of R, so it
+//! leaves V̇ unchanged.
+
+use crate::graph::Formation;
+use crate::{clamp_norm, dot, rotate, sub, ControlError, FormationRef, V2};
+
+/// Which form of the law to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RgcForm {
+    /// Eq. (15): R_F⁺ with a small linear solve.
+    Pseudoinverse,
+    /// Eq. (20): per-agent gradient form.
+    Distributed,
+}
+
+/// RGC gains and limits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RgcGains {
+    /// k_v of eq. (15).
+    pub k_v: f64,
+    /// Weak heading gain (1/s); 0 disables it.
+    pub k_heading: f64,
+    /// Saturation of each commanded velocity (m/s).
+    pub u_max: f64,
+}
+
+impl Default for RgcGains {
+    fn default() -> Self {
+        Self {
+            k_v: 0.5,
+            k_heading: 0.05,
+            u_max: 8.0,
+        }
+    }
+}
+
+/// The controller with its preallocated workspace (no allocation per step).
+#[derive(Debug, Clone)]
+pub struct Rgc {
+    pub formation: Formation,
+    pub gains: RgcGains,
+    pub form: RgcForm,
+    d_star: Vec<f64>,
+    pbar: Vec<V2>,
+    rhs: Vec<f64>,
+    m: Vec<f64>,
+    pos: Vec<V2>,
+}
+
+impl Rgc {
+    pub fn new(formation: Formation, gains: RgcGains, form: RgcForm) -> Result<Self, ControlError> {
+        for (what, v) in [("k_v", gains.k_v), ("u_max", gains.u_max)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(ControlError::BadParameter { what, value: v });
+            }
+        }
+        if !(gains.k_heading.is_finite() && gains.k_heading >= 0.0) {
+            return Err(ControlError::BadParameter {
+                what: "k_heading",
+                value: gains.k_heading,
+            });
+        }
+        let l = formation.edges.len();
+        let n = formation.nodes();
+        Ok(Self {
+            d_star: formation.distances(),
+            pbar: vec![[0.0; 2]; l],
+            rhs: vec![0.0; l],
+            m: vec![0.0; l * l],
+            pos: vec![[0.0; 2]; n],
+            formation,
+            gains,
+            form,
+        })
+    }
+
+    /// Lyapunov function V = ¼ Σ z_ab² of eq. (11) for node positions `p` (leader first).
+    pub fn lyapunov(&self, p: &[V2], scale: f64) -> f64 {
+        self.formation
+            .edges
+            .iter()
+            .zip(&self.d_star)
+            .map(|(&(a, b), &ds)| {
+                let d = sub(p[a], p[b]);
+                let z = dot(d, d) - (ds * scale).powi(2);
+                0.25 * z * z
+            })
+            .sum()
+    }
+
+    /// Velocity commands for the followers. `followers[i]` is the measured position of
+    /// node i+1; the leader is at `r.leader`. Writes `out[i]`.
+    pub fn control(
+        &mut self,
+        followers: &[V2],
+        r: &FormationRef,
+        out: &mut [V2],
+    ) -> Result<(), ControlError> {
+        let nf = self.formation.followers();
+        if followers.len() != nf || out.len() != nf {
+            return Err(ControlError::WrongAgentCount {
+                expected: nf,
+                got: followers.len().min(out.len()),
+            });
+        }
+        if !r.is_finite()
+            || followers
+                .iter()
+                .any(|p| !(p[0].is_finite() && p[1].is_finite()))
+        {
+            return Err(ControlError::NonFinite("RGC"));
+        }
+        self.pos[0] = r.leader;
+        self.pos[1..].copy_from_slice(followers);
+        let g = self.gains;
+        // Edge vectors, with a collapsed edge given its desired direction (tiny length)
+        // so the law can separate agents that start on top of each other.
+        for (e, &(a, b)) in self.formation.edges.iter().enumerate() {
+            let mut d = sub(self.pos[a], self.pos[b]);
+            if dot(d, d) < 1e-12 {
+                let want = rotate(
+                    sub(self.formation.slots[a], self.formation.slots[b]),
+                    r.heading,
+                );
+                let n = crate::norm(want).max(1e-12);
+                d = [1e-6 * want[0] / n, 1e-6 * want[1] / n];
+            }
+            self.pbar[e] = d;
+            let de = self.d_star[e] * r.scale;
+            let z = dot(d, d) - de * de;
+            self.rhs[e] = -g.k_v * z + de * self.d_star[e] * r.scale_rate;
+        }
+        let mut omega = r.omega;
+        if g.k_heading > 0.0 {
+            omega -= g.k_heading * self.rotation_error(r);
+        }
+        for (i, o) in out.iter_mut().enumerate() {
+            let rel = sub(self.pos[i + 1], r.leader);
+            *o = [
+                r.velocity[0] - omega * rel[1],
+                r.velocity[1] + omega * rel[0],
+            ];
+        }
+        if self.form == RgcForm::Pseudoinverse {
+            self.solve_rrt();
+        }
+        // u_F += R_Fᵀ y (y = solved multipliers, or the right-hand side itself for (20)).
+        for (e, &(a, b)) in self.formation.edges.iter().enumerate() {
+            let y = self.rhs[e];
+            let d = self.pbar[e];
+            if a > 0 {
+                out[a - 1][0] += y * d[0];
+                out[a - 1][1] += y * d[1];
+            }
+            if b > 0 {
+                out[b - 1][0] -= y * d[0];
+                out[b - 1][1] -= y * d[1];
+            }
+        }
+        for o in out.iter_mut() {
+            *o = clamp_norm(*o, g.u_max);
+            if !(o[0].is_finite() && o[1].is_finite()) {
+                *o = [0.0, 0.0];
+            }
+        }
+        Ok(())
+    }
+
+    /// Least-squares rotation angle from the desired spoke directions to the actual ones.
+    pub fn rotation_error(&self, r: &FormationRef) -> f64 {
+        let (mut s, mut c) = (0.0, 0.0);
+        for (i, slot) in self.formation.slots.iter().enumerate().skip(1) {
+            let want = rotate(*slot, r.heading);
+            let have = sub(self.pos[i], r.leader);
+            s += want[0] * have[1] - want[1] * have[0];
+            c += dot(want, have);
+        }
+        if s == 0.0 && c == 0.0 {
+            0.0
+        } else {
+            s.atan2(c)
+        }
+    }
+
+    /// Solve (R_F R_Fᵀ + εI) y = rhs in place (Cholesky; ε guards near-singular frames).
+    fn solve_rrt(&mut self) {
+        let edges = &self.formation.edges;
+        let l = edges.len();
+        let m = &mut self.m;
+        // (R_F R_Fᵀ)_ef = Σ over shared follower nodes of s_e(n)·s_f(n)·p̄_e·p̄_f.
+        let sign = |e: (usize, usize), n: usize| -> f64 {
+            if e.0 == n {
+                1.0
+            } else if e.1 == n {
+                -1.0
+            } else {
+                0.0
+            }
+        };
+        let mut trace = 0.0;
+        for e in 0..l {
+            for f in 0..=e {
+                let (ea, fa) = (edges[e], edges[f]);
+                let mut v = 0.0;
+                for n in [ea.0, ea.1] {
+                    if n != 0 {
+                        let s = sign(ea, n) * sign(fa, n);
+                        if s != 0.0 {
+                            v += s * dot(self.pbar[e], self.pbar[f]);
+                        }
+                    }
+                }
+                m[e * l + f] = v;
+            }
+            trace += m[e * l + e];
+        }
+        let eps = 1e-10 * (trace / l as f64) + 1e-18;
+        // Cholesky (lower), in place.
+        for j in 0..l {
+            let mut d = m[j * l + j] + eps;
+            for k in 0..j {
+                d -= m[j * l + k] * m[j * l + k];
+            }
+            let d = d.max(eps).sqrt();
+            m[j * l + j] = d;
+            for i in j + 1..l {
+                let mut s = m[i * l + j];
+                for k in 0..j {
+                    s -= m[i * l + k] * m[j * l + k];
+                }
+                m[i * l + j] = s / d;
+            }
+        }
+        let y = &mut self.rhs;
+        for i in 0..l {
+            let mut s = y[i];
+            for k in 0..i {
+                s -= m[i * l + k] * y[k];
+            }
+            y[i] = s / m[i * l + i];
+        }
+        for i in (0..l).rev() {
+            let mut s = y[i];
+            for k in i + 1..l {
+                s -= m[k * l + i] * y[k];
+            }
+            y[i] = s / m[i * l + i];
+        }
+    }
+}

@@ -1,0 +1,131 @@
+//! UGV guidance: the UGV hears the UAVs' broadcast positions and measures its horizontal
+//! distance to each, estimates its own position by least squares (trilateration), and a
+//! PID on the error to the formation centre gives speed and steering commands.
+
+use crate::{norm, sub, V2};
+
+/// Least-squares position from anchors q_i and ranges r_i: subtracting the first
+/// equation |p − q_i|² = r_i² from the others gives the linear system
+/// 2(q_i − q_0)·p = |q_i|² − |q_0|² − r_i² + r_0², solved by its 2×2 normal equations.
+/// `None` with fewer than 3 anchors or collinear anchors.
+pub fn trilaterate(anchors: &[V2], ranges: &[f64]) -> Option<V2> {
+    if anchors.len() < 3 || anchors.len() != ranges.len() {
+        return None;
+    }
+    let q0 = anchors[0];
+    let r0 = ranges[0];
+    let (mut a11, mut a12, mut a22, mut b1, mut b2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (q, r) in anchors.iter().zip(ranges).skip(1) {
+        let row = [2.0 * (q[0] - q0[0]), 2.0 * (q[1] - q0[1])];
+        let rhs = q[0] * q[0] + q[1] * q[1] - q0[0] * q0[0] - q0[1] * q0[1] - r * r + r0 * r0;
+        a11 += row[0] * row[0];
+        a12 += row[0] * row[1];
+        a22 += row[1] * row[1];
+        b1 += row[0] * rhs;
+        b2 += row[1] * rhs;
+    }
+    let det = a11 * a22 - a12 * a12;
+    if det.abs() < 1e-9 * (a11 * a22).max(1e-12) {
+        return None;
+    }
+    let p = [(a22 * b1 - a12 * b2) / det, (a11 * b2 - a12 * b1) / det];
+    (p[0].is_finite() && p[1].is_finite()).then_some(p)
+}
+
+/// PID gains and limits of the UGV guidance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UgvGains {
+    pub kp: f64,
+    pub ki: f64,
+    pub kd: f64,
+    /// Steering gain on the heading error.
+    pub k_steer: f64,
+    pub max_speed: f64,
+    pub max_steer: f64,
+    /// Anti-windup limit of the integral (m·s).
+    pub i_max: f64,
+}
+
+impl Default for UgvGains {
+    fn default() -> Self {
+        Self {
+            kp: 0.8,
+            ki: 0.05,
+            kd: 0.2,
+            k_steer: 1.5,
+            max_speed: 5.0,
+            max_steer: 0.6,
+            i_max: 5.0,
+        }
+    }
+}
+
+/// Speed and steering angle for the vehicle.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct UgvCommand {
+    pub speed: f64,
+    pub steer: f64,
+}
+
+/// The PID guidance law with its state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UgvGuidance {
+    pub gains: UgvGains,
+    integral: V2,
+    prev_error: Option<V2>,
+}
+
+impl UgvGuidance {
+    pub fn new(gains: UgvGains) -> Self {
+        Self {
+            gains,
+            integral: [0.0; 2],
+            prev_error: None,
+        }
+    }
+
+    /// One step: `estimate` of the UGV position, its `heading`, the `target` (formation
+    /// centre) and the target's velocity as feed-forward.
+    pub fn step(
+        &mut self,
+        estimate: V2,
+        heading: f64,
+        target: V2,
+        target_vel: V2,
+        dt: f64,
+    ) -> UgvCommand {
+        let g = self.gains;
+        let e = sub(target, estimate);
+        if !(e[0].is_finite() && e[1].is_finite() && heading.is_finite() && dt > 0.0) {
+            return UgvCommand::default();
+        }
+        self.integral = crate::clamp_norm(
+            [self.integral[0] + e[0] * dt, self.integral[1] + e[1] * dt],
+            g.i_max,
+        );
+        let de = match self.prev_error {
+            Some(pe) => [(e[0] - pe[0]) / dt, (e[1] - pe[1]) / dt],
+            None => [0.0, 0.0],
+        };
+        self.prev_error = Some(e);
+        let v = [
+            target_vel[0] + g.kp * e[0] + g.ki * self.integral[0] + g.kd * de[0],
+            target_vel[1] + g.kp * e[1] + g.ki * self.integral[1] + g.kd * de[1],
+        ];
+        let speed_des = norm(v);
+        if speed_des < 1e-3 {
+            return UgvCommand::default();
+        }
+        let mut err = v[1].atan2(v[0]) - heading;
+        while err > std::f64::consts::PI {
+            err -= 2.0 * std::f64::consts::PI;
+        }
+        while err < -std::f64::consts::PI {
+            err += 2.0 * std::f64::consts::PI;
+        }
+        UgvCommand {
+            speed: (speed_des * err.cos()).clamp(0.0, g.max_speed),
+            steer: (g.k_steer * err).clamp(-g.max_steer, g.max_steer),
+        }
+    }
+}

@@ -1,0 +1,12 @@
+//! skyguide: a UAV formation guiding ground vehicles through obstacle-laden terrain.
+//!
+//! The pipeline of one mission: [`world`] (RON scenario) → [`map`] (grid and distance
+//! fields) → [`plan`] (safe-corridor planner and baselines) → trajectory → formation
+//! plan → control → physics → metrics → recording.
+
+pub mod map;
+pub mod plan;
+pub mod report;
+pub mod world;
+
+pub use world::{World, WorldError};

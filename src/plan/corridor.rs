@@ -1,0 +1,254 @@
+//! genCorridor: the layered safe corridor R_s of eq. (6) around W_opt, its boundary and
+//! the boundary distance field F_u (Section III-B, steps 5–6).
+
+use super::grid_search::bresenham;
+use crate::map::DistanceField;
+
+/// The safe corridor on the map grid.
+#[derive(Debug, Clone)]
+pub struct Corridor {
+    /// R_s = ∪ B_i (row-major over the whole map).
+    pub mask: Vec<bool>,
+    /// Layer index i of each corridor cell (B_i), `u16::MAX` outside.
+    pub layer: Vec<u16>,
+    /// Boundary: every corridor cell with an in-map 8-neighbour outside R_s.
+    pub boundary: Vec<usize>,
+    /// F_u: distance (m) to the boundary, 0 outside the corridor, clamped at (n+1)·cell.
+    pub f_u: DistanceField,
+    /// Number of corridor cells.
+    pub cells: usize,
+}
+
+impl Corridor {
+    #[inline]
+    pub fn contains(&self, i: usize) -> bool {
+        self.mask.get(i).copied().unwrap_or(false)
+    }
+}
+
+/// Build R_s from the polyline W_opt (cell indices): B_0 = its Bresenham cells,
+/// B_k = 8-neighbours of B_{k−1} not in earlier layers and with F_o ≥ d_min, n layers.
+pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: usize) -> Corridor {
+    let (nx, ny) = (f_o.nx, f_o.ny);
+    let n = nx * ny;
+    let mut layer = vec![u16::MAX; n];
+    let mut frontier = Vec::new();
+    let push0 = |c: (usize, usize), layer: &mut Vec<u16>, frontier: &mut Vec<usize>| {
+        let i = c.1 * nx + c.0;
+        if i < n && layer[i] == u16::MAX {
+            layer[i] = 0;
+            frontier.push(i);
+        }
+        true
+    };
+    match w_opt {
+        [] => {}
+        [only] => {
+            push0((only % nx, only / nx), &mut layer, &mut frontier);
+        }
+        _ => {
+            for w in w_opt.windows(2) {
+                bresenham((w[0] % nx, w[0] / nx), (w[1] % nx, w[1] / nx), |c| {
+                    push0(c, &mut layer, &mut frontier)
+                });
+            }
+        }
+    }
+    let d_min = d_min as f32;
+    let layers = layers.min(u16::MAX as usize - 1);
+    let mut next = Vec::new();
+    let mut members = frontier.clone();
+    for k in 1..=layers {
+        next.clear();
+        for &i in &frontier {
+            let (x, y) = ((i % nx) as isize, (i / nx) as isize);
+            for dy in -1..=1isize {
+                for dx in -1..=1isize {
+                    let (cx, cy) = (x + dx, y + dy);
+                    if cx < 0 || cy < 0 || cx >= nx as isize || cy >= ny as isize {
+                        continue;
+                    }
+                    let j = cy as usize * nx + cx as usize;
+                    if layer[j] == u16::MAX && f_o.values[j] >= d_min {
+                        layer[j] = k as u16;
+                        next.push(j);
+                    }
+                }
+            }
+        }
+        if next.is_empty() {
+            break;
+        }
+        members.extend_from_slice(&next);
+        std::mem::swap(&mut frontier, &mut next);
+    }
+    let mask: Vec<bool> = layer.iter().map(|&l| l != u16::MAX).collect();
+    // Beyond the map edge is open ground, not a boundary: only in-map cells outside R_s
+    // bound the corridor.
+    let inside = |x: isize, y: isize| {
+        x < 0 || y < 0 || x >= nx as isize || y >= ny as isize || mask[y as usize * nx + x as usize]
+    };
+    let mut boundary = Vec::new();
+    let (mut bx0, mut by0, mut bx1, mut by1) = (nx, ny, 0usize, 0usize);
+    for &i in &members {
+        let (x, y) = ((i % nx) as isize, (i / nx) as isize);
+        bx0 = bx0.min(x as usize);
+        by0 = by0.min(y as usize);
+        bx1 = bx1.max(x as usize);
+        by1 = by1.max(y as usize);
+        let edge = (-1..=1).any(|dy| (-1..=1).any(|dx| !inside(x + dx, y + dy)));
+        if edge {
+            boundary.push(i);
+        }
+    }
+    boundary.sort_unstable();
+    let clamp = (layers as f64 + 1.0) * f_o.cell;
+    let values = if members.is_empty() {
+        vec![0.0f32; n]
+    } else {
+        // Seeds: the boundary and every cell outside R_s.
+        let mut is_seed: Vec<bool> = mask.iter().map(|&m| !m).collect();
+        for &b in &boundary {
+            is_seed[b] = true;
+        }
+        // One cell of margin (clamped to the map: beyond the edge is not a boundary).
+        let bbox = [
+            bx0.saturating_sub(1),
+            by0.saturating_sub(1),
+            (bx1 + 1).min(nx - 1),
+            (by1 + 1).min(ny - 1),
+        ];
+        boundary_distance(nx, &is_seed, bbox, f_o.cell, clamp)
+    };
+    let f_u = DistanceField {
+        nx,
+        ny,
+        cell: f_o.cell,
+        clamp: clamp as f32,
+        values,
+    };
+    Corridor {
+        mask,
+        layer,
+        boundary,
+        f_u,
+        cells: members.len(),
+    }
+}
+
+/// How many consecutive rejected candidates end the forward scan in [`prune_in_corridor`].
+const PRUNE_MAX_MISSES: usize = 8;
+
+/// Remove the grid zig-zag from W_fin without giving up corridor margin: from each kept
+/// cell P_i, the farthest later path cell P_j is taken whose Bresenham line stays in R_s
+/// with F_u at least the smallest F_u the path itself has between P_i and P_j. The
+/// narrowest point the formation meets therefore never gets narrower.
+pub fn prune_in_corridor(path: &[usize], corridor: &Corridor) -> Vec<usize> {
+    let nx = corridor.f_u.nx;
+    let f_u = &corridor.f_u.values;
+    if path.len() <= 2 {
+        return path.to_vec();
+    }
+    let value = |i: usize| f_u.get(i).copied().unwrap_or(0.0);
+    let last = path.len() - 1;
+    let mut out = vec![path[0]];
+    let mut i = 0usize;
+    while i < last {
+        let mut best = i + 1;
+        let mut floor = value(path[i]).min(value(path[i + 1]));
+        let mut misses = 0usize;
+        for j in i + 2..=last {
+            floor = floor.min(value(path[j]));
+            let (a, b) = (path[i], path[j]);
+            let ok = bresenham((a % nx, a / nx), (b % nx, b / nx), |c| {
+                let k = c.1 * nx + c.0;
+                corridor.contains(k) && value(k) >= floor
+            });
+            if ok {
+                best = j;
+                misses = 0;
+            } else {
+                misses += 1;
+                if misses >= PRUNE_MAX_MISSES {
+                    break;
+                }
+            }
+        }
+        out.push(path[best]);
+        i = best;
+    }
+    out
+}
+
+/// Exact Euclidean distance (m) from each non-seed cell of the box `[x0, y0, x1, y1]`
+/// to the nearest seed inside the box (0 on seeds and outside the box). Works run by run:
+/// a column's squared distance is the distance to the nearest seed above or below; a
+/// row's lower envelope only needs the cells between two seeds of that row, since a cell
+/// beyond a seed is farther than the seed itself. Cost: cheap integer scans of the box
+/// plus the envelope over the corridor cells only.
+fn boundary_distance(
+    nx: usize,
+    seed: &[bool],
+    bbox: [usize; 4],
+    cell: f64,
+    clamp: f64,
+) -> Vec<f32> {
+    const FAR: f64 = 1e30;
+    let [x0, y0, x1, y1] = bbox;
+    let mut col = vec![0.0f64; seed.len()];
+    for x in x0..=x1 {
+        let mut last: Option<usize> = None;
+        for y in y0..=y1 {
+            let i = y * nx + x;
+            if seed[i] {
+                last = Some(y);
+            } else {
+                col[i] = last.map_or(FAR, |l| ((y - l) as f64).powi(2));
+            }
+        }
+        let mut next: Option<usize> = None;
+        for y in (y0..=y1).rev() {
+            let i = y * nx + x;
+            if seed[i] {
+                next = Some(y);
+            } else if let Some(nb) = next {
+                col[i] = col[i].min(((nb - y) as f64).powi(2));
+            }
+        }
+    }
+    let mut out = vec![0.0f32; seed.len()];
+    let (mut f, mut d, mut v, mut z) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for y in y0..=y1 {
+        let row = y * nx;
+        let mut x = x0;
+        while x <= x1 {
+            if seed[row + x] {
+                x += 1;
+                continue;
+            }
+            let a = x;
+            while x <= x1 && !seed[row + x] {
+                x += 1;
+            }
+            let b = x - 1;
+            // Include the seeds that bound the run (value 0) when inside the box.
+            let lo = if a > x0 { a - 1 } else { a };
+            let hi = if b < x1 { b + 1 } else { b };
+            f.clear();
+            f.extend((lo..=hi).map(|k| col[row + k]));
+            d.resize(f.len(), 0.0);
+            v.resize(f.len(), 0);
+            z.resize(f.len() + 1, 0.0);
+            crate::map::transform_1d(&f, &mut d, &mut v, &mut z);
+            for k in a..=b {
+                let dk = d[k - lo];
+                out[row + k] = if dk >= 1e29 {
+                    clamp as f32
+                } else {
+                    (dk.sqrt() * cell).min(clamp) as f32
+                };
+            }
+        }
+    }
+    out
+}

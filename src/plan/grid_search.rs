@@ -1,0 +1,368 @@
+//! Grid searches on an 8-connected grid: the distance-field A* of Section III-B and
+//! Theta* (any-angle A* with line-of-sight parent shortcuts), plus Bresenham lines.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// What a search needs: the grid, which cells may be entered, and the field whose
+/// closeness to obstacles the heuristic penalises.
+pub struct SearchGrid<'a> {
+    pub nx: usize,
+    pub ny: usize,
+    /// Cell size in metres (step costs are in metres).
+    pub cell: f64,
+    pub passable: &'a [bool],
+}
+
+/// The A* heuristic of Section III-B: h(P) = ‖P − P_e‖ + k·(r_F − F(P))^q, with F
+/// clamped to [0, r_F]. Deliberately inadmissible: it steers the search away from
+/// obstacles.
+#[derive(Debug, Clone, Copy)]
+pub struct FieldHeuristic<'a> {
+    pub field: &'a [f32],
+    pub k: f64,
+    pub q: f64,
+    pub r_f: f64,
+}
+
+/// A found path (cell indices from start to goal) and the explored set F_s: every cell
+/// the search pushed or popped.
+#[derive(Debug, Clone)]
+pub struct SearchResult {
+    pub path: Vec<usize>,
+    pub explored: Vec<bool>,
+    pub explored_count: usize,
+}
+
+/// An open-list entry. The key orders by f, then by larger g (deeper nodes first): for
+/// non-negative floats the IEEE bit patterns order like the values, so one integer
+/// comparison replaces two float comparisons in the heap.
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct Open {
+    key: u64,
+    idx: u32,
+}
+
+impl Open {
+    #[inline]
+    fn new(f: f32, g: f32, idx: usize) -> Self {
+        let key = ((f.max(0.0).to_bits() as u64) << 32) | (!g.max(0.0).to_bits()) as u64;
+        Self {
+            key,
+            idx: idx as u32,
+        }
+    }
+}
+
+impl Ord for Open {
+    #[inline]
+    fn cmp(&self, other: &Self) -> Ordering {
+        // BinaryHeap is a max-heap: reverse for a min-heap on the key.
+        other.key.cmp(&self.key)
+    }
+}
+impl PartialOrd for Open {
+    #[inline]
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+const NEIGHBOURS: [(isize, isize); 8] = [
+    (1, 0),
+    (-1, 0),
+    (0, 1),
+    (0, -1),
+    (1, 1),
+    (1, -1),
+    (-1, 1),
+    (-1, -1),
+];
+
+/// Search record of one cell.
+#[derive(Clone, Copy)]
+struct Node {
+    g: f32,
+    h: f32,
+    parent: u32,
+    state: u8,
+}
+
+const UNSEEN: u8 = 0;
+const OPEN: u8 = 1;
+const CLOSED: u8 = 2;
+
+impl SearchGrid<'_> {
+    #[inline]
+    fn ok(&self, x: isize, y: isize) -> bool {
+        x >= 0
+            && y >= 0
+            && (x as usize) < self.nx
+            && (y as usize) < self.ny
+            && self
+                .passable
+                .get(y as usize * self.nx + x as usize)
+                .copied()
+                .unwrap_or(false)
+    }
+
+    #[inline]
+    fn euclid(&self, a: usize, b: usize) -> f64 {
+        let (dx, dy) = (
+            (a % self.nx) as f64 - (b % self.nx) as f64,
+            (a / self.nx) as f64 - (b / self.nx) as f64,
+        );
+        (dx * dx + dy * dy).sqrt() * self.cell
+    }
+
+    /// Neighbours of `i` that can be entered, with their step cost in metres. Diagonal
+    /// steps must not cut a blocked corner.
+    #[inline]
+    fn for_neighbours(&self, i: usize, mut f: impl FnMut(usize, f64)) {
+        let nx = self.nx;
+        let x = i % nx;
+        let y = i / nx;
+        let diag = self.cell * std::f64::consts::SQRT_2;
+        if x > 0 && y > 0 && x + 1 < nx && y + 1 < self.ny {
+            // Interior: no bounds checks needed beyond the slice's own.
+            let p = self.passable;
+            let at = |k: usize| p.get(k).copied().unwrap_or(false);
+            let (e, w, n, s) = (at(i + 1), at(i - 1), at(i + nx), at(i - nx));
+            if e {
+                f(i + 1, self.cell);
+            }
+            if w {
+                f(i - 1, self.cell);
+            }
+            if n {
+                f(i + nx, self.cell);
+            }
+            if s {
+                f(i - nx, self.cell);
+            }
+            if n && e && at(i + nx + 1) {
+                f(i + nx + 1, diag);
+            }
+            if n && w && at(i + nx - 1) {
+                f(i + nx - 1, diag);
+            }
+            if s && e && at(i - nx + 1) {
+                f(i - nx + 1, diag);
+            }
+            if s && w && at(i - nx - 1) {
+                f(i - nx - 1, diag);
+            }
+            return;
+        }
+        let (x, y) = (x as isize, y as isize);
+        for (dx, dy) in NEIGHBOURS {
+            let (cx, cy) = (x + dx, y + dy);
+            if !self.ok(cx, cy) {
+                continue;
+            }
+            if dx != 0 && dy != 0 && !(self.ok(x + dx, y) && self.ok(x, y + dy)) {
+                continue;
+            }
+            let cost = if dx != 0 && dy != 0 { diag } else { self.cell };
+            f(cy as usize * nx + cx as usize, cost);
+        }
+    }
+
+    fn walk_back(parent: &[u32], start: usize, goal: usize) -> Vec<usize> {
+        let mut path = vec![goal];
+        let mut cur = goal;
+        while cur != start {
+            cur = parent[cur] as usize;
+            path.push(cur);
+        }
+        path.reverse();
+        path
+    }
+
+    /// A* from `start` to `goal` with the distance-field heuristic. `None` when the goal
+    /// cannot be reached (the open list runs dry: the search always terminates).
+    pub fn astar(&self, start: usize, goal: usize, h: FieldHeuristic<'_>) -> Option<SearchResult> {
+        let n = self.nx * self.ny;
+        if start >= n || goal >= n || !self.passable[start] || !self.passable[goal] {
+            return None;
+        }
+        // One record per cell keeps g, h, parent and state in one cache line; h is
+        // computed once per cell, on first use (powf and sqrt dominate otherwise).
+        let mut node = vec![
+            Node {
+                g: f32::INFINITY,
+                h: f32::NAN,
+                parent: u32::MAX,
+                state: UNSEEN
+            };
+            n
+        ];
+        let (gx, gy) = ((goal % self.nx) as f64, (goal / self.nx) as f64);
+        let heur = |i: usize| -> f32 {
+            let f = h.field.get(i).copied().unwrap_or(0.0) as f64;
+            let gap = (h.r_f - f.clamp(0.0, h.r_f)).max(0.0);
+            let pen = if h.k == 0.0 || gap == 0.0 {
+                0.0
+            } else {
+                h.k * gap.powf(h.q)
+            };
+            let (dx, dy) = ((i % self.nx) as f64 - gx, (i / self.nx) as f64 - gy);
+            ((dx * dx + dy * dy).sqrt() * self.cell + pen) as f32
+        };
+        let mut heap = BinaryHeap::with_capacity(4096);
+        node[start].g = 0.0;
+        node[start].state = OPEN;
+        node[start].h = heur(start);
+        heap.push(Open::new(node[start].h, 0.0, start));
+        let mut explored_count = 1usize;
+        while let Some(Open { idx, .. }) = heap.pop() {
+            let cur = idx as usize;
+            if node[cur].state == CLOSED {
+                continue;
+            }
+            node[cur].state = CLOSED;
+            if cur == goal {
+                let mut path = vec![goal];
+                let mut c = goal;
+                while c != start {
+                    c = node[c].parent as usize;
+                    path.push(c);
+                }
+                path.reverse();
+                let explored = node.iter().map(|s| s.state != UNSEEN).collect();
+                return Some(SearchResult {
+                    path,
+                    explored,
+                    explored_count,
+                });
+            }
+            let gc = node[cur].g;
+            self.for_neighbours(cur, |nb, cost| {
+                let rec = &mut node[nb];
+                if rec.state == CLOSED {
+                    return;
+                }
+                let ng = gc + cost as f32;
+                if ng < rec.g {
+                    if rec.state == UNSEEN {
+                        explored_count += 1;
+                        rec.state = OPEN;
+                        rec.h = heur(nb);
+                    }
+                    rec.g = ng;
+                    rec.parent = cur as u32;
+                    heap.push(Open::new(ng + rec.h, ng, nb));
+                }
+            });
+        }
+        None
+    }
+
+    /// Theta* (Nash et al.): A* whose nodes take their grandparent as parent whenever it
+    /// is in line of sight; Euclidean heuristic. Returns the any-angle waypoints as cell
+    /// indices (start, turning points, goal).
+    pub fn theta_star(&self, start: usize, goal: usize) -> Option<SearchResult> {
+        let n = self.nx * self.ny;
+        if start >= n || goal >= n || !self.passable[start] || !self.passable[goal] {
+            return None;
+        }
+        let mut g = vec![f32::INFINITY; n];
+        let mut parent = vec![u32::MAX; n];
+        let mut state = vec![UNSEEN; n];
+        let mut heap = BinaryHeap::with_capacity(4096);
+        g[start] = 0.0;
+        parent[start] = start as u32;
+        state[start] = OPEN;
+        heap.push(Open::new(self.euclid(start, goal) as f32, 0.0, start));
+        let mut explored_count = 1usize;
+        while let Some(Open { idx, .. }) = heap.pop() {
+            let cur = idx as usize;
+            if state[cur] == CLOSED {
+                continue;
+            }
+            state[cur] = CLOSED;
+            if cur == goal {
+                let path = Self::walk_back(&parent, start, goal);
+                let explored = state.iter().map(|&s| s != UNSEEN).collect();
+                return Some(SearchResult {
+                    path,
+                    explored,
+                    explored_count,
+                });
+            }
+            let pc = parent[cur] as usize;
+            let mut updates: [(usize, usize, f32); 8] = [(0, 0, 0.0); 8];
+            let mut nu = 0;
+            self.for_neighbours(cur, |nb, cost| {
+                if state[nb] != CLOSED {
+                    updates[nu] = (nb, 0, cost as f32);
+                    nu += 1;
+                }
+            });
+            for &(nb, _, cost) in &updates[..nu] {
+                let (from, ng) = if pc != cur && self.line_of_sight(pc, nb) {
+                    (pc, g[pc] + self.euclid(pc, nb) as f32)
+                } else {
+                    (cur, g[cur] + cost)
+                };
+                if ng < g[nb] {
+                    if state[nb] == UNSEEN {
+                        explored_count += 1;
+                        state[nb] = OPEN;
+                    }
+                    g[nb] = ng;
+                    parent[nb] = from as u32;
+                    heap.push(Open::new(ng + self.euclid(nb, goal) as f32, ng, nb));
+                }
+            }
+        }
+        None
+    }
+
+    /// Every Bresenham cell from a to b is passable.
+    pub fn line_of_sight(&self, a: usize, b: usize) -> bool {
+        bresenham(
+            (a % self.nx, a / self.nx),
+            (b % self.nx, b / self.nx),
+            |c| {
+                self.passable
+                    .get(c.1 * self.nx + c.0)
+                    .copied()
+                    .unwrap_or(false)
+            },
+        )
+    }
+}
+
+/// Visit the Bresenham cells of the segment a→b (both ends included) in order, stopping
+/// early (and returning false) as soon as `visit` returns false.
+pub fn bresenham(
+    a: (usize, usize),
+    b: (usize, usize),
+    mut visit: impl FnMut((usize, usize)) -> bool,
+) -> bool {
+    let (mut x, mut y) = (a.0 as isize, a.1 as isize);
+    let (x1, y1) = (b.0 as isize, b.1 as isize);
+    let dx = (x1 - x).abs();
+    let dy = -(y1 - y).abs();
+    let sx = if x < x1 { 1 } else { -1 };
+    let sy = if y < y1 { 1 } else { -1 };
+    let mut err = dx + dy;
+    loop {
+        if !visit((x as usize, y as usize)) {
+            return false;
+        }
+        if x == x1 && y == y1 {
+            return true;
+        }
+        let e2 = 2 * err;
+        if e2 >= dy {
+            err += dy;
+            x += sx;
+        }
+        if e2 <= dx {
+            err += dx;
+            y += sy;
+        }
+    }
+}

@@ -1,0 +1,394 @@
+//! Path planners behind one [`Planner`] interface: the proposed safe-corridor pipeline
+//! (genAStar → optRecon → genCorridor → W_fin), plain distance-field A*, and Theta*.
+
+mod corridor;
+mod grid_search;
+mod recon;
+mod stats;
+
+pub use corridor::{gen_corridor, prune_in_corridor, Corridor};
+pub use grid_search::{bresenham, FieldHeuristic, SearchGrid, SearchResult};
+pub use recon::{explored_ratio, opt_recon, turning_points, ReconParams};
+pub use stats::{path_stats, PathStats};
+
+use crate::map::{DistanceField, GridMap};
+use crate::world::{PlannerSpec, World};
+use std::time::{Duration, Instant};
+
+/// The three methods compared in Section IV-A.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Method {
+    Proposed,
+    AStar,
+    ThetaStar,
+}
+
+impl Method {
+    pub const ALL: [Method; 3] = [Method::Proposed, Method::AStar, Method::ThetaStar];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Proposed => "proposed",
+            Method::AStar => "astar",
+            Method::ThetaStar => "theta_star",
+        }
+    }
+
+    pub fn planner(self) -> &'static dyn Planner {
+        match self {
+            Method::Proposed => &Proposed,
+            Method::AStar => &AStar,
+            Method::ThetaStar => &ThetaStar,
+        }
+    }
+}
+
+/// Why no plan came out.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    #[error("{what} at ({x:.2}, {y:.2}) is outside the map")]
+    OutsideMap { what: &'static str, x: f64, y: f64 },
+    #[error("{what} at ({x:.2}, {y:.2}) is {clearance:.2} m from an obstacle; {method} needs at least {needed:.2} m")]
+    TooClose {
+        method: &'static str,
+        what: &'static str,
+        x: f64,
+        y: f64,
+        clearance: f64,
+        needed: f64,
+    },
+    #[error("{method}: no path from start to goal keeps {clearance:.2} m from obstacles ({explored} cells explored)")]
+    NoPath {
+        method: &'static str,
+        clearance: f64,
+        explored: usize,
+    },
+}
+
+/// One planning problem: the map, its obstacle distance field F_o, the parameters.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    pub map: GridMap,
+    pub f_o: DistanceField,
+    pub params: PlannerSpec,
+    pub start: [f64; 2],
+    pub goal: [f64; 2],
+    /// Time spent rasterizing and in the distance transform.
+    pub build_time: Duration,
+}
+
+impl Problem {
+    /// Rasterize the world and compute F_o (clamped at r_F).
+    pub fn from_world(world: &World) -> Self {
+        let t0 = Instant::now();
+        let map = GridMap::rasterize(world);
+        let f_o = DistanceField::from_seeds(
+            map.nx,
+            map.ny,
+            map.cell,
+            world.spec.planner.r_f,
+            &map.occupied,
+        );
+        let m = &world.spec.mission;
+        Self {
+            map,
+            f_o,
+            params: world.spec.planner.clone(),
+            start: [m.start.0, m.start.1],
+            goal: [m.goal.0, m.goal.1],
+            build_time: t0.elapsed(),
+        }
+    }
+
+    fn endpoint(
+        &self,
+        method: Method,
+        what: &'static str,
+        p: [f64; 2],
+        needed: f64,
+    ) -> Result<usize, PlanError> {
+        let c = self.map.cell_of(p).ok_or(PlanError::OutsideMap {
+            what,
+            x: p[0],
+            y: p[1],
+        })?;
+        let i = self.map.index(c);
+        let clearance = self.f_o.values.get(i).copied().unwrap_or(0.0) as f64;
+        if clearance < needed || self.map.occupied.get(i).copied().unwrap_or(true) {
+            return Err(PlanError::TooClose {
+                method: method.name(),
+                what,
+                x: p[0],
+                y: p[1],
+                clearance,
+                needed,
+            });
+        }
+        Ok(i)
+    }
+
+    /// Cells with F_o ≥ `clearance` (and never an occupied cell).
+    pub fn passable(&self, clearance: f64) -> Vec<bool> {
+        let c = (clearance.min(self.params.r_f)) as f32;
+        self.f_o
+            .values
+            .iter()
+            .zip(&self.map.occupied)
+            .map(|(&f, &o)| !o && f >= c)
+            .collect()
+    }
+
+    fn grid<'a>(&self, passable: &'a [bool]) -> SearchGrid<'a> {
+        SearchGrid {
+            nx: self.map.nx,
+            ny: self.map.ny,
+            cell: self.map.cell,
+            passable,
+        }
+    }
+
+    fn heuristic<'a>(&self, field: &'a DistanceField, r_f: f64) -> FieldHeuristic<'a> {
+        FieldHeuristic {
+            field: &field.values,
+            k: self.params.k,
+            q: self.params.q,
+            r_f,
+        }
+    }
+
+    /// Cell indices to metres, with the exact start and goal at the ends.
+    fn to_points(&self, cells: &[usize]) -> Vec<[f64; 2]> {
+        let mut pts: Vec<[f64; 2]> = cells
+            .iter()
+            .map(|&i| self.map.center(self.map.cell_at(i)))
+            .collect();
+        if let Some(first) = pts.first_mut() {
+            *first = self.start;
+        }
+        if let Some(last) = pts.last_mut() {
+            *last = self.goal;
+        }
+        pts
+    }
+}
+
+/// Timing of one named stage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stage {
+    pub name: &'static str,
+    pub time: Duration,
+}
+
+/// The intermediate products of the proposed pipeline.
+#[derive(Debug, Clone)]
+pub struct ProposedDetail {
+    /// W_ini: sparse A* waypoints (cell indices).
+    pub w_ini: Vec<usize>,
+    /// W_opt: after LOS reconnection.
+    pub w_opt: Vec<usize>,
+    /// W_fin as A* found it inside R_s, before pruning (dense cells).
+    pub w_fin_raw: Vec<usize>,
+    pub corridor: Corridor,
+}
+
+/// A plan: waypoints plus diagnostics.
+#[derive(Debug, Clone)]
+pub struct PlanOutput {
+    pub method: Method,
+    /// Final sparse waypoints in metres (start and goal exact).
+    pub waypoints: Vec<[f64; 2]>,
+    /// The dense path: every grid cell from start to goal, 8-connected.
+    pub cells: Vec<usize>,
+    /// Explored set F_s of the search (of the first search, for the proposed method).
+    pub explored: Vec<bool>,
+    pub explored_count: usize,
+    pub stages: Vec<Stage>,
+    pub detail: Option<ProposedDetail>,
+}
+
+impl PlanOutput {
+    pub fn total_time(&self) -> Duration {
+        self.stages.iter().map(|s| s.time).sum()
+    }
+}
+
+/// A path planner on a [`Problem`].
+pub trait Planner: Sync {
+    fn method(&self) -> Method;
+    fn plan(&self, problem: &Problem) -> Result<PlanOutput, PlanError>;
+}
+
+/// Dense cells of a polyline of cells (Bresenham between consecutive waypoints).
+pub fn densify(nx: usize, waypoints: &[usize]) -> Vec<usize> {
+    let mut out: Vec<usize> = Vec::new();
+    if let [only] = waypoints {
+        out.push(*only);
+    }
+    for w in waypoints.windows(2) {
+        bresenham((w[0] % nx, w[0] / nx), (w[1] % nx, w[1] / nx), |c| {
+            let i = c.1 * nx + c.0;
+            if out.last() != Some(&i) {
+                out.push(i);
+            }
+            true
+        });
+    }
+    out
+}
+
+/// Plain A* with the distance-field heuristic on cells with F_o ≥ d_min.
+pub struct AStar;
+
+impl Planner for AStar {
+    fn method(&self) -> Method {
+        Method::AStar
+    }
+
+    fn plan(&self, pb: &Problem) -> Result<PlanOutput, PlanError> {
+        let t0 = Instant::now();
+        let need = pb.params.d_min;
+        let s = pb.endpoint(Method::AStar, "start", pb.start, need)?;
+        let g = pb.endpoint(Method::AStar, "goal", pb.goal, need)?;
+        let passable = pb.passable(need);
+        let r = pb
+            .grid(&passable)
+            .astar(s, g, pb.heuristic(&pb.f_o, pb.params.r_f))
+            .ok_or(PlanError::NoPath {
+                method: "astar",
+                clearance: need,
+                explored: 0,
+            })?;
+        let sparse = turning_points(&r.path, pb.map.nx);
+        Ok(PlanOutput {
+            method: Method::AStar,
+            waypoints: pb.to_points(&sparse),
+            cells: r.path,
+            explored: r.explored,
+            explored_count: r.explored_count,
+            stages: vec![Stage {
+                name: "astar",
+                time: t0.elapsed(),
+            }],
+            detail: None,
+        })
+    }
+}
+
+/// Theta* on the map with obstacles inflated by `theta_inflation`.
+pub struct ThetaStar;
+
+impl Planner for ThetaStar {
+    fn method(&self) -> Method {
+        Method::ThetaStar
+    }
+
+    fn plan(&self, pb: &Problem) -> Result<PlanOutput, PlanError> {
+        let t0 = Instant::now();
+        let need = pb.params.theta_inflation;
+        let s = pb.endpoint(Method::ThetaStar, "start", pb.start, need)?;
+        let g = pb.endpoint(Method::ThetaStar, "goal", pb.goal, need)?;
+        let passable = pb.passable(need);
+        let t_inflate = t0.elapsed();
+        let r = pb
+            .grid(&passable)
+            .theta_star(s, g)
+            .ok_or(PlanError::NoPath {
+                method: "theta_star",
+                clearance: need,
+                explored: 0,
+            })?;
+        let cells = densify(pb.map.nx, &r.path);
+        Ok(PlanOutput {
+            method: Method::ThetaStar,
+            waypoints: pb.to_points(&r.path),
+            cells,
+            explored: r.explored,
+            explored_count: r.explored_count,
+            stages: vec![
+                Stage {
+                    name: "inflate",
+                    time: t_inflate,
+                },
+                Stage {
+                    name: "theta_star",
+                    time: t0.elapsed() - t_inflate,
+                },
+            ],
+            detail: None,
+        })
+    }
+}
+
+/// The proposed pipeline of Algorithm 1 (planning part).
+pub struct Proposed;
+
+impl Planner for Proposed {
+    fn method(&self) -> Method {
+        Method::Proposed
+    }
+
+    fn plan(&self, pb: &Problem) -> Result<PlanOutput, PlanError> {
+        let p = &pb.params;
+        let mut stages = Vec::with_capacity(4);
+        let mut clock = Instant::now();
+        let mut lap = |name: &'static str, stages: &mut Vec<Stage>| {
+            let now = Instant::now();
+            stages.push(Stage {
+                name,
+                time: now - clock,
+            });
+            clock = now;
+        };
+        // genAStar: W_ini and the explored region M_k.
+        let s = pb.endpoint(Method::Proposed, "start", pb.start, p.d_min)?;
+        let g = pb.endpoint(Method::Proposed, "goal", pb.goal, p.d_min)?;
+        let passable = pb.passable(p.d_min);
+        let first = pb
+            .grid(&passable)
+            .astar(s, g, pb.heuristic(&pb.f_o, p.r_f))
+            .ok_or(PlanError::NoPath {
+                method: "proposed",
+                clearance: p.d_min,
+                explored: 0,
+            })?;
+        let w_ini = turning_points(&first.path, pb.map.nx);
+        lap("gen_astar", &mut stages);
+        // optRecon: LOS inside the explored region, away from obstacles.
+        let recon = ReconParams {
+            d_min: p.d_min,
+            explored_ratio: p.explored_ratio,
+            window: p.window,
+        };
+        let w_opt = opt_recon(&w_ini, &first.explored, &pb.f_o, recon);
+        lap("opt_recon", &mut stages);
+        // genCorridor: layers of eq. (6), boundary and F_u.
+        let corridor = gen_corridor(&w_opt, &pb.f_o, p.d_min, p.corridor_layers);
+        lap("gen_corridor", &mut stages);
+        // W_fin: A* inside R_s with F_u in the heuristic.
+        let fin = pb
+            .grid(&corridor.mask)
+            .astar(s, g, pb.heuristic(&corridor.f_u, corridor.f_u.clamp as f64))
+            .ok_or(PlanError::NoPath {
+                method: "proposed",
+                clearance: p.d_min,
+                explored: first.explored_count,
+            })?;
+        let sparse = prune_in_corridor(&fin.path, &corridor);
+        let cells = densify(pb.map.nx, &sparse);
+        lap("w_fin", &mut stages);
+        Ok(PlanOutput {
+            method: Method::Proposed,
+            waypoints: pb.to_points(&sparse),
+            cells,
+            explored: first.explored,
+            explored_count: first.explored_count,
+            stages,
+            detail: Some(ProposedDetail {
+                w_ini,
+                w_opt,
+                w_fin_raw: fin.path,
+                corridor,
+            }),
+        })
+    }
+}

@@ -1,0 +1,25 @@
+//! Reports for people and programs: comparison tables, JSON documents, figures (PNG via
+//! plotters) and the raw data behind them (`.npy`, CSV).
+
+pub mod npy;
+pub mod plan_report;
+pub mod plot;
+
+/// Failure to write a report file.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("{path}: drawing failed: {msg}")]
+    Draw { path: String, msg: String },
+}
+
+pub(crate) fn io_err(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
+    move |source| ReportError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}

@@ -1,0 +1,260 @@
+//! `skyguide plan`: evaluate the three planners on one world and report them as a
+//! table, a JSON document, and files (figure, `.npy` grids, waypoint CSVs).
+
+use super::{io_err, npy, plot, ReportError};
+use crate::plan::{gen_corridor, path_stats, Method, PlanError, PlanOutput, Problem};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// One method's numbers.
+#[derive(Debug, Clone, Serialize)]
+pub struct MethodReport {
+    pub name: &'static str,
+    pub path_length_m: f64,
+    pub waypoints: usize,
+    pub turning_deg: f64,
+    pub min_clearance_m: f64,
+    pub mean_clearance_m: f64,
+    pub plan_time_ms: f64,
+    /// Time of each stage, ms, in pipeline order.
+    pub stages_ms: Vec<(String, f64)>,
+    pub explored_cells: usize,
+    /// F_u along the path: half-width of the safe corridor grown around this path.
+    pub corridor_half_width_min_m: f64,
+    pub corridor_half_width_mean_m: f64,
+    /// Cells in that corridor.
+    pub corridor_cells: usize,
+}
+
+/// Result of `skyguide plan` for one world.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlanReport {
+    pub world: String,
+    pub map_cells: [usize; 2],
+    pub cell_m: f64,
+    pub obstacles: usize,
+    pub distance_field_ms: f64,
+    pub methods: Vec<MethodReport>,
+    /// Proposed pipeline sizes: W_ini, W_opt, W_fin waypoints, W_fin raw cells.
+    pub proposed_waypoints: Option<[usize; 4]>,
+}
+
+/// Run all three planners. Any planner error is returned (no partial comparison).
+pub fn run_all(problem: &Problem) -> Result<Vec<PlanOutput>, PlanError> {
+    Method::ALL
+        .iter()
+        .map(|m| m.planner().plan(problem))
+        .collect()
+}
+
+/// Evaluate plans into a report.
+pub fn evaluate(
+    world: &str,
+    obstacles: usize,
+    problem: &Problem,
+    plans: &[PlanOutput],
+) -> PlanReport {
+    let methods = plans
+        .iter()
+        .map(|out| {
+            let st = path_stats(&out.waypoints, &problem.f_o);
+            let sparse: Vec<usize> = match &out.detail {
+                Some(d) => d.w_opt.clone(),
+                None => out.cells.clone(),
+            };
+            let own;
+            let corridor = match &out.detail {
+                Some(d) => &d.corridor,
+                None => {
+                    own = gen_corridor(
+                        &sparse,
+                        &problem.f_o,
+                        problem.params.d_min,
+                        problem.params.corridor_layers,
+                    );
+                    &own
+                }
+            };
+            let widths: Vec<f64> = out
+                .cells
+                .iter()
+                .map(|&i| corridor.f_u.values.get(i).copied().unwrap_or(0.0) as f64)
+                .collect();
+            let (wmin, wmean) = min_mean(&widths);
+            MethodReport {
+                name: out.method.name(),
+                path_length_m: st.length_m,
+                waypoints: st.waypoints,
+                turning_deg: st.turning_deg,
+                min_clearance_m: st.min_clearance_m,
+                mean_clearance_m: st.mean_clearance_m,
+                plan_time_ms: out.total_time().as_secs_f64() * 1e3,
+                stages_ms: out
+                    .stages
+                    .iter()
+                    .map(|s| (s.name.to_string(), s.time.as_secs_f64() * 1e3))
+                    .collect(),
+                explored_cells: out.explored_count,
+                corridor_half_width_min_m: wmin,
+                corridor_half_width_mean_m: wmean,
+                corridor_cells: corridor.cells,
+            }
+        })
+        .collect();
+    PlanReport {
+        world: world.to_string(),
+        map_cells: [problem.map.nx, problem.map.ny],
+        cell_m: problem.map.cell,
+        obstacles,
+        distance_field_ms: problem.build_time.as_secs_f64() * 1e3,
+        methods,
+        proposed_waypoints: plans.iter().find_map(|o| {
+            o.detail.as_ref().map(|d| {
+                [
+                    d.w_ini.len(),
+                    d.w_opt.len(),
+                    o.waypoints.len(),
+                    d.w_fin_raw.len(),
+                ]
+            })
+        }),
+    }
+}
+
+fn min_mean(v: &[f64]) -> (f64, f64) {
+    if v.is_empty() {
+        return (0.0, 0.0);
+    }
+    let min = v.iter().copied().fold(f64::INFINITY, f64::min);
+    (min, v.iter().sum::<f64>() / v.len() as f64)
+}
+
+impl PlanReport {
+    /// The human-readable comparison table.
+    pub fn table(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "world {}: {}x{} cells of {} m, {} obstacles, raster + F_o {:.2} ms",
+            self.world,
+            self.map_cells[0],
+            self.map_cells[1],
+            self.cell_m,
+            self.obstacles,
+            self.distance_field_ms
+        );
+        let _ = writeln!(
+            s,
+            "{:<11} {:>9} {:>5} {:>9} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9}",
+            "method",
+            "length_m",
+            "wps",
+            "turn_deg",
+            "clr_min",
+            "clr_mean",
+            "sc_min",
+            "sc_mean",
+            "explored",
+            "time_ms"
+        );
+        for m in &self.methods {
+            let _ = writeln!(
+                s,
+                "{:<11} {:>9.1} {:>5} {:>9.1} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>9} {:>9.3}",
+                m.name,
+                m.path_length_m,
+                m.waypoints,
+                m.turning_deg,
+                m.min_clearance_m,
+                m.mean_clearance_m,
+                m.corridor_half_width_min_m,
+                m.corridor_half_width_mean_m,
+                m.explored_cells,
+                m.plan_time_ms
+            );
+        }
+        if let Some(w) = &self.proposed_waypoints {
+            let _ = writeln!(
+                s,
+                "  proposed waypoints: W_ini {}, W_opt {}, W_fin {} (A* in R_s: {} cells)",
+                w[0], w[1], w[2], w[3]
+            );
+        }
+        for m in &self.methods {
+            let stages: Vec<String> = m
+                .stages_ms
+                .iter()
+                .map(|(n, t)| format!("{n} {t:.3}"))
+                .collect();
+            let _ = writeln!(s, "  {} stages (ms): {}", m.name, stages.join(", "));
+        }
+        let _ = writeln!(s, "clr = clearance to obstacles from F_o (clamped at r_F); sc = safe-corridor half-width F_u along the path");
+        s
+    }
+}
+
+/// Write the figure and the data behind it into `dir`.
+pub fn write_files(
+    dir: &Path,
+    problem: &Problem,
+    plans: &[PlanOutput],
+) -> Result<Vec<String>, ReportError> {
+    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let (nx, ny) = (problem.map.nx, problem.map.ny);
+    let mut written = Vec::new();
+    let occ: Vec<u8> = problem.map.occupied.iter().map(|&o| u8::from(o)).collect();
+    let p = dir.join("occupancy.npy");
+    npy::write(&p, &occ, ny, nx)?;
+    written.push(p.display().to_string());
+    let p = dir.join("f_o.npy");
+    npy::write(&p, &problem.f_o.values, ny, nx)?;
+    written.push(p.display().to_string());
+    if let Some(d) = plans.iter().find_map(|o| o.detail.as_ref()) {
+        let mask: Vec<u8> = d.corridor.mask.iter().map(|&m| u8::from(m)).collect();
+        let p = dir.join("corridor.npy");
+        npy::write(&p, &mask, ny, nx)?;
+        written.push(p.display().to_string());
+        let p = dir.join("f_u.npy");
+        npy::write(&p, &d.corridor.f_u.values, ny, nx)?;
+        written.push(p.display().to_string());
+    }
+    let meta = serde_json::json!({
+        "cell_m": problem.map.cell,
+        "origin_m": [0.0, 0.0],
+        "shape": [ny, nx],
+        "layout": "row = y, column = x; cell (x, y) covers [x*cell, (x+1)*cell) x [y*cell, (y+1)*cell)",
+        "files": {"occupancy.npy": "1 = obstacle", "f_o.npy": "distance to nearest obstacle, m, clamped at r_F",
+                  "corridor.npy": "1 = inside the proposed safe corridor R_s", "f_u.npy": "distance to the corridor boundary, m"},
+        "r_f": problem.params.r_f,
+    });
+    let p = dir.join("map.json");
+    std::fs::write(&p, serde_json::to_string_pretty(&meta).unwrap_or_default())
+        .map_err(io_err(&p))?;
+    written.push(p.display().to_string());
+    for out in plans {
+        let p = dir.join(format!("waypoints_{}.csv", out.method.name()));
+        let mut s = String::from("x,y\n");
+        for w in &out.waypoints {
+            let _ = writeln!(s, "{},{}", w[0], w[1]);
+        }
+        std::fs::write(&p, s).map_err(io_err(&p))?;
+        written.push(p.display().to_string());
+        if let Some(d) = &out.detail {
+            for (name, cells) in [("w_ini", &d.w_ini), ("w_opt", &d.w_opt)] {
+                let p = dir.join(format!("waypoints_proposed_{name}.csv"));
+                let mut s = String::from("x,y\n");
+                for &c in cells {
+                    let w = problem.map.center(problem.map.cell_at(c));
+                    let _ = writeln!(s, "{},{}", w[0], w[1]);
+                }
+                std::fs::write(&p, s).map_err(io_err(&p))?;
+                written.push(p.display().to_string());
+            }
+        }
+    }
+    let p = dir.join("plan.png");
+    plot::plan_figure(&p, problem, plans)?;
+    written.push(p.display().to_string());
+    Ok(written)
+}

@@ -1,0 +1,162 @@
+//! PNG figures drawn with plotters (bitmap backend, text via ab_glyph and a system TTF).
+
+use super::ReportError;
+use crate::plan::{Method, PlanOutput, Problem};
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::OnceLock;
+
+/// Font files tried, in order, for figure text.
+const FONT_PATHS: [&str; 3] = [
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+];
+
+/// Register a sans-serif font with plotters once. Figures need one for their text.
+pub fn ensure_font() -> Result<(), String> {
+    static FONT: OnceLock<Result<(), String>> = OnceLock::new();
+    FONT.get_or_init(|| {
+        let env = std::env::var("SKYGUIDE_FONT").ok();
+        let candidates = env.iter().map(String::as_str).chain(FONT_PATHS);
+        for path in candidates {
+            if let Ok(bytes) = std::fs::read(path) {
+                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+                if plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok() {
+                    return Ok(());
+                }
+            }
+        }
+        Err(format!(
+            "figures need a TrueType font: install fonts-dejavu-core or set SKYGUIDE_FONT (tried {})",
+            FONT_PATHS.join(", ")
+        ))
+    })
+    .clone()
+}
+
+pub(crate) fn draw_err(path: &Path) -> impl Fn(String) -> ReportError + '_ {
+    move |msg| ReportError::Draw {
+        path: path.display().to_string(),
+        msg,
+    }
+}
+
+/// Colour of each method's path in every figure.
+pub fn method_color(m: Method) -> RGBColor {
+    match m {
+        Method::Proposed => RGBColor(214, 39, 40),
+        Method::AStar => RGBColor(31, 119, 180),
+        Method::ThetaStar => RGBColor(44, 160, 44),
+    }
+}
+
+/// Fig. 3/5-style map: obstacles, the explored region of the first A*, the proposed
+/// safe corridor, and the three paths.
+pub fn plan_figure(path: &Path, pb: &Problem, plans: &[PlanOutput]) -> Result<(), ReportError> {
+    let e = draw_err(path);
+    ensure_font().map_err(&e)?;
+    let (w, h) = (
+        pb.map.nx as f64 * pb.map.cell,
+        pb.map.ny as f64 * pb.map.cell,
+    );
+    let px_w = 1400u32;
+    let px_h = ((px_w as f64 - 80.0) * h / w + 110.0).clamp(300.0, 1600.0) as u32;
+    let root = BitMapBackend::new(path, (px_w, px_h)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "Safe corridor and paths (proposed, A*, Theta*)",
+            ("sans-serif", 22),
+        )
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(45)
+        .build_cartesian_2d(0.0..w, 0.0..h)
+        .map_err(|x| e(x.to_string()))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .draw()
+        .map_err(|x| e(x.to_string()))?;
+    let cell = pb.map.cell;
+    let rect = |i: usize, color: RGBColor| {
+        let (x, y) = pb.map.cell_at(i);
+        let (x0, y0) = (x as f64 * cell, y as f64 * cell);
+        Rectangle::new([(x0, y0), (x0 + cell, y0 + cell)], color.filled())
+    };
+    if let Some(first) = plans.iter().find(|p| p.method == Method::Proposed) {
+        let explored = RGBColor(205, 225, 245);
+        chart
+            .draw_series(
+                first
+                    .explored
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, &e)| e)
+                    .map(|(i, _)| rect(i, explored)),
+            )
+            .map_err(|x| e(x.to_string()))?
+            .label("explored by genAStar")
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], explored.filled()));
+        if let Some(d) = &first.detail {
+            let sc = RGBColor(190, 235, 190);
+            chart
+                .draw_series(
+                    d.corridor
+                        .mask
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, &m)| m)
+                        .map(|(i, _)| rect(i, sc)),
+                )
+                .map_err(|x| e(x.to_string()))?
+                .label("safe corridor R_s")
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], sc.filled()));
+        }
+    }
+    let obstacle = RGBColor(60, 60, 60);
+    chart
+        .draw_series(
+            pb.map
+                .occupied
+                .iter()
+                .enumerate()
+                .filter(|(_, &o)| o)
+                .map(|(i, _)| rect(i, obstacle)),
+        )
+        .map_err(|x| e(x.to_string()))?
+        .label("obstacles")
+        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], obstacle.filled()));
+    for out in plans {
+        let color = method_color(out.method);
+        chart
+            .draw_series(LineSeries::new(
+                out.waypoints.iter().map(|p| (p[0], p[1])),
+                color.stroke_width(2),
+            ))
+            .map_err(|x| e(x.to_string()))?
+            .label(out.method.name())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
+            });
+    }
+    chart
+        .draw_series(
+            [pb.start, pb.goal]
+                .iter()
+                .map(|p| Circle::new((p[0], p[1]), 5, BLACK.filled())),
+        )
+        .map_err(|x| e(x.to_string()))?;
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(|x| e(x.to_string()))?;
+    root.present().map_err(|x| e(x.to_string()))?;
+    Ok(())
+}

@@ -1,0 +1,277 @@
+//! The world file schema: plain serde types exactly as written in a `.ron` file.
+//!
+//! Every struct denies unknown fields so that a typo is an error, not a silent default.
+//! Units are SI (metres, seconds, kilograms, radians). See `worlds/README.md`.
+
+use serde::{Deserialize, Serialize};
+
+/// The whole scenario as written in the file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename = "World")]
+pub struct WorldSpec {
+    /// Short name used in output file names.
+    pub name: String,
+    pub map: MapSpec,
+    #[serde(default)]
+    pub obstacles: ObstaclesSpec,
+    pub mission: MissionSpec,
+    pub planner: PlannerSpec,
+    pub formation: FormationSpec,
+    #[serde(default)]
+    pub vehicles: VehiclesSpec,
+    #[serde(default)]
+    pub sensors: SensorSpec,
+    #[serde(default)]
+    pub sim: SimSpec,
+}
+
+/// Extent of the rectangular map `[0, size.0] × [0, size.1]` and its raster cell size.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapSpec {
+    pub size: (f64, f64),
+    #[serde(default = "one")]
+    pub cell: f64,
+}
+
+/// Obstacles: explicit shapes plus an optional seeded random forest.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstaclesSpec {
+    #[serde(default)]
+    pub cylinders: Vec<CylinderSpec>,
+    #[serde(default)]
+    pub boxes: Vec<BoxSpec>,
+    #[serde(default)]
+    pub random: Option<RandomForestSpec>,
+}
+
+/// A vertical cylinder standing on the ground (a tree trunk, a pole).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderSpec {
+    pub x: f64,
+    pub y: f64,
+    pub radius: f64,
+    #[serde(default = "default_height")]
+    pub height: f64,
+}
+
+/// An upright box standing on the ground (a building, a wall), rotated by `yaw` about z.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxSpec {
+    pub x: f64,
+    pub y: f64,
+    pub half_x: f64,
+    pub half_y: f64,
+    #[serde(default)]
+    pub yaw: f64,
+    #[serde(default = "default_height")]
+    pub height: f64,
+}
+
+/// Seeded random cylinders, uniformly placed, none within `keep_clear` of start or goal.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomForestSpec {
+    pub seed: u64,
+    pub count: usize,
+    /// Radius range `(min, max)`, drawn uniformly.
+    pub radius: (f64, f64),
+    /// Height range `(min, max)`, drawn uniformly.
+    #[serde(default = "default_height_range")]
+    pub height: (f64, f64),
+    /// No obstacle surface comes closer than this to the start or the goal.
+    pub keep_clear: f64,
+}
+
+/// Where the formation centre starts and where it must go.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MissionSpec {
+    pub start: (f64, f64),
+    pub goal: (f64, f64),
+    /// Flight altitude of the UAV formation above the ground.
+    pub altitude: f64,
+    /// The mission counts as done when the formation centre is this close to the goal.
+    #[serde(default = "default_goal_tolerance")]
+    pub goal_tolerance: f64,
+}
+
+/// Planner parameters of Sections III-B/III-C.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlannerSpec {
+    /// Weight k of the distance-field term in the A* heuristic.
+    pub k: f64,
+    /// Exponent q of the distance-field term in the A* heuristic.
+    pub q: f64,
+    /// Distance threshold r_F: F_o is clamped here.
+    pub r_f: f64,
+    /// Minimum safe distance d_min of the formation centre to any obstacle.
+    pub d_min: f64,
+    /// Explored ratio above which a waypoint's segment is reconnected by LOS.
+    pub explored_ratio: f64,
+    /// Half-size (cells) of the square window in which the explored ratio is measured.
+    pub window: usize,
+    /// Number n of corridor layers of eq. (6).
+    pub corridor_layers: usize,
+    /// Obstacle inflation (m) for the Theta* baseline.
+    pub theta_inflation: f64,
+    pub v_max: f64,
+    pub a_max: f64,
+    pub j_max: f64,
+    pub s_max: f64,
+    /// Shrink constant c < 1 of the formation plan F_r = c·d_min/r_max.
+    pub c: f64,
+    /// Global sampling constant s of the gradient sampling density.
+    #[serde(default = "one")]
+    pub sampling_s: f64,
+}
+
+/// The UAV formation: followers on a regular polygon around a virtual leader.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FormationSpec {
+    /// Number of follower UAVs (the virtual leader is extra).
+    pub followers: usize,
+    /// Radius r_max of the formation's enclosing circle at full size.
+    pub r_max: f64,
+    /// Optional edge list over nodes 0 = leader, 1..=followers; default: a minimally rigid set.
+    #[serde(default)]
+    pub edges: Option<Vec<(usize, usize)>>,
+    /// UAVs must never be planned closer than this to each other.
+    #[serde(default = "default_safety_distance")]
+    pub safety_distance: f64,
+}
+
+/// Vehicle parameters (defaults: a 1.5 kg quadrotor and a small rover).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehiclesSpec {
+    #[serde(default)]
+    pub uav: UavSpec,
+    #[serde(default)]
+    pub ugv: UgvSpec,
+}
+
+/// Quadrotor model of eqs. (1)-(2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct UavSpec {
+    pub mass: f64,
+    /// Principal inertia (I_x, I_y, I_z), kg·m².
+    pub inertia: (f64, f64, f64),
+    /// Rotor arm length (centre to rotor), X layout.
+    pub arm: f64,
+    /// Maximum thrust of one rotor (N).
+    pub rotor_thrust_max: f64,
+    /// Rotor drag torque per newton of thrust (m).
+    pub drag_coefficient: f64,
+    /// First-order motor time constant (s).
+    pub motor_tau: f64,
+    /// Rotor + propeller inertia J_0 (kg·m²) for the gyroscopic term of eq. (2).
+    pub rotor_inertia: f64,
+    /// Body collision radius (m).
+    pub radius: f64,
+}
+
+impl Default for UavSpec {
+    fn default() -> Self {
+        Self {
+            mass: 1.5,
+            inertia: (0.029, 0.029, 0.055),
+            arm: 0.23,
+            rotor_thrust_max: 9.0,
+            drag_coefficient: 0.016,
+            motor_tau: 0.02,
+            rotor_inertia: 6.0e-5,
+            radius: 0.3,
+        }
+    }
+}
+
+/// The ground vehicle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct UgvSpec {
+    pub mass: f64,
+    pub length: f64,
+    pub width: f64,
+    pub max_speed: f64,
+    pub max_steer: f64,
+}
+
+impl Default for UgvSpec {
+    fn default() -> Self {
+        Self {
+            mass: 20.0,
+            length: 1.0,
+            width: 0.6,
+            max_speed: 5.0,
+            max_steer: 0.6,
+        }
+    }
+}
+
+/// Position sensor interference p_M = p_0 + N(0, σ_s²) + R(t), R(t) = β·R(t−1) + ε_t.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorSpec {
+    pub sigma_s: f64,
+    /// Variance σ_ε² of the perturbation innovation ε_t.
+    pub sigma_eps2: f64,
+    pub beta: f64,
+}
+
+impl Default for SensorSpec {
+    fn default() -> Self {
+        Self {
+            sigma_s: 0.2,
+            sigma_eps2: 0.1,
+            beta: 0.6,
+        }
+    }
+}
+
+/// Simulation rates, seed and limits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimSpec {
+    pub physics_hz: u32,
+    pub control_hz: u32,
+    pub sensor_hz: u32,
+    pub log_hz: u32,
+    pub seed: u64,
+    pub time_limit: f64,
+}
+
+impl Default for SimSpec {
+    fn default() -> Self {
+        Self {
+            physics_hz: 500,
+            control_hz: 50,
+            sensor_hz: 50,
+            log_hz: 25,
+            seed: 1,
+            time_limit: 600.0,
+        }
+    }
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn default_height() -> f64 {
+    15.0
+}
+fn default_height_range() -> (f64, f64) {
+    (8.0, 20.0)
+}
+fn default_goal_tolerance() -> f64 {
+    2.0
+}
+fn default_safety_distance() -> f64 {
+    1.5
+}

@@ -1,0 +1,346 @@
+//! Validation of a [`WorldSpec`] into a [`World`]: ranges, finiteness, feasibility of the
+//! start and goal, and the drawing of the seeded random forest.
+
+use super::{Obstacle, World, WorldError, WorldSpec};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::path::Path;
+
+/// Collects the first problem found, with the line of the offending field.
+struct Checker<'a> {
+    path: &'a Path,
+    src: &'a str,
+}
+
+impl Checker<'_> {
+    fn fail(&self, field: &str, msg: impl Into<String>) -> WorldError {
+        WorldError::Invalid {
+            path: self.path.to_path_buf(),
+            line: locate(self.src, field),
+            field: field.to_string(),
+            msg: msg.into(),
+        }
+    }
+
+    fn positive(&self, field: &str, v: f64) -> Result<(), WorldError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(self.fail(field, format!("expected a finite number > 0, got {v}")))
+        }
+    }
+
+    fn non_negative(&self, field: &str, v: f64) -> Result<(), WorldError> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(())
+        } else {
+            Err(self.fail(field, format!("expected a finite number >= 0, got {v}")))
+        }
+    }
+
+    fn finite(&self, field: &str, v: f64) -> Result<(), WorldError> {
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(self.fail(field, format!("expected a finite number, got {v}")))
+        }
+    }
+
+    fn within(&self, field: &str, v: f64, lo: f64, hi: f64) -> Result<(), WorldError> {
+        if v.is_finite() && v >= lo && v <= hi {
+            Ok(())
+        } else {
+            Err(self.fail(field, format!("expected a number in [{lo}, {hi}], got {v}")))
+        }
+    }
+
+    fn inside_map(&self, field: &str, p: (f64, f64), size: (f64, f64)) -> Result<(), WorldError> {
+        self.finite(field, p.0)?;
+        self.finite(field, p.1)?;
+        if p.0 < 0.0 || p.1 < 0.0 || p.0 > size.0 || p.1 > size.1 {
+            return Err(self.fail(
+                field,
+                format!(
+                    "({}, {}) is outside the map [0, {}] x [0, {}]",
+                    p.0, p.1, size.0, size.1
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Line (1-based) of the field named by a dotted path such as `planner.k`: each
+/// component is searched as `name:` after the previous one. Falls back to line 1.
+pub(crate) fn locate(src: &str, dotted: &str) -> usize {
+    let mut pos = 0usize;
+    for part in dotted.split('.') {
+        let name = part.split('[').next().unwrap_or(part);
+        let mut found = None;
+        let mut from = pos;
+        while let Some(off) = src.get(from..).and_then(|s| s.find(name)) {
+            let at = from + off;
+            let before_ok = at == 0
+                || !src[..at]
+                    .chars()
+                    .next_back()
+                    .is_some_and(|c| c.is_alphanumeric() || c == '_');
+            let after = src[at + name.len()..].trim_start();
+            if before_ok && after.starts_with(':') {
+                found = Some(at);
+                break;
+            }
+            from = at + name.len();
+        }
+        match found {
+            Some(at) => pos = at,
+            None => break,
+        }
+    }
+    src[..pos.min(src.len())].matches('\n').count() + 1
+}
+
+pub(super) fn validate(spec: WorldSpec, path: &Path, src: &str) -> Result<World, WorldError> {
+    let ck = Checker { path, src };
+    let m = &spec.map;
+    ck.positive("map.size", m.size.0)?;
+    ck.positive("map.size", m.size.1)?;
+    ck.positive("map.cell", m.cell)?;
+    let cells = (m.size.0 / m.cell).ceil() * (m.size.1 / m.cell).ceil();
+    if cells > 64.0e6 {
+        return Err(ck.fail(
+            "map.cell",
+            format!("map would have {cells} cells (limit 64e6)"),
+        ));
+    }
+    if m.size.0 < 2.0 * m.cell || m.size.1 < 2.0 * m.cell {
+        return Err(ck.fail(
+            "map.size",
+            "the map must be at least two cells wide and high",
+        ));
+    }
+
+    let mi = &spec.mission;
+    ck.inside_map("mission.start", mi.start, m.size)?;
+    ck.inside_map("mission.goal", mi.goal, m.size)?;
+    ck.positive("mission.altitude", mi.altitude)?;
+    ck.positive("mission.goal_tolerance", mi.goal_tolerance)?;
+
+    let p = &spec.planner;
+    ck.non_negative("planner.k", p.k)?;
+    ck.positive("planner.q", p.q)?;
+    ck.positive("planner.r_f", p.r_f)?;
+    ck.non_negative("planner.d_min", p.d_min)?;
+    if p.d_min >= p.r_f {
+        return Err(ck.fail(
+            "planner.d_min",
+            format!("d_min ({}) must be below r_f ({})", p.d_min, p.r_f),
+        ));
+    }
+    ck.within("planner.explored_ratio", p.explored_ratio, 0.0, 1.0)?;
+    if p.window == 0 || p.window > 1000 {
+        return Err(ck.fail(
+            "planner.window",
+            format!("expected 1..=1000 cells, got {}", p.window),
+        ));
+    }
+    if p.corridor_layers == 0 || p.corridor_layers > 10_000 {
+        return Err(ck.fail(
+            "planner.corridor_layers",
+            format!("expected 1..=10000, got {}", p.corridor_layers),
+        ));
+    }
+    ck.non_negative("planner.theta_inflation", p.theta_inflation)?;
+    ck.positive("planner.v_max", p.v_max)?;
+    ck.positive("planner.a_max", p.a_max)?;
+    ck.positive("planner.j_max", p.j_max)?;
+    ck.positive("planner.s_max", p.s_max)?;
+    if !(p.c.is_finite() && p.c > 0.0 && p.c <= 1.0) {
+        return Err(ck.fail("planner.c", format!("expected 0 < c <= 1, got {}", p.c)));
+    }
+    ck.positive("planner.sampling_s", p.sampling_s)?;
+
+    let f = &spec.formation;
+    if f.followers < 2 {
+        return Err(ck.fail(
+            "formation.followers",
+            format!(
+                "expected at least 2 followers (3 UAV nodes with the virtual leader), got {}",
+                f.followers
+            ),
+        ));
+    }
+    if f.followers > 64 {
+        return Err(ck.fail(
+            "formation.followers",
+            format!("at most 64 followers, got {}", f.followers),
+        ));
+    }
+    ck.positive("formation.r_max", f.r_max)?;
+    ck.positive("formation.safety_distance", f.safety_distance)?;
+    if let Some(edges) = &f.edges {
+        for &(a, b) in edges {
+            if a > f.followers || b > f.followers || a == b {
+                return Err(ck.fail(
+                    "formation.edges",
+                    format!(
+                        "edge ({a}, {b}) must join two different nodes in 0..={}",
+                        f.followers
+                    ),
+                ));
+            }
+        }
+    }
+
+    let u = &spec.vehicles.uav;
+    ck.positive("vehicles.uav.mass", u.mass)?;
+    ck.positive("vehicles.uav.inertia", u.inertia.0)?;
+    ck.positive("vehicles.uav.inertia", u.inertia.1)?;
+    ck.positive("vehicles.uav.inertia", u.inertia.2)?;
+    ck.positive("vehicles.uav.arm", u.arm)?;
+    ck.positive("vehicles.uav.rotor_thrust_max", u.rotor_thrust_max)?;
+    if 4.0 * u.rotor_thrust_max <= u.mass * 9.81 {
+        return Err(ck.fail(
+            "vehicles.uav.rotor_thrust_max",
+            "four rotors cannot lift the UAV's weight",
+        ));
+    }
+    ck.non_negative("vehicles.uav.drag_coefficient", u.drag_coefficient)?;
+    ck.positive("vehicles.uav.motor_tau", u.motor_tau)?;
+    ck.non_negative("vehicles.uav.rotor_inertia", u.rotor_inertia)?;
+    ck.positive("vehicles.uav.radius", u.radius)?;
+    let g = &spec.vehicles.ugv;
+    ck.positive("vehicles.ugv.mass", g.mass)?;
+    ck.positive("vehicles.ugv.length", g.length)?;
+    ck.positive("vehicles.ugv.width", g.width)?;
+    ck.positive("vehicles.ugv.max_speed", g.max_speed)?;
+    ck.positive("vehicles.ugv.max_steer", g.max_steer)?;
+
+    let s = &spec.sensors;
+    ck.non_negative("sensors.sigma_s", s.sigma_s)?;
+    ck.non_negative("sensors.sigma_eps2", s.sigma_eps2)?;
+    ck.within("sensors.beta", s.beta, 0.0, 0.999_999)?;
+
+    let sim = &spec.sim;
+    if sim.physics_hz < 100 || sim.physics_hz > 20_000 {
+        return Err(ck.fail(
+            "sim.physics_hz",
+            format!("expected 100..=20000 Hz, got {}", sim.physics_hz),
+        ));
+    }
+    for (field, hz) in [
+        ("sim.control_hz", sim.control_hz),
+        ("sim.sensor_hz", sim.sensor_hz),
+        ("sim.log_hz", sim.log_hz),
+    ] {
+        if hz == 0 || !sim.physics_hz.is_multiple_of(hz) {
+            return Err(ck.fail(
+                field,
+                format!(
+                    "expected a divisor of physics_hz ({}), got {hz}",
+                    sim.physics_hz
+                ),
+            ));
+        }
+    }
+    ck.positive("sim.time_limit", sim.time_limit)?;
+
+    let mut obstacles = Vec::new();
+    for (i, c) in spec.obstacles.cylinders.iter().enumerate() {
+        let field = format!("obstacles.cylinders[{i}]");
+        ck.finite(&field, c.x)?;
+        ck.finite(&field, c.y)?;
+        ck.positive(&field, c.radius)?;
+        ck.positive(&field, c.height)?;
+        obstacles.push(Obstacle::Cylinder {
+            center: [c.x, c.y],
+            radius: c.radius,
+            height: c.height,
+        });
+    }
+    for (i, b) in spec.obstacles.boxes.iter().enumerate() {
+        let field = format!("obstacles.boxes[{i}]");
+        ck.finite(&field, b.x)?;
+        ck.finite(&field, b.y)?;
+        ck.positive(&field, b.half_x)?;
+        ck.positive(&field, b.half_y)?;
+        ck.finite(&field, b.yaw)?;
+        ck.positive(&field, b.height)?;
+        obstacles.push(Obstacle::Box {
+            center: [b.x, b.y],
+            half: [b.half_x, b.half_y],
+            yaw: b.yaw,
+            height: b.height,
+        });
+    }
+    if let Some(r) = &spec.obstacles.random {
+        ck.positive("obstacles.random.radius", r.radius.0)?;
+        ck.positive("obstacles.random.radius", r.radius.1)?;
+        ck.positive("obstacles.random.height", r.height.0)?;
+        ck.positive("obstacles.random.height", r.height.1)?;
+        ck.non_negative("obstacles.random.keep_clear", r.keep_clear)?;
+        if r.radius.0 > r.radius.1 || r.height.0 > r.height.1 {
+            return Err(ck.fail(
+                "obstacles.random",
+                "ranges must be written (min, max) with min <= max",
+            ));
+        }
+        if r.count > 1_000_000 {
+            return Err(ck.fail(
+                "obstacles.random.count",
+                format!("at most 1e6 obstacles, got {}", r.count),
+            ));
+        }
+        obstacles.extend(random_forest(r, m.size, [mi.start, mi.goal]));
+    }
+    for (field, pt) in [("mission.start", mi.start), ("mission.goal", mi.goal)] {
+        if let Some(o) = obstacles
+            .iter()
+            .find(|o| o.signed_distance([pt.0, pt.1]) <= 0.0)
+        {
+            let c = o.center();
+            return Err(ck.fail(
+                field,
+                format!(
+                    "({}, {}) lies inside the obstacle at ({:.2}, {:.2})",
+                    pt.0, pt.1, c[0], c[1]
+                ),
+            ));
+        }
+    }
+    Ok(World {
+        source: path.to_path_buf(),
+        spec,
+        obstacles,
+    })
+}
+
+/// Draw the seeded random forest: uniform positions and sizes, rejection around
+/// start and goal. Deterministic for a given spec.
+pub fn random_forest(
+    r: &super::RandomForestSpec,
+    size: (f64, f64),
+    keep: [(f64, f64); 2],
+) -> Vec<Obstacle> {
+    let mut rng = ChaCha8Rng::seed_from_u64(r.seed);
+    let mut out = Vec::with_capacity(r.count);
+    let mut attempts = 0usize;
+    while out.len() < r.count && attempts < r.count.saturating_mul(100).max(100) {
+        attempts += 1;
+        let x = rng.random_range(0.0..=size.0);
+        let y = rng.random_range(0.0..=size.1);
+        let radius = rng.random_range(r.radius.0..=r.radius.1);
+        let height = rng.random_range(r.height.0..=r.height.1);
+        let clear = keep
+            .iter()
+            .all(|k| (x - k.0).hypot(y - k.1) - radius >= r.keep_clear);
+        if clear {
+            out.push(Obstacle::Cylinder {
+                center: [x, y],
+                radius,
+                height,
+            });
+        }
+    }
+    out
+}

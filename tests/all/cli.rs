@@ -1,0 +1,94 @@
+//! The command line as a user runs it: exit statuses, JSON on stdout, written files.
+
+use std::process::Command;
+
+fn skyguide(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_skyguide"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run skyguide")
+}
+
+#[test]
+fn plan_json_is_one_document_with_three_methods() {
+    let out = skyguide(&["plan", "forest.ron", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    let methods = v["methods"].as_array().unwrap();
+    let names: Vec<&str> = methods
+        .iter()
+        .map(|m| m["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["proposed", "astar", "theta_star"]);
+    for m in methods {
+        for key in [
+            "path_length_m",
+            "min_clearance_m",
+            "mean_clearance_m",
+            "turning_deg",
+            "plan_time_ms",
+            "waypoints",
+        ] {
+            assert!(m[key].is_number(), "{key} in {m}");
+        }
+    }
+    assert!(methods[0]["corridor_half_width_min_m"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn bad_world_exits_2_naming_file_line_and_field() {
+    let dir = std::env::temp_dir().join(format!("skyguide-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = std::fs::read_to_string(super::world_path("forest.ron"))
+        .unwrap()
+        .replace("c: 0.9,", "c: 2.0,");
+    let path = dir.join("bad.ron");
+    std::fs::write(&path, &src).unwrap();
+    let line = src.lines().position(|l| l.contains("c: 2.0,")).unwrap() + 1;
+    let out = skyguide(&["plan", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(&format!("bad.ron:{line}")) && err.contains("planner.c"),
+        "{err}"
+    );
+    let out = skyguide(&["plan", "does_not_exist.ron"]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = skyguide(&["plan", "forest.ron", "--bogus-flag"]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn unreachable_goal_exits_1_with_no_path() {
+    let out = skyguide(&["plan", "unreachable.ron"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no path"));
+}
+
+#[test]
+fn plan_out_writes_figure_and_data() {
+    let dir = std::env::temp_dir().join(format!("skyguide-out-{}", std::process::id()));
+    let out = skyguide(&["plan", "narrow_gap.ron", "--out", dir.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let png = std::fs::read(dir.join("plan.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let npy = std::fs::read(dir.join("f_o.npy")).unwrap();
+    assert_eq!(&npy[..6], b"\x93NUMPY");
+    let header = String::from_utf8_lossy(&npy[10..128]);
+    assert!(header.contains("'shape': (200, 400)"), "{header}");
+    let meta: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("map.json")).unwrap()).unwrap();
+    assert_eq!(meta["cell_m"], 0.5);
+    let csv = std::fs::read_to_string(dir.join("waypoints_proposed.csv")).unwrap();
+    assert!(csv.starts_with("x,y\n10,30\n"), "{csv}");
+    assert!(csv.trim_end().ends_with("190,70"), "{csv}");
+}

@@ -1,0 +1,414 @@
+//! Control laws without physics: rigidity, RGC convergence at the proven rate, the
+//! Table II scenarios, APF on the same scenarios, degenerate starts, flight control
+//! allocation and the UGV guidance.
+
+use nalgebra::{UnitQuaternion, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use skyguide_controllers::apf::{Apf, ApfGains};
+use skyguide_controllers::flight::{
+    FlightCommand, FlightController, FlightGains, QuadParams, QuadState, GRAVITY,
+};
+use skyguide_controllers::graph::{default_edges, rigidity_rank, Formation};
+use skyguide_controllers::kinematic::{run, Scenario};
+use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
+use skyguide_controllers::ugv::{trilaterate, UgvGains, UgvGuidance};
+use skyguide_controllers::{ControlError, FormationRef, V2};
+
+fn perturbed_slots(f: &Formation, amp: f64, seed: u64) -> Vec<V2> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    f.slots[1..]
+        .iter()
+        .map(|s| {
+            [
+                s[0] + rng.random_range(-amp..amp),
+                s[1] + rng.random_range(-amp..amp),
+            ]
+        })
+        .collect()
+}
+
+#[test]
+fn rigidity_rank_matches_theory() {
+    // Triangle: 3 nodes, 3 edges, rank 2·3 − 3.
+    let tri = [[0.0, 0.0], [1.0, 0.0], [0.3, 0.9]];
+    assert_eq!(rigidity_rank(&tri, &[(0, 1), (1, 2), (0, 2)]), 3);
+    // Pentagon + leader: default edges give 2·6 − 3 = 9.
+    let f = Formation::regular_polygon(5, 8.0).unwrap();
+    assert_eq!(f.edges.len(), 9);
+    assert_eq!(rigidity_rank(&f.slots, &f.edges), 9);
+    // Random frames with the default edge set are generically rigid.
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    for n in 3..12 {
+        let p: Vec<V2> = (0..n)
+            .map(|_| [rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0)])
+            .collect();
+        let e = default_edges(n).unwrap();
+        assert_eq!(rigidity_rank(&p, &e), 2 * n - 3, "n = {n}");
+    }
+    // A square with one diagonal missing its second one but carrying a repeated-rank edge.
+    let sq = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    assert_eq!(
+        rigidity_rank(&sq, &[(0, 1), (1, 2), (2, 3), (3, 0)]),
+        4,
+        "a square flexes"
+    );
+}
+
+#[test]
+fn non_rigid_or_redundant_edge_lists_are_rejected() {
+    let f = Formation::regular_polygon(4, 5.0).unwrap();
+    // 5 nodes need 7 edges. Ring of 4 + 3 spokes, minus a spoke, plus a duplicate-rank edge.
+    let too_few = vec![(0, 1), (0, 2), (1, 2), (2, 3), (3, 4), (4, 1)];
+    assert!(matches!(
+        Formation::new(f.slots.clone(), too_few),
+        Err(ControlError::WrongEdgeCount { .. })
+    ));
+    // Right count, but node 4 hangs on one edge while the triangle 0-1-2 has a redundant one.
+    let flexible = vec![(0, 1), (0, 2), (1, 2), (0, 3), (1, 3), (2, 3), (3, 4)];
+    assert!(matches!(
+        Formation::new(f.slots.clone(), flexible),
+        Err(ControlError::NotRigid { .. })
+    ));
+    assert!(matches!(
+        Formation::new(
+            f.slots.clone(),
+            vec![(0, 1), (1, 0), (1, 2), (2, 3), (3, 4), (4, 1), (0, 2)]
+        ),
+        Err(ControlError::DuplicateEdge(..))
+    ));
+    assert!(matches!(
+        Formation::new(f.slots, vec![(0, 9)]),
+        Err(ControlError::BadEdge(..))
+    ));
+}
+
+#[test]
+fn rgc_converges_exponentially_at_the_proven_rate() {
+    let f = Formation::regular_polygon(5, 8.0).unwrap();
+    let k_v = 0.05;
+    let gains = RgcGains {
+        k_v,
+        k_heading: 0.0,
+        u_max: 1e3,
+    };
+    let mut rgc = Rgc::new(f.clone(), gains, RgcForm::Pseudoinverse).unwrap();
+    let init = perturbed_slots(&f, 1.0, 3);
+    let reference = FormationRef {
+        scale: 1.0,
+        ..Default::default()
+    };
+    let (dt, steps) = (0.001, 8000);
+    let mut p = init.clone();
+    let mut u = vec![[0.0; 2]; p.len()];
+    let mut v = Vec::new();
+    for _ in 0..steps {
+        let mut nodes = vec![reference.leader];
+        nodes.extend_from_slice(&p);
+        v.push(rgc.lyapunov(&nodes, 1.0));
+        rgc.control(&p, &reference, &mut u).unwrap();
+        for (pi, ui) in p.iter_mut().zip(&u) {
+            pi[0] += ui[0] * dt;
+            pi[1] += ui[1] * dt;
+        }
+    }
+    assert!(v[0] > 1.0, "starts far from the formation: V(0) = {}", v[0]);
+    assert!(
+        v.windows(2).all(|w| w[1] <= w[0] * (1.0 + 1e-12)),
+        "V(t) never increases"
+    );
+    // Measured rate over t in [1, 6] s against 4·k_v.
+    let (i1, i2) = (1000, 6000);
+    let rate = (v[i1] / v[i2]).ln() / ((i2 - i1) as f64 * dt);
+    assert!(
+        (rate - 4.0 * k_v).abs() < 0.05 * 4.0 * k_v,
+        "rate {rate} vs 4k_v = {}",
+        4.0 * k_v
+    );
+}
+
+#[test]
+fn distributed_form_converges_too() {
+    let f = Formation::regular_polygon(5, 4.0).unwrap();
+    let mut rgc = Rgc::new(
+        f.clone(),
+        RgcGains {
+            k_v: 0.03,
+            k_heading: 0.0,
+            u_max: 10.0,
+        },
+        RgcForm::Distributed,
+    )
+    .unwrap();
+    let init = perturbed_slots(&f, 0.8, 11);
+    let tr = run(
+        &mut rgc,
+        &f,
+        &init,
+        |_| FormationRef {
+            scale: 1.0,
+            ..Default::default()
+        },
+        0.02,
+        3000,
+        true,
+    )
+    .unwrap();
+    let last = *tr.max_distance_error.last().unwrap();
+    assert!(tr.max_distance_error[0] > 0.3, "starts perturbed");
+    assert!(last < 1e-3, "distance error after 60 s: {last}");
+}
+
+#[test]
+fn table_ii_scenarios_hold_the_formation_after_acquisition() {
+    for n in [3, 5, 7] {
+        let f = Formation::regular_polygon(n, 2.0).unwrap();
+        for sc in Scenario::ALL {
+            let init = perturbed_slots(&f, 0.3, n as u64);
+            let mut rgc = Rgc::new(f.clone(), RgcGains::default(), RgcForm::Pseudoinverse).unwrap();
+            let tr = run(&mut rgc, &f, &init, |t| sc.reference(t), 0.02, 5000, true).unwrap();
+            let after: f64 = tr.max_distance_error[500..]
+                .iter()
+                .copied()
+                .fold(0.0, f64::max);
+            assert!(
+                after < 0.02,
+                "RGC {} n={n}: distance error {after} after 10 s",
+                sc.name()
+            );
+            let mut apf = Apf::new(f.clone(), ApfGains::default()).unwrap();
+            let ta = run(&mut apf, &f, &init, |t| sc.reference(t), 0.02, 5000, true).unwrap();
+            let after_apf: f64 = ta.max_distance_error[500..]
+                .iter()
+                .copied()
+                .fold(0.0, f64::max);
+            // APF keeps a larger error: its inter-UAV repulsion (range 2 m) pushes against
+            // slots that are closer than that in the shrunk phases of DF/DFM.
+            assert!(
+                after_apf.is_finite() && after_apf < 0.5,
+                "APF {} n={n}: {after_apf}",
+                sc.name()
+            );
+        }
+    }
+}
+
+#[test]
+fn no_nan_when_two_agents_start_at_the_same_point() {
+    let f = Formation::regular_polygon(5, 3.0).unwrap();
+    let mut init = perturbed_slots(&f, 0.2, 5);
+    init[1] = init[0];
+    init[2] = init[0];
+    for form in [RgcForm::Pseudoinverse, RgcForm::Distributed] {
+        let mut rgc = Rgc::new(
+            f.clone(),
+            RgcGains {
+                k_v: 0.2,
+                ..Default::default()
+            },
+            form,
+        )
+        .unwrap();
+        let mut u = vec![[0.0; 2]; 5];
+        rgc.control(
+            &init,
+            &FormationRef {
+                scale: 1.0,
+                ..Default::default()
+            },
+            &mut u,
+        )
+        .unwrap();
+        assert!(u.iter().flatten().all(|x| x.is_finite()), "{form:?}: {u:?}");
+    }
+    let mut rgc = Rgc::new(f.clone(), RgcGains::default(), RgcForm::Pseudoinverse).unwrap();
+    let tr = run(
+        &mut rgc,
+        &f,
+        &init,
+        |_| FormationRef {
+            scale: 1.0,
+            ..Default::default()
+        },
+        0.02,
+        2000,
+        true,
+    )
+    .unwrap();
+    assert!(tr.final_positions.iter().flatten().all(|x| x.is_finite()));
+    assert!(
+        *tr.max_distance_error.last().unwrap() < 0.05,
+        "separated and converged: {}",
+        tr.max_distance_error.last().unwrap()
+    );
+    // And non-finite input is an error, not a NaN output.
+    let mut bad = init.clone();
+    bad[3][0] = f64::NAN;
+    let mut u = vec![[0.0; 2]; 5];
+    assert_eq!(
+        rgc.control(
+            &bad,
+            &FormationRef {
+                scale: 1.0,
+                ..Default::default()
+            },
+            &mut u
+        ),
+        Err(ControlError::NonFinite("RGC"))
+    );
+}
+
+#[test]
+fn heading_term_removes_rotation_drift() {
+    let f = Formation::regular_polygon(5, 4.0).unwrap();
+    // Start rotated by 0.4 rad about the leader: distances are already right.
+    let init: Vec<V2> = f.slots[1..]
+        .iter()
+        .map(|s| skyguide_controllers::rotate(*s, 0.4))
+        .collect();
+    let r = FormationRef {
+        scale: 1.0,
+        ..Default::default()
+    };
+    let mut with = Rgc::new(
+        f.clone(),
+        RgcGains {
+            k_heading: 0.5,
+            ..Default::default()
+        },
+        RgcForm::Pseudoinverse,
+    )
+    .unwrap();
+    let tr = run(&mut with, &f, &init, |_| r, 0.02, 1500, true).unwrap();
+    assert!(
+        *tr.max_slot_error.last().unwrap() < 0.01,
+        "rotated back: {}",
+        tr.max_slot_error.last().unwrap()
+    );
+    let mut without = Rgc::new(
+        f.clone(),
+        RgcGains {
+            k_heading: 0.0,
+            ..Default::default()
+        },
+        RgcForm::Pseudoinverse,
+    )
+    .unwrap();
+    let tr = run(&mut without, &f, &init, |_| r, 0.02, 1500, true).unwrap();
+    assert!(
+        *tr.max_slot_error.last().unwrap() > 1.0,
+        "distances alone do not fix rotation"
+    );
+}
+
+fn quad() -> FlightController {
+    FlightController::new(
+        QuadParams {
+            mass: 1.5,
+            inertia: [0.029, 0.029, 0.055],
+            arm: 0.23,
+            rotor_thrust_max: 9.0,
+            drag_coefficient: 0.016,
+        },
+        FlightGains::default(),
+    )
+}
+
+#[test]
+fn mixer_allocation_inverts_the_wrench() {
+    let fc = quad();
+    let tau = Vector3::new(0.05, -0.03, 0.01);
+    let f = fc.mixer.allocate(16.0, tau, 9.0);
+    let (t, w) = fc.mixer.wrench(f);
+    assert!((t - 16.0).abs() < 1e-9 && (w - tau).norm() < 1e-9);
+    let sat = fc.mixer.allocate(100.0, Vector3::zeros(), 9.0);
+    assert!(
+        sat.iter().all(|&x| x == 9.0),
+        "saturated at the rotor limit"
+    );
+}
+
+#[test]
+fn flight_controller_hovers_and_tilts_towards_the_command() {
+    let fc = quad();
+    let hover = QuadState {
+        position: Vector3::new(0.0, 0.0, 5.0),
+        velocity: Vector3::zeros(),
+        attitude: UnitQuaternion::identity(),
+        body_rates: Vector3::zeros(),
+    };
+    let f = fc.rotor_thrusts(
+        &hover,
+        &FlightCommand {
+            altitude: 5.0,
+            ..Default::default()
+        },
+    );
+    for fi in f {
+        assert!(
+            (fi - 1.5 * GRAVITY / 4.0).abs() < 1e-9,
+            "equal hover thrust: {f:?}"
+        );
+    }
+    // Commanding +x velocity pitches the nose down: the rear rotors (x < 0) push harder.
+    let f = fc.rotor_thrusts(
+        &hover,
+        &FlightCommand {
+            velocity: [2.0, 0.0],
+            altitude: 5.0,
+            ..Default::default()
+        },
+    );
+    let rear: f64 = fc
+        .mixer
+        .rotors
+        .iter()
+        .zip(f)
+        .filter(|(r, _)| r[0] < 0.0)
+        .map(|(_, t)| t)
+        .sum();
+    let front: f64 = fc
+        .mixer
+        .rotors
+        .iter()
+        .zip(f)
+        .filter(|(r, _)| r[0] > 0.0)
+        .map(|(_, t)| t)
+        .sum();
+    assert!(rear > front, "rear {rear} > front {front}");
+}
+
+#[test]
+fn trilateration_is_exact_without_noise_and_rejects_collinear_anchors() {
+    let anchors: [[f64; 2]; 4] = [[0.0, 0.0], [10.0, 0.0], [3.0, 8.0], [-4.0, 5.0]];
+    let p: [f64; 2] = [2.5, 3.5];
+    let ranges: Vec<f64> = anchors
+        .iter()
+        .map(|a| (a[0] - p[0]).hypot(a[1] - p[1]))
+        .collect();
+    let est = trilaterate(&anchors, &ranges).unwrap();
+    assert!((est[0] - p[0]).abs() < 1e-9 && (est[1] - p[1]).abs() < 1e-9);
+    assert!(trilaterate(&[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]], &[1.0, 1.0, 1.0]).is_none());
+}
+
+#[test]
+fn ugv_pid_drives_a_unicycle_onto_a_moving_target() {
+    let mut g = UgvGuidance::new(UgvGains::default());
+    let (mut x, mut y, mut th) = (0.0f64, -3.0f64, 0.0f64);
+    let wheelbase = 0.8;
+    let dt = 0.02;
+    let mut err = 0.0;
+    for k in 0..3000 {
+        let t = k as f64 * dt;
+        let target = [1.0 * t, 0.0];
+        let cmd = g.step([x, y], th, target, [1.0, 0.0], dt);
+        x += cmd.speed * th.cos() * dt;
+        y += cmd.speed * th.sin() * dt;
+        th += cmd.speed / wheelbase * cmd.steer.tan() * dt;
+        err = (target[0] - x).hypot(target[1] - y);
+    }
+    assert!(
+        err < 0.5,
+        "UGV within 0.5 m of the target after 60 s: {err}"
+    );
+}

@@ -1,0 +1,16 @@
+//! The integration test binary (one binary with modules links faster than many).
+
+mod cli;
+mod controllers;
+mod map;
+mod planning;
+mod world;
+
+use std::path::PathBuf;
+
+/// Path of a shipped world file.
+pub fn world_path(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("worlds")
+        .join(name)
+}

@@ -1,0 +1,289 @@
+//! Planners: the proposed pipeline against A* and Theta* on the shipped worlds, and
+//! property tests on random seeded maps.
+
+use proptest::prelude::*;
+use skyguide::map::DistanceField;
+use skyguide::plan::{bresenham, path_stats, Method, PlanError, PlanOutput, Problem};
+use skyguide::world::World;
+use std::path::Path;
+
+fn plan_all(world: &World) -> (Problem, Vec<PlanOutput>) {
+    let pb = Problem::from_world(world);
+    let plans = Method::ALL
+        .iter()
+        .map(|m| {
+            m.planner()
+                .plan(&pb)
+                .unwrap_or_else(|e| panic!("{}: {e}", m.name()))
+        })
+        .collect();
+    (pb, plans)
+}
+
+fn get(plans: &[PlanOutput], m: Method) -> &PlanOutput {
+    plans.iter().find(|p| p.method == m).unwrap()
+}
+
+/// The minimum clearance each method promises.
+fn promised(pb: &Problem, m: Method) -> f64 {
+    match m {
+        Method::ThetaStar => pb.params.theta_inflation,
+        _ => pb.params.d_min,
+    }
+}
+
+/// Every Bresenham cell between consecutive waypoints, and every dense cell.
+fn check_path(pb: &Problem, out: &PlanOutput) -> Result<(), String> {
+    let need = promised(pb, out.method) as f32;
+    let f: &DistanceField = &pb.f_o;
+    let nx = pb.map.nx;
+    let first = *out.cells.first().ok_or("empty path")?;
+    let last = *out.cells.last().ok_or("empty path")?;
+    if Some(pb.map.cell_at(first)) != pb.map.cell_of(pb.start)
+        || Some(pb.map.cell_at(last)) != pb.map.cell_of(pb.goal)
+    {
+        return Err(format!(
+            "{}: path does not join start and goal",
+            out.method.name()
+        ));
+    }
+    if out.waypoints.first() != Some(&pb.start) || out.waypoints.last() != Some(&pb.goal) {
+        return Err(format!(
+            "{}: waypoints do not start at start and end at goal",
+            out.method.name()
+        ));
+    }
+    for &c in &out.cells {
+        if pb.map.occupied[c] || f.values[c] < need {
+            return Err(format!(
+                "{}: dense cell {:?} has F_o {} < {}",
+                out.method.name(),
+                pb.map.cell_at(c),
+                f.values[c],
+                need
+            ));
+        }
+    }
+    for w in out.waypoints.windows(2) {
+        let (a, b) = (pb.map.cell_of(w[0]).unwrap(), pb.map.cell_of(w[1]).unwrap());
+        let mut bad = None;
+        bresenham(a, b, |c| {
+            let i = c.1 * nx + c.0;
+            if pb.map.occupied[i] || f.values[i] < need {
+                bad = Some(c);
+                return false;
+            }
+            true
+        });
+        if let Some(c) = bad {
+            return Err(format!(
+                "{}: segment {:?}->{:?} crosses {:?} with F_o {}",
+                out.method.name(),
+                a,
+                b,
+                c,
+                f.values[c.1 * nx + c.0]
+            ));
+        }
+    }
+    // 8-connected dense path.
+    for w in out.cells.windows(2) {
+        let (a, b) = (pb.map.cell_at(w[0]), pb.map.cell_at(w[1]));
+        if a.0.abs_diff(b.0) > 1 || a.1.abs_diff(b.1) > 1 {
+            return Err(format!(
+                "{}: dense path jumps {:?}->{:?}",
+                out.method.name(),
+                a,
+                b
+            ));
+        }
+    }
+    if let Some(d) = &out.detail {
+        if let Some(&c) = out.cells.iter().find(|&&c| !d.corridor.contains(c)) {
+            return Err(format!(
+                "W_fin cell {:?} is outside the corridor",
+                pb.map.cell_at(c)
+            ));
+        }
+        for w in d.w_opt.windows(2) {
+            let mut ok = true;
+            bresenham(pb.map.cell_at(w[0]), pb.map.cell_at(w[1]), |c| {
+                ok &= d.corridor.contains(c.1 * nx + c.0);
+                ok
+            });
+            if !ok {
+                return Err("W_opt leaves the corridor".into());
+            }
+        }
+    }
+    Ok(())
+}
+
+fn compare_on(name: &str) {
+    let w = World::load(name).unwrap();
+    let (pb, plans) = plan_all(&w);
+    for p in &plans {
+        check_path(&pb, p).unwrap();
+    }
+    let st = |m| path_stats(&get(&plans, m).waypoints, &pb.f_o);
+    let (pr, a, t) = (
+        st(Method::Proposed),
+        st(Method::AStar),
+        st(Method::ThetaStar),
+    );
+    assert!(
+        pr.length_m < a.length_m,
+        "{name}: proposed {:.1} m not shorter than A* {:.1} m",
+        pr.length_m,
+        a.length_m
+    );
+    assert!(
+        pr.min_clearance_m > t.min_clearance_m,
+        "{name}: proposed clearance {:.2} not above Theta* {:.2}",
+        pr.min_clearance_m,
+        t.min_clearance_m
+    );
+    let d = get(&plans, Method::Proposed).detail.as_ref().unwrap();
+    assert!(
+        d.w_opt.len() < d.w_ini.len(),
+        "{name}: reconnection removed waypoints"
+    );
+}
+
+#[test]
+fn forest_proposed_is_shorter_than_astar_and_safer_than_theta_star() {
+    compare_on("forest.ron");
+}
+
+#[test]
+fn paper_random_proposed_is_shorter_than_astar_and_safer_than_theta_star() {
+    compare_on("paper_random.ron");
+}
+
+#[test]
+fn narrow_gap_plans_through_the_gap() {
+    let w = World::load("narrow_gap.ron").unwrap();
+    let (pb, plans) = plan_all(&w);
+    for p in &plans {
+        check_path(&pb, p).unwrap();
+    }
+    let d = get(&plans, Method::Proposed).detail.as_ref().unwrap();
+    let cells = &get(&plans, Method::Proposed).cells;
+    let min_half_width = cells
+        .iter()
+        .map(|&c| d.corridor.f_u.values[c])
+        .fold(f32::MAX, f32::min);
+    let r_max = w.spec.formation.r_max;
+    assert!(
+        (min_half_width as f64) * w.spec.planner.c < r_max,
+        "the gap is narrower than the full formation: half-width {min_half_width}"
+    );
+}
+
+#[test]
+fn unreachable_goal_is_a_typed_error_for_every_method() {
+    let w = World::load("unreachable.ron").unwrap();
+    let pb = Problem::from_world(&w);
+    for m in Method::ALL {
+        match m.planner().plan(&pb) {
+            Err(PlanError::NoPath { .. }) => {}
+            other => panic!(
+                "{}: expected NoPath, got {:?}",
+                m.name(),
+                other.map(|p| p.waypoints.len())
+            ),
+        }
+    }
+}
+
+#[test]
+fn start_too_close_to_an_obstacle_is_a_typed_error() {
+    let src = std::fs::read_to_string(super::world_path("forest.ron")).unwrap();
+    let src = src.replace(
+        "(x: 60.0, y: 70.0, radius: 1.5",
+        "(x: 4.0, y: 50.0, radius: 1.5",
+    );
+    let w = World::from_str(&src, Path::new("close.ron")).unwrap();
+    let pb = Problem::from_world(&w);
+    assert!(matches!(
+        Method::Proposed.planner().plan(&pb),
+        Err(PlanError::TooClose { what: "start", .. })
+    ));
+}
+
+/// A small random world as RON text.
+fn random_world(seed: u64, count: usize, wall: bool) -> World {
+    let boxes = if wall {
+        "boxes: [(x: 40.0, y: 20.0, half_x: 1.0, half_y: 21.0)],"
+    } else {
+        ""
+    };
+    let src = format!(
+        "World(name: \"prop\", map: (size: (80.0, 40.0), cell: 1.0),
+          obstacles: (random: Some((seed: {seed}, count: {count}, radius: (0.5, 2.5), keep_clear: 5.0)), {boxes}),
+          mission: (start: (2.0, 20.0), goal: (78.0, 20.0), altitude: 5.0),
+          planner: (k: 1.5, q: 2.5, r_f: 8.0, d_min: 2.0, explored_ratio: 0.5, window: 3, corridor_layers: 6,
+                    theta_inflation: 2.0, v_max: 3.5, a_max: 1.0, j_max: 0.8, s_max: 0.8, c: 0.9),
+          formation: (followers: 5, r_max: 4.0))"
+    );
+    World::from_str(&src, Path::new("prop.ron")).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+    #[test]
+    fn random_maps_give_safe_paths_or_no_path(seed in 0u64..1_000_000, count in 5usize..60) {
+        let w = random_world(seed, count, false);
+        let pb = Problem::from_world(&w);
+        for m in Method::ALL {
+            match m.planner().plan(&pb) {
+                Ok(out) => prop_assert!(check_path(&pb, &out).is_ok(), "{:?}", check_path(&pb, &out)),
+                Err(PlanError::NoPath { .. }) => {}
+                Err(e) => prop_assert!(false, "{}: unexpected {e}", m.name()),
+            }
+        }
+    }
+
+    #[test]
+    fn walled_random_maps_have_no_path(seed in 0u64..1_000_000, count in 0usize..30) {
+        let w = random_world(seed, count, true);
+        let pb = Problem::from_world(&w);
+        for m in Method::ALL {
+            let no_path = matches!(m.planner().plan(&pb), Err(PlanError::NoPath { .. }));
+            prop_assert!(no_path, "{} found a path through the wall", m.name());
+        }
+    }
+}
+
+#[test]
+fn corridor_f_u_is_the_exact_distance_to_the_boundary() {
+    for name in ["forest.ron", "narrow_gap.ron"] {
+        let w = World::load(name).unwrap();
+        let pb = Problem::from_world(&w);
+        let out = Method::Proposed.planner().plan(&pb).unwrap();
+        let c = &out.detail.as_ref().unwrap().corridor;
+        let mut seed: Vec<bool> = c.mask.iter().map(|&m| !m).collect();
+        for &b in &c.boundary {
+            seed[b] = true;
+        }
+        let exact =
+            DistanceField::from_seeds(pb.map.nx, pb.map.ny, pb.map.cell, c.f_u.clamp as f64, &seed);
+        for (i, (&a, &b)) in c.f_u.values.iter().zip(&exact.values).enumerate() {
+            assert!(
+                (a - b).abs() < 1e-4,
+                "{name}: F_u at {:?}: {a} vs exact {b}",
+                pb.map.cell_at(i)
+            );
+        }
+        // The corridor is the eq. (6) layer set: every cell keeps F_o >= d_min.
+        assert!(c
+            .mask
+            .iter()
+            .zip(&pb.f_o.values)
+            .all(|(&m, &f)| !m || f as f64 >= pb.params.d_min));
+        assert!(c
+            .layer
+            .iter()
+            .all(|&l| l == u16::MAX || (l as usize) <= pb.params.corridor_layers));
+    }
+}

@@ -1,0 +1,163 @@
+//! World files: the shipped worlds load; bad input gives errors naming file, line, field.
+
+use skyguide::world::{World, WorldError};
+use std::path::Path;
+
+const SHIPPED: [&str; 4] = [
+    "forest.ron",
+    "paper_random.ron",
+    "narrow_gap.ron",
+    "unreachable.ron",
+];
+
+#[test]
+fn shipped_worlds_load_and_validate() {
+    for name in SHIPPED {
+        let w = World::load(&super::world_path(name).display().to_string())
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(!w.obstacles.is_empty(), "{name} has obstacles");
+    }
+}
+
+#[test]
+fn bare_name_is_looked_up_in_worlds() {
+    let w = World::load("forest.ron").expect("bare name resolves");
+    assert_eq!(w.name(), "forest");
+    assert!(World::load("forest").is_ok(), "the .ron suffix is optional");
+}
+
+#[test]
+fn forest_matches_the_paper_setting() {
+    let w = World::load("forest.ron").unwrap();
+    let s = &w.spec;
+    assert_eq!(s.map.size, (400.0, 200.0));
+    assert_eq!(s.mission.start, (1.0, 50.0));
+    assert_eq!(s.mission.goal, (400.0, 150.0));
+    let p = &s.planner;
+    assert_eq!(
+        (
+            p.k,
+            p.q,
+            p.v_max,
+            p.a_max,
+            p.j_max,
+            p.s_max,
+            p.theta_inflation
+        ),
+        (1.5, 2.5, 3.5, 1.0, 0.8, 0.8, 5.0)
+    );
+    assert!(w.obstacles.len() > 200, "a forest, not a clearing");
+}
+
+#[test]
+fn random_forest_is_deterministic_and_keeps_clear() {
+    let a = World::load("forest.ron").unwrap();
+    let b = World::load("forest.ron").unwrap();
+    assert_eq!(a.obstacles, b.obstacles);
+    let r = a.spec.obstacles.random.clone().unwrap();
+    for o in &a.obstacles[a.spec.obstacles.cylinders.len()..] {
+        for p in [a.spec.mission.start, a.spec.mission.goal] {
+            assert!(o.signed_distance([p.0, p.1]) >= r.keep_clear - 1e-9);
+        }
+    }
+}
+
+fn load_text(src: &str) -> Result<World, WorldError> {
+    World::from_str(src, Path::new("test.ron"))
+}
+
+fn forest_text() -> String {
+    std::fs::read_to_string(super::world_path("forest.ron")).unwrap()
+}
+
+#[test]
+fn unknown_field_names_line_and_field() {
+    let src = forest_text().replace("k: 1.5,", "k: 1.5, kk: 2.0,");
+    let err = load_text(&src).unwrap_err();
+    let line = src.lines().position(|l| l.contains("kk: 2.0")).unwrap() + 1;
+    let msg = err.to_string();
+    assert!(
+        matches!(err, WorldError::Parse { line: l, .. } if l == line),
+        "{msg}"
+    );
+    assert!(msg.contains("test.ron") && msg.contains("kk"), "{msg}");
+}
+
+#[test]
+fn syntax_error_names_line_and_column() {
+    let src = forest_text().replace("q: 2.5,", "q: 2.5,,");
+    let err = load_text(&src).unwrap_err();
+    let line = src.lines().position(|l| l.contains("q: 2.5,,")).unwrap() + 1;
+    assert!(
+        matches!(err, WorldError::Parse { line: l, .. } if l == line),
+        "{err}"
+    );
+}
+
+#[test]
+fn missing_field_is_named() {
+    let text = forest_text();
+    let src = text.replace("d_min: 3.0,", "");
+    assert_ne!(src, text);
+    let msg = load_text(&src).unwrap_err().to_string();
+    assert!(msg.contains("d_min"), "{msg}");
+}
+
+#[test]
+fn invalid_values_name_field_and_line() {
+    let cases = [
+        ("cell: 1.0", "cell: -1.0", "map.cell"),
+        (
+            "goal: (400.0, 150.0)",
+            "goal: (500.0, 150.0)",
+            "mission.goal",
+        ),
+        ("c: 0.9", "c: 1.5", "planner.c"),
+        ("followers: 5", "followers: 1", "formation.followers"),
+        ("r_max: 8.0", "r_max: 0.0", "formation.r_max"),
+        ("beta: 0.6", "beta: 1.5", "sensors.beta"),
+        ("control_hz: 50", "control_hz: 7", "sim.control_hz"),
+    ];
+    for (from, to, field) in cases {
+        let src = forest_text().replacen(from, to, 1);
+        assert_ne!(src, forest_text(), "{from} present");
+        let err = load_text(&src).unwrap_err();
+        let line = src.lines().position(|l| l.contains(to)).unwrap() + 1;
+        match &err {
+            WorldError::Invalid {
+                field: f, line: l, ..
+            } => {
+                assert_eq!(f, field, "{err}");
+                assert_eq!(*l, line, "{err}");
+            }
+            other => panic!("{to}: expected Invalid, got {other}"),
+        }
+    }
+}
+
+#[test]
+fn start_inside_obstacle_is_rejected() {
+    let src = forest_text().replace(
+        "(x: 60.0, y: 70.0, radius: 1.5",
+        "(x: 1.0, y: 50.0, radius: 1.5",
+    );
+    let err = load_text(&src).unwrap_err();
+    assert!(
+        matches!(&err, WorldError::Invalid { field, .. } if field == "mission.start"),
+        "{err}"
+    );
+}
+
+#[test]
+fn nan_is_rejected() {
+    let src = forest_text().replace("k: 1.5,", "k: NaN,");
+    let err = load_text(&src).unwrap_err();
+    assert!(err.to_string().contains("planner.k"), "{err}");
+}
+
+#[test]
+fn missing_file_is_a_clear_error() {
+    let err = World::load("no_such_world.ron").unwrap_err();
+    assert!(matches!(err, WorldError::NotFound { .. }));
+    assert!(err.to_string().contains("no_such_world.ron"));
+}
