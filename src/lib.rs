@@ -7,6 +7,7 @@
 pub mod map;
 pub mod plan;
 pub mod report;
+pub mod traj;
 pub mod world;
 
 pub use world::{World, WorldError};

@@ -79,14 +79,27 @@ fn plan(name: &str, json: bool, out: Option<PathBuf>) -> anyhow::Result<ExitCode
     let world = World::load(name)?;
     let problem = Problem::from_world(&world);
     let plans = plan_report::run_all(&problem)?;
-    let report = plan_report::evaluate(world.name(), world.obstacles.len(), &problem, &plans);
+    let trajs = plans
+        .iter()
+        .map(|out| {
+            skyguide::traj::fit_method(&problem, &world, out)
+                .with_context(|| format!("fitting the {} trajectory", out.method.name()))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let report = plan_report::evaluate(
+        world.name(),
+        world.obstacles.len(),
+        &problem,
+        &plans,
+        &trajs,
+    );
     if json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print!("{}", report.table());
     }
     if let Some(dir) = out {
-        let files = plan_report::write_files(&dir, &problem, &plans)
+        let files = plan_report::write_files(&dir, &problem, &plans, &trajs)
             .with_context(|| format!("writing results to {}", dir.display()))?;
         eprintln!("wrote {} files to {}", files.len(), dir.display());
     }

@@ -90,6 +90,17 @@ impl Formation {
         m
     }
 
+    /// Smallest distance between two followers (the physical UAVs) at full size.
+    pub fn min_follower_distance(&self) -> f64 {
+        let mut m = f64::INFINITY;
+        for i in 1..self.slots.len() {
+            for j in i + 1..self.slots.len() {
+                m = m.min(crate::norm(sub(self.slots[i], self.slots[j])));
+            }
+        }
+        m
+    }
+
     /// Radius of the enclosing circle about the leader at full size.
     pub fn radius(&self) -> f64 {
         self.slots

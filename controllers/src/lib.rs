@@ -119,7 +119,7 @@ pub(crate) fn dot(a: V2, b: V2) -> f64 {
 }
 #[inline]
 pub(crate) fn norm(a: V2) -> f64 {
-    a[0].hypot(a[1])
+    (a[0] * a[0] + a[1] * a[1]).sqrt()
 }
 /// Rotate by angle `psi`.
 #[inline]

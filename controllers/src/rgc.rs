@@ -59,6 +59,8 @@ pub struct Rgc {
     rhs: Vec<f64>,
     m: Vec<f64>,
     pos: Vec<V2>,
+    /// Half-bandwidth of R_F R_Fᵀ in the internal edge order.
+    band: usize,
 }
 
 impl Rgc {
@@ -74,9 +76,27 @@ impl Rgc {
                 value: gains.k_heading,
             });
         }
+        // Order edges by their larger node (then smaller): for the default spokes + ring
+        // graph this interleaves spoke i with ring edge (i−1, i), so R_F R_Fᵀ is banded
+        // (half-bandwidth 2) and the solve is linear in the number of UAVs.
+        let mut formation = formation;
+        formation.edges.sort_by_key(|&(a, b)| (a.max(b), a.min(b)));
         let l = formation.edges.len();
         let n = formation.nodes();
+        let mut band = 0;
+        for e in 0..l {
+            for f in 0..e {
+                let (ea, fa) = (formation.edges[e], formation.edges[f]);
+                let shared = [ea.0, ea.1]
+                    .iter()
+                    .any(|&x| x != 0 && (x == fa.0 || x == fa.1));
+                if shared {
+                    band = band.max(e - f);
+                }
+            }
+        }
         Ok(Self {
+            band,
             d_star: formation.distances(),
             pbar: vec![[0.0; 2]; l],
             rhs: vec![0.0; l],
@@ -196,7 +216,8 @@ impl Rgc {
         }
     }
 
-    /// Solve (R_F R_Fᵀ + εI) y = rhs in place (Cholesky; ε guards near-singular frames).
+    /// Solve (R_F R_Fᵀ + εI) y = rhs in place (banded Cholesky; ε guards near-singular
+    /// frames).
     fn solve_rrt(&mut self) {
         let edges = &self.formation.edges;
         let l = edges.len();
@@ -211,9 +232,10 @@ impl Rgc {
                 0.0
             }
         };
+        let bw = self.band;
         let mut trace = 0.0;
         for e in 0..l {
-            for f in 0..=e {
+            for f in e.saturating_sub(bw)..=e {
                 let (ea, fa) = (edges[e], edges[f]);
                 let mut v = 0.0;
                 for n in [ea.0, ea.1] {
@@ -229,17 +251,18 @@ impl Rgc {
             trace += m[e * l + e];
         }
         let eps = 1e-10 * (trace / l as f64) + 1e-18;
-        // Cholesky (lower), in place.
+        // Banded Cholesky (lower), in place: L has the bandwidth of the matrix.
         for j in 0..l {
+            let lo = j.saturating_sub(bw);
             let mut d = m[j * l + j] + eps;
-            for k in 0..j {
+            for k in lo..j {
                 d -= m[j * l + k] * m[j * l + k];
             }
             let d = d.max(eps).sqrt();
             m[j * l + j] = d;
-            for i in j + 1..l {
+            for i in j + 1..(j + bw + 1).min(l) {
                 let mut s = m[i * l + j];
-                for k in 0..j {
+                for k in i.saturating_sub(bw)..j {
                     s -= m[i * l + k] * m[j * l + k];
                 }
                 m[i * l + j] = s / d;
@@ -248,14 +271,14 @@ impl Rgc {
         let y = &mut self.rhs;
         for i in 0..l {
             let mut s = y[i];
-            for k in 0..i {
+            for k in i.saturating_sub(bw)..i {
                 s -= m[i * l + k] * y[k];
             }
             y[i] = s / m[i * l + i];
         }
         for i in (0..l).rev() {
             let mut s = y[i];
-            for k in i + 1..l {
+            for k in i + 1..(i + bw + 1).min(l) {
                 s -= m[k * l + i] * y[k];
             }
             y[i] = s / m[i * l + i];

@@ -1,7 +1,7 @@
 //! genCorridor: the layered safe corridor R_s of eq. (6) around W_opt, its boundary and
 //! the boundary distance field F_u (Section III-B, steps 5–6).
 
-use super::grid_search::bresenham;
+use super::grid_search::{bresenham, supercover};
 use crate::map::DistanceField;
 
 /// The safe corridor on the map grid.
@@ -140,7 +140,8 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
 const PRUNE_MAX_MISSES: usize = 8;
 
 /// Remove the grid zig-zag from W_fin without giving up corridor margin: from each kept
-/// cell P_i, the farthest later path cell P_j is taken whose Bresenham line stays in R_s
+/// cell P_i, the farthest later path cell P_j is taken whose segment (every cell it
+/// touches) stays in R_s
 /// with F_u at least the smallest F_u the path itself has between P_i and P_j. The
 /// narrowest point the formation meets therefore never gets narrower.
 pub fn prune_in_corridor(path: &[usize], corridor: &Corridor) -> Vec<usize> {
@@ -150,6 +151,7 @@ pub fn prune_in_corridor(path: &[usize], corridor: &Corridor) -> Vec<usize> {
         return path.to_vec();
     }
     let value = |i: usize| f_u.get(i).copied().unwrap_or(0.0);
+    let slack = corridor.f_u.cell as f32;
     let last = path.len() - 1;
     let mut out = vec![path[0]];
     let mut i = 0usize;
@@ -160,9 +162,13 @@ pub fn prune_in_corridor(path: &[usize], corridor: &Corridor) -> Vec<usize> {
         for j in i + 2..=last {
             floor = floor.min(value(path[j]));
             let (a, b) = (path[i], path[j]);
-            let ok = bresenham((a % nx, a / nx), (b % nx, b / nx), |c| {
+            // Every cell the continuous segment touches (not only its Bresenham cells),
+            // so a curve hugging the segment stays in corridor cells.
+            // Side cells of the supercover lie up to a cell off the segment, so their F_u
+            // may be a cell below the segment's own: that much slack on the floor.
+            let ok = supercover((a % nx, a / nx), (b % nx, b / nx), |c| {
                 let k = c.1 * nx + c.0;
-                corridor.contains(k) && value(k) >= floor
+                corridor.contains(k) && value(k) + slack >= floor
             });
             if ok {
                 best = j;

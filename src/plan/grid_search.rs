@@ -366,3 +366,45 @@ pub fn bresenham(
         }
     }
 }
+
+/// Visit every cell the straight segment between the centres of cells a and b touches
+/// (a supercover: at an exact corner crossing both side cells are visited), in order,
+/// stopping early (and returning false) as soon as `visit` returns false.
+pub fn supercover(
+    a: (usize, usize),
+    b: (usize, usize),
+    mut visit: impl FnMut((usize, usize)) -> bool,
+) -> bool {
+    let (mut x, mut y) = (a.0 as isize, a.1 as isize);
+    let (x1, y1) = (b.0 as isize, b.1 as isize);
+    let (dx, dy) = ((x1 - x).abs(), (y1 - y).abs());
+    let (sx, sy) = ((x1 - x).signum(), (y1 - y).signum());
+    if !visit((x as usize, y as usize)) {
+        return false;
+    }
+    // Integer DDA on the doubled grid: compare (ix + ½)·dy with (iy + ½)·dx.
+    let (mut ix, mut iy) = (0isize, 0isize);
+    while ix < dx || iy < dy {
+        let decision = (1 + 2 * ix) * dy - (1 + 2 * iy) * dx;
+        if decision == 0 {
+            // Through a corner: both side cells are touched.
+            if !visit(((x + sx) as usize, y as usize)) || !visit((x as usize, (y + sy) as usize)) {
+                return false;
+            }
+            x += sx;
+            y += sy;
+            ix += 1;
+            iy += 1;
+        } else if decision < 0 {
+            x += sx;
+            ix += 1;
+        } else {
+            y += sy;
+            iy += 1;
+        }
+        if !visit((x as usize, y as usize)) {
+            return false;
+        }
+    }
+    true
+}

@@ -7,7 +7,7 @@ mod recon;
 mod stats;
 
 pub use corridor::{gen_corridor, prune_in_corridor, Corridor};
-pub use grid_search::{bresenham, FieldHeuristic, SearchGrid, SearchResult};
+pub use grid_search::{bresenham, supercover, FieldHeuristic, SearchGrid, SearchResult};
 pub use recon::{explored_ratio, opt_recon, turning_points, ReconParams};
 pub use stats::{path_stats, PathStats};
 
@@ -75,6 +75,8 @@ pub struct Problem {
     pub goal: [f64; 2],
     /// Time spent rasterizing and in the distance transform.
     pub build_time: Duration,
+    /// Formation radius at full size (for F_r of the baselines' corridors).
+    pub r_max: f64,
 }
 
 impl Problem {
@@ -97,6 +99,7 @@ impl Problem {
             start: [m.start.0, m.start.1],
             goal: [m.goal.0, m.goal.1],
             build_time: t0.elapsed(),
+            r_max: world.spec.formation.r_max,
         }
     }
 
@@ -156,7 +159,8 @@ impl Problem {
         }
     }
 
-    /// Cell indices to metres, with the exact start and goal at the ends.
+    /// Cell indices to metres (cell centres), with the exact start and goal in place of
+    /// the centres of the first and last cell.
     fn to_points(&self, cells: &[usize]) -> Vec<[f64; 2]> {
         let mut pts: Vec<[f64; 2]> = cells
             .iter()

@@ -3,6 +3,7 @@
 
 use super::{io_err, npy, plot, ReportError};
 use crate::plan::{gen_corridor, path_stats, Method, PlanError, PlanOutput, Problem};
+use crate::traj::{MethodTrajectory, TrajStats, SAMPLE_HZ};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -25,6 +26,12 @@ pub struct MethodReport {
     pub corridor_half_width_mean_m: f64,
     /// Cells in that corridor.
     pub corridor_cells: usize,
+    /// The fitted trajectory's measures.
+    #[serde(flatten)]
+    pub traj: Option<TrajStats>,
+    /// min and mean of F_r(t) (proposed method).
+    pub formation_scale_min: Option<f64>,
+    pub formation_scale_mean: Option<f64>,
 }
 
 /// Result of `skyguide plan` for one world.
@@ -54,10 +61,12 @@ pub fn evaluate(
     obstacles: usize,
     problem: &Problem,
     plans: &[PlanOutput],
+    trajs: &[MethodTrajectory],
 ) -> PlanReport {
     let methods = plans
         .iter()
         .map(|out| {
+            let tr = trajs.iter().find(|t| t.method == out.method);
             let st = path_stats(&out.waypoints, &problem.f_o);
             let sparse: Vec<usize> = match &out.detail {
                 Some(d) => d.w_opt.clone(),
@@ -99,6 +108,9 @@ pub fn evaluate(
                 corridor_half_width_min_m: wmin,
                 corridor_half_width_mean_m: wmean,
                 corridor_cells: corridor.cells,
+                traj: tr.map(|t| t.stats),
+                formation_scale_min: tr.and_then(|t| t.formation.as_ref().map(|f| f.min())),
+                formation_scale_mean: tr.and_then(|t| t.formation.as_ref().map(|f| f.mean())),
             }
         })
         .collect();
@@ -174,6 +186,35 @@ impl PlanReport {
                 m.plan_time_ms
             );
         }
+        if self.methods.iter().any(|m| m.traj.is_some()) {
+            let _ = writeln!(
+                s,
+                "{:<11} {:>8} {:>6} {:>6} {:>6} {:>6} {:>9} {:>8} {:>6} {:>11}",
+                "trajectory",
+                "dur_s",
+                "v_max",
+                "a_max",
+                "j_max",
+                "s_max",
+                "int_j2",
+                "clr_min",
+                "pieces",
+                "F_r min/mean"
+            );
+            for m in &self.methods {
+                if let Some(t) = &m.traj {
+                    let fr = match (m.formation_scale_min, m.formation_scale_mean) {
+                        (Some(a), Some(b)) => format!("{a:.2}/{b:.2}"),
+                        _ => "-".into(),
+                    };
+                    let _ = writeln!(
+                        s,
+                        "{:<11} {:>8.1} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>9.3} {:>8.2} {:>6} {:>11}",
+                        m.name, t.traj_duration_s, t.max_speed, t.max_acc, t.max_jerk, t.max_snap, t.jerk_integral, t.traj_min_clearance_m, t.pieces, fr
+                    );
+                }
+            }
+        }
         if let Some(w) = &self.proposed_waypoints {
             let _ = writeln!(
                 s,
@@ -199,6 +240,7 @@ pub fn write_files(
     dir: &Path,
     problem: &Problem,
     plans: &[PlanOutput],
+    trajs: &[MethodTrajectory],
 ) -> Result<Vec<String>, ReportError> {
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
     let (nx, ny) = (problem.map.nx, problem.map.ny);
@@ -254,7 +296,52 @@ pub fn write_files(
         }
     }
     let p = dir.join("plan.png");
-    plot::plan_figure(&p, problem, plans)?;
+    plot::plan_figure(&p, problem, plans, &[])?;
     written.push(p.display().to_string());
+    for tr in trajs {
+        let p = dir.join(format!("trajectory_{}.csv", tr.method.name()));
+        std::fs::write(&p, trajectory_csv(tr, problem)).map_err(io_err(&p))?;
+        written.push(p.display().to_string());
+        let p = dir.join(format!("nodes_{}.csv", tr.method.name()));
+        let mut s = String::from("x,y\n");
+        for n in &tr.fit.nodes {
+            let _ = writeln!(s, "{},{}", n[0], n[1]);
+        }
+        std::fs::write(&p, s).map_err(io_err(&p))?;
+        written.push(p.display().to_string());
+    }
+    if !trajs.is_empty() {
+        let p = dir.join("fig5_trajectories.png");
+        plot::plan_figure(&p, problem, plans, trajs)?;
+        written.push(p.display().to_string());
+        let p = dir.join("fig6_profiles.png");
+        plot::profiles_figure(&p, trajs)?;
+        written.push(p.display().to_string());
+    }
     Ok(written)
+}
+
+/// The trajectory at 100 Hz: `t,x,y,vx,vy,ax,ay,jx,jy,scale,corridor_m`.
+pub fn trajectory_csv(tr: &MethodTrajectory, problem: &Problem) -> String {
+    let traj = &tr.fit.traj;
+    let mut s = String::from("t,x,y,vx,vy,ax,ay,jx,jy,scale,corridor_m\n");
+    for t in traj.sample_times(1.0 / SAMPLE_HZ) {
+        let (p, v, a, j) = (
+            traj.position(t),
+            traj.velocity(t),
+            traj.acceleration(t),
+            traj.jerk(t),
+        );
+        let corridor = crate::traj::corridor_size(traj, &tr.corridor, t);
+        let scale = match &tr.formation {
+            Some(f) => f.scale_at(t),
+            None => (problem.params.c * corridor / problem.r_max).min(1.0),
+        };
+        let _ = writeln!(
+            s,
+            "{t:.2},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.5},{:.5},{scale:.4},{corridor:.3}",
+            p[0], p[1], v[0], v[1], a[0], a[1], j[0], j[1]
+        );
+    }
+    s
 }

@@ -2,6 +2,7 @@
 
 use super::ReportError;
 use crate::plan::{Method, PlanOutput, Problem};
+use crate::traj::{corridor_size, MethodTrajectory};
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::OnceLock;
@@ -53,7 +54,12 @@ pub fn method_color(m: Method) -> RGBColor {
 
 /// Fig. 3/5-style map: obstacles, the explored region of the first A*, the proposed
 /// safe corridor, and the three paths.
-pub fn plan_figure(path: &Path, pb: &Problem, plans: &[PlanOutput]) -> Result<(), ReportError> {
+pub fn plan_figure(
+    path: &Path,
+    pb: &Problem,
+    plans: &[PlanOutput],
+    trajs: &[MethodTrajectory],
+) -> Result<(), ReportError> {
     let e = draw_err(path);
     ensure_font().map_err(&e)?;
     let (w, h) = (
@@ -66,7 +72,11 @@ pub fn plan_figure(path: &Path, pb: &Problem, plans: &[PlanOutput]) -> Result<()
     root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
     let mut chart = ChartBuilder::on(&root)
         .caption(
-            "Safe corridor and paths (proposed, A*, Theta*)",
+            if trajs.is_empty() {
+                "Safe corridor and paths (proposed, A*, Theta*)"
+            } else {
+                "Fitted trajectories T_r(t) over the safe corridor (cf. Fig. 5)"
+            },
             ("sans-serif", 22),
         )
         .margin(10)
@@ -130,7 +140,7 @@ pub fn plan_figure(path: &Path, pb: &Problem, plans: &[PlanOutput]) -> Result<()
         .map_err(|x| e(x.to_string()))?
         .label("obstacles")
         .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], obstacle.filled()));
-    for out in plans {
+    for out in plans.iter().filter(|_| trajs.is_empty()) {
         let color = method_color(out.method);
         chart
             .draw_series(LineSeries::new(
@@ -142,6 +152,31 @@ pub fn plan_figure(path: &Path, pb: &Problem, plans: &[PlanOutput]) -> Result<()
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
             });
+    }
+    for tr in trajs {
+        let color = method_color(tr.method);
+        let traj = &tr.fit.traj;
+        let pts = traj.sample_times(0.2).into_iter().map(|t| {
+            let p = traj.position(t);
+            (p[0], p[1])
+        });
+        chart
+            .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+            .map_err(|x| e(x.to_string()))?
+            .label(format!("{} T_r(t)", tr.method.name()))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
+            });
+        if tr.method == Method::Proposed {
+            chart
+                .draw_series(
+                    tr.fit
+                        .nodes
+                        .iter()
+                        .map(|n| Circle::new((n[0], n[1]), 2, color.filled())),
+                )
+                .map_err(|x| e(x.to_string()))?;
+        }
     }
     chart
         .draw_series(
@@ -157,6 +192,85 @@ pub fn plan_figure(path: &Path, pb: &Problem, plans: &[PlanOutput]) -> Result<()
         .position(SeriesLabelPosition::UpperLeft)
         .draw()
         .map_err(|x| e(x.to_string()))?;
+    root.present().map_err(|x| e(x.to_string()))?;
+    Ok(())
+}
+
+/// Fig. 6-style profiles: |v|, |a|, |j| and the corridor size along each method's
+/// trajectory against time.
+pub fn profiles_figure(path: &Path, trajs: &[MethodTrajectory]) -> Result<(), ReportError> {
+    let e = draw_err(path);
+    ensure_font().map_err(&e)?;
+    let root = BitMapBackend::new(path, (1200, 1300)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+    let panels = root.split_evenly((4, 1));
+    let names = [
+        "(a) speed |v| (m/s)",
+        "(b) acceleration |a| (m/s²)",
+        "(c) jerk |j| (m/s³)",
+        "(d) safe-corridor size F_u(T_r(t)) (m)",
+    ];
+    let t_end = trajs
+        .iter()
+        .map(|t| t.fit.traj.duration())
+        .fold(1.0, f64::max);
+    for (k, (area, name)) in panels.iter().zip(names).enumerate() {
+        let series: Vec<(Method, Vec<(f64, f64)>)> = trajs
+            .iter()
+            .map(|tr| {
+                let traj = &tr.fit.traj;
+                let pts = traj
+                    .sample_times(0.1)
+                    .into_iter()
+                    .map(|t| {
+                        let y = match k {
+                            0..=2 => {
+                                let d = traj.derivative(t, k + 1);
+                                d[0].hypot(d[1])
+                            }
+                            _ => corridor_size(traj, &tr.corridor, t),
+                        };
+                        (t, y)
+                    })
+                    .collect();
+                (tr.method, pts)
+            })
+            .collect();
+        let y_max = series
+            .iter()
+            .flat_map(|(_, p)| p.iter().map(|q| q.1))
+            .fold(1e-6, f64::max)
+            * 1.1;
+        let mut chart = ChartBuilder::on(area)
+            .caption(name, ("sans-serif", 18))
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(50)
+            .build_cartesian_2d(0.0..t_end, 0.0..y_max)
+            .map_err(|x| e(x.to_string()))?;
+        chart
+            .configure_mesh()
+            .x_desc("t (s)")
+            .draw()
+            .map_err(|x| e(x.to_string()))?;
+        for (m, pts) in series {
+            let color = method_color(m);
+            chart
+                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                .map_err(|x| e(x.to_string()))?
+                .label(m.name())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|x| e(x.to_string()))?;
+    }
     root.present().map_err(|x| e(x.to_string()))?;
     Ok(())
 }

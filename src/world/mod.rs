@@ -48,6 +48,8 @@ pub struct World {
     pub spec: WorldSpec,
     /// All obstacles: the explicit ones in file order, then the random forest.
     pub obstacles: Vec<Obstacle>,
+    /// The formation template (node 0 = virtual leader) with a rank-tested edge set.
+    pub formation: skyguide_controllers::graph::Formation,
 }
 
 impl World {

@@ -128,6 +128,9 @@ pub struct PlannerSpec {
     /// Global sampling constant s of the gradient sampling density.
     #[serde(default = "one")]
     pub sampling_s: f64,
+    /// Largest rate of change |Ḟ_r| of the formation scale (1/s).
+    #[serde(default = "default_formation_rate")]
+    pub formation_rate: f64,
 }
 
 /// The UAV formation: followers on a regular polygon around a virtual leader.
@@ -268,6 +271,9 @@ fn default_height() -> f64 {
 }
 fn default_height_range() -> (f64, f64) {
     (8.0, 20.0)
+}
+fn default_formation_rate() -> f64 {
+    0.1
 }
 fn default_goal_tolerance() -> f64 {
     2.0

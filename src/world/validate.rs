@@ -4,6 +4,7 @@
 use super::{Obstacle, World, WorldError, WorldSpec};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use skyguide_controllers::graph::Formation;
 use std::path::Path;
 
 /// Collects the first problem found, with the line of the offending field.
@@ -159,6 +160,7 @@ pub(super) fn validate(spec: WorldSpec, path: &Path, src: &str) -> Result<World,
         return Err(ck.fail("planner.c", format!("expected 0 < c <= 1, got {}", p.c)));
     }
     ck.positive("planner.sampling_s", p.sampling_s)?;
+    ck.positive("planner.formation_rate", p.formation_rate)?;
 
     let f = &spec.formation;
     if f.followers < 2 {
@@ -190,6 +192,28 @@ pub(super) fn validate(spec: WorldSpec, path: &Path, src: &str) -> Result<World,
                 ));
             }
         }
+    }
+
+    let formation = match &f.edges {
+        None => Formation::regular_polygon(f.followers, f.r_max),
+        Some(edges) => Formation::regular_polygon(f.followers, f.r_max)
+            .and_then(|t| Formation::new(t.slots, edges.clone())),
+    }
+    .map_err(|e| {
+        ck.fail(
+            if f.edges.is_some() {
+                "formation.edges"
+            } else {
+                "formation"
+            },
+            e.to_string(),
+        )
+    })?;
+    if formation.min_follower_distance() < f.safety_distance {
+        return Err(ck.fail(
+            "formation.safety_distance",
+            "UAVs are closer than the safety distance even at full size",
+        ));
     }
 
     let u = &spec.vehicles.uav;
@@ -312,6 +336,7 @@ pub(super) fn validate(spec: WorldSpec, path: &Path, src: &str) -> Result<World,
         source: path.to_path_buf(),
         spec,
         obstacles,
+        formation,
     })
 }
 

@@ -4,6 +4,7 @@ mod cli;
 mod controllers;
 mod map;
 mod planning;
+mod traj;
 mod world;
 
 use std::path::PathBuf;

@@ -212,7 +212,7 @@ fn start_too_close_to_an_obstacle_is_a_typed_error() {
 }
 
 /// A small random world as RON text.
-fn random_world(seed: u64, count: usize, wall: bool) -> World {
+pub(crate) fn random_world(seed: u64, count: usize, wall: bool) -> World {
     let boxes = if wall {
         "boxes: [(x: 40.0, y: 20.0, half_x: 1.0, half_y: 21.0)],"
     } else {

@@ -1,0 +1,196 @@
+//! Trajectory fitting (optWP) and the dynamic formation plan (genFormation), Section III-C:
+//! gradient sampling of W_fin, minimum-snap fitting with corridor and kinematic
+//! constraints, and F_r(t).
+
+mod fit;
+mod formation;
+mod minsnap;
+mod polynomial;
+mod sampling;
+
+pub use fit::{allocate_times, cell_in_corridor, fit, peaks, CorridorFit, Fit, FitOptions, Limits};
+pub use formation::{corridor_size, gen_formation, FormationParams, FormationPlan, PLAN_DT};
+pub use minsnap::{solve, NodeDerivs, PointConstraint, SolveInput};
+pub use polynomial::{Piece, Trajectory};
+pub use sampling::{gradient_sampling, Nodes};
+
+use crate::plan::{gen_corridor, Corridor, Method, PlanOutput, Problem};
+use crate::world::World;
+
+/// Why no trajectory or formation plan came out.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrajError {
+    #[error("a trajectory needs at least 2 distinct nodes, got {0}")]
+    TooFewNodes(usize),
+    #[error("non-finite value in the trajectory problem")]
+    NonFinite,
+    #[error("the min-snap normal equations are singular")]
+    Singular,
+    #[error("QP solver: {0}")]
+    Solver(String),
+    #[error("the corridor constraints are infeasible")]
+    Infeasible,
+    #[error(
+        "trajectory still leaves the corridor after {rounds} rounds ({pieces} pieces outside)"
+    )]
+    Unsafe { rounds: usize, pieces: usize },
+    #[error("fitting node {index} at ({x:.2}, {y:.2}) is outside the corridor")]
+    NodeOutsideCorridor { index: usize, x: f64, y: f64 },
+    #[error("corridor too narrow for this formation at t = {t:.1} s, ({x:.1}, {y:.1}): it allows scale {allowed:.3}, the UAVs' safety distance needs {needed:.3}")]
+    CorridorTooNarrow {
+        t: f64,
+        x: f64,
+        y: f64,
+        allowed: f64,
+        needed: f64,
+    },
+}
+
+/// Measures of a fitted trajectory (sampled at 100 Hz, peaks on 32 points per piece).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct TrajStats {
+    pub traj_duration_s: f64,
+    pub max_speed: f64,
+    pub max_acc: f64,
+    pub max_jerk: f64,
+    pub max_snap: f64,
+    /// ∫|j|² dt.
+    pub jerk_integral: f64,
+    /// Smallest F_o along the trajectory (bilinear), m.
+    pub traj_min_clearance_m: f64,
+    pub pieces: usize,
+    pub corridor_rounds: usize,
+}
+
+/// Everything `plan` reports about one method's trajectory.
+#[derive(Debug, Clone)]
+pub struct MethodTrajectory {
+    pub method: Method,
+    pub fit: Fit,
+    pub stats: TrajStats,
+    /// The corridor used for F_r and the corridor size (the method's own for baselines).
+    pub corridor: Corridor,
+    /// F_r(t) for the proposed method.
+    pub formation: Option<FormationPlan>,
+}
+
+/// Sampling rate of stats and CSV output.
+pub const SAMPLE_HZ: f64 = 100.0;
+
+/// Statistics of a trajectory against F_o.
+pub fn traj_stats(fit: &Fit, problem: &Problem) -> TrajStats {
+    let traj = &fit.traj;
+    let dt = 1.0 / SAMPLE_HZ;
+    let times = traj.sample_times(dt);
+    let mut jerk_integral = 0.0;
+    let mut min_c = f64::INFINITY;
+    let mut prev: Option<(f64, f64)> = None;
+    for &t in &times {
+        let j = traj.jerk(t);
+        let j2 = j[0] * j[0] + j[1] * j[1];
+        if let Some((tp, jp)) = prev {
+            jerk_integral += 0.5 * (j2 + jp) * (t - tp);
+        }
+        prev = Some((t, j2));
+        min_c = min_c.min(problem.f_o.sample(traj.position(t)));
+    }
+    TrajStats {
+        traj_duration_s: traj.duration(),
+        max_speed: fit.peaks[0],
+        max_acc: fit.peaks[1],
+        max_jerk: fit.peaks[2],
+        max_snap: fit.peaks[3],
+        jerk_integral,
+        traj_min_clearance_m: min_c,
+        pieces: traj.pieces.len(),
+        corridor_rounds: fit.rounds,
+    }
+}
+
+/// Formation-plan parameters from the world.
+pub fn formation_params(world: &World) -> FormationParams {
+    FormationParams {
+        c: world.spec.planner.c,
+        r_max: world.spec.formation.r_max,
+        min_pair_full: world.formation.min_follower_distance(),
+        safety_distance: world.spec.formation.safety_distance,
+        rate: world.spec.planner.formation_rate,
+    }
+}
+
+/// Fit a method's plan: the proposed method through gradient-sampled nodes inside its
+/// corridor with F_r(t); the baselines through their own waypoints, unconstrained.
+pub fn fit_method(
+    problem: &Problem,
+    world: &World,
+    out: &PlanOutput,
+) -> Result<MethodTrajectory, TrajError> {
+    let p = &problem.params;
+    let limits = Limits {
+        v: p.v_max,
+        a: p.a_max,
+        j: p.j_max,
+        s: p.s_max,
+    };
+    match &out.detail {
+        Some(d) => {
+            // Sample along the polyline of cell centres the planner validated, then pin
+            // the end nodes to the exact start and goal.
+            let mut centres = out.waypoints.clone();
+            let ends = [
+                (0usize, problem.start),
+                (centres.len().saturating_sub(1), problem.goal),
+            ];
+            for (k, exact) in ends {
+                if let (Some(c), Some(q)) = (problem.map.cell_of(exact), centres.get_mut(k)) {
+                    *q = problem.map.center(c);
+                }
+            }
+            let mut nodes = gradient_sampling(&centres, &problem.f_o, p.sampling_s);
+            if let Some(first) = nodes.points.first_mut() {
+                *first = problem.start;
+            }
+            if let Some(last) = nodes.points.last_mut() {
+                *last = problem.goal;
+            }
+            let opts = FitOptions {
+                limits,
+                start: None,
+                corridor: Some(CorridorFit {
+                    corridor: &d.corridor,
+                    path: &centres,
+                    node_s: &nodes.s,
+                }),
+                max_rounds: 24,
+            };
+            let fit = fit(&nodes.points, &opts)?;
+            let formation = gen_formation(&fit.traj, &d.corridor, &formation_params(world))?;
+            let stats = traj_stats(&fit, problem);
+            Ok(MethodTrajectory {
+                method: out.method,
+                fit,
+                stats,
+                corridor: d.corridor.clone(),
+                formation: Some(formation),
+            })
+        }
+        None => {
+            let opts = FitOptions {
+                limits,
+                start: None,
+                corridor: None,
+                max_rounds: 0,
+            };
+            let fit = fit(&out.waypoints, &opts)?;
+            let corridor = gen_corridor(&out.cells, &problem.f_o, p.d_min, p.corridor_layers);
+            let stats = traj_stats(&fit, problem);
+            Ok(MethodTrajectory {
+                method: out.method,
+                fit,
+                stats,
+                corridor,
+                formation: None,
+            })
+        }
+    }
+}

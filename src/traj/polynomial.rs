@@ -1,0 +1,124 @@
+//! Degree-7 pieces on a normalised time τ ∈ [0, 1] and the [`Trajectory`] built from them.
+
+/// Number of coefficients of a degree-7 polynomial.
+pub const N_COEF: usize = 8;
+
+/// One piece: duration T and, per axis, p(τ) = Σ c_k τ^k with τ = (t − t0)/T.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Piece {
+    pub t0: f64,
+    pub duration: f64,
+    pub coef: [[f64; N_COEF]; 2],
+}
+
+impl Piece {
+    /// d-th derivative (in t) of axis `axis` at local τ.
+    #[inline]
+    pub fn derivative(&self, axis: usize, tau: f64, d: usize) -> f64 {
+        let c = &self.coef[axis];
+        let mut acc = 0.0;
+        // Horner on the d-th derivative's coefficients k!/(k−d)!·c_k.
+        for k in (d..N_COEF).rev() {
+            acc = acc * tau + falling(k, d) * c[k];
+        }
+        acc / self.duration.powi(d as i32)
+    }
+}
+
+/// k!/(k−d)!.
+#[inline]
+pub fn falling(k: usize, d: usize) -> f64 {
+    (0..d).map(|i| (k - i) as f64).product()
+}
+
+/// A piecewise degree-7 trajectory in the plane, T_r(t).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    pub pieces: Vec<Piece>,
+    /// Heading used while the trajectory is at rest (start direction).
+    pub rest_heading: f64,
+}
+
+impl Trajectory {
+    pub fn duration(&self) -> f64 {
+        self.pieces.last().map_or(0.0, |p| p.t0 + p.duration)
+    }
+
+    /// Piece index and local τ for time t (clamped to [0, duration]).
+    #[inline]
+    pub fn locate(&self, t: f64) -> (usize, f64) {
+        if self.pieces.is_empty() {
+            return (0, 0.0);
+        }
+        let t = if t.is_finite() {
+            t.clamp(0.0, self.duration())
+        } else {
+            0.0
+        };
+        let i = self
+            .pieces
+            .partition_point(|p| p.t0 + p.duration < t)
+            .min(self.pieces.len() - 1);
+        let p = &self.pieces[i];
+        (i, ((t - p.t0) / p.duration).clamp(0.0, 1.0))
+    }
+
+    /// d-th derivative at time t: 0 position, 1 velocity, ... 4 snap.
+    pub fn derivative(&self, t: f64, d: usize) -> [f64; 2] {
+        let (i, tau) = self.locate(t);
+        match self.pieces.get(i) {
+            Some(p) => [p.derivative(0, tau, d), p.derivative(1, tau, d)],
+            None => [0.0, 0.0],
+        }
+    }
+
+    pub fn position(&self, t: f64) -> [f64; 2] {
+        self.derivative(t, 0)
+    }
+    pub fn velocity(&self, t: f64) -> [f64; 2] {
+        self.derivative(t, 1)
+    }
+    pub fn acceleration(&self, t: f64) -> [f64; 2] {
+        self.derivative(t, 2)
+    }
+    pub fn jerk(&self, t: f64) -> [f64; 2] {
+        self.derivative(t, 3)
+    }
+    pub fn snap(&self, t: f64) -> [f64; 2] {
+        self.derivative(t, 4)
+    }
+
+    /// Heading ψ(t) = atan2(v_y, v_x), or the rest heading when nearly still.
+    pub fn heading(&self, t: f64) -> f64 {
+        let v = self.velocity(t);
+        if v[0].hypot(v[1]) < 1e-3 {
+            self.rest_heading
+        } else {
+            v[1].atan2(v[0])
+        }
+    }
+
+    /// Largest jump of each derivative 0..=6 across interior nodes (the continuity
+    /// actually achieved).
+    pub fn continuity_jumps(&self) -> [f64; 7] {
+        let mut out = [0.0; 7];
+        for w in self.pieces.windows(2) {
+            for (d, o) in out.iter_mut().enumerate() {
+                for axis in 0..2 {
+                    let a = w[0].derivative(axis, 1.0, d);
+                    let b = w[1].derivative(axis, 0.0, d);
+                    let scale = a.abs().max(b.abs()).max(1.0);
+                    *o = f64::max(*o, (a - b).abs() / scale);
+                }
+            }
+        }
+        out
+    }
+
+    /// Sample times every `dt` from 0 to the duration (end included).
+    pub fn sample_times(&self, dt: f64) -> Vec<f64> {
+        let d = self.duration();
+        let n = ((d / dt).ceil() as usize).max(1);
+        (0..=n).map(|k| (k as f64 * dt).min(d)).collect()
+    }
+}
