@@ -1,0 +1,164 @@
+//! Min-snap fitting: 10, 60 and 200 pieces, unconstrained (block-Thomas solve) and with
+//! corridor constraints (clarabel) on every piece or on a fifth of the pieces, plus the
+//! whole optWP + genFormation of the proposed method on forest.ron.
+
+use criterion::{criterion_group, BenchmarkId, Criterion};
+use skyguide::plan::{Method, Problem};
+use skyguide::traj::{allocate_times, fit_method, solve, Limits, PointConstraint, SolveInput};
+use skyguide::world::World;
+use std::time::Instant;
+
+const LIM: Limits = Limits {
+    v: 3.5,
+    a: 1.0,
+    j: 0.8,
+    s: 0.8,
+};
+
+/// A zig-zag of `pieces` pieces, 5–8 m each.
+fn nodes(pieces: usize) -> Vec<[f64; 2]> {
+    (0..=pieces)
+        .map(|i| {
+            [
+                i as f64 * 6.0,
+                if i % 2 == 0 {
+                    0.0
+                } else {
+                    2.0 + (i % 3) as f64
+                },
+            ]
+        })
+        .collect()
+}
+
+/// Slab constraints (±1 m around the chord, 8 samples, 4 rows each) on every `every`-th piece.
+fn slabs(n: &[[f64; 2]], every: usize) -> Vec<PointConstraint> {
+    let mut out = Vec::new();
+    for (i, w) in n.windows(2).enumerate().filter(|(i, _)| i % every == 0) {
+        let (dx, dy) = (w[1][0] - w[0][0], w[1][1] - w[0][1]);
+        let l = dx.hypot(dy);
+        let (t, nn) = ([dx / l, dy / l], [-dy / l, dx / l]);
+        let dot = |u: [f64; 2], p: [f64; 2]| u[0] * p[0] + u[1] * p[1];
+        for k in 1..=8 {
+            let tau = k as f64 / 9.0;
+            out.push(PointConstraint {
+                piece: i,
+                tau,
+                a: nn,
+                beta: dot(nn, w[0]) + 1.0,
+            });
+            out.push(PointConstraint {
+                piece: i,
+                tau,
+                a: [-nn[0], -nn[1]],
+                beta: -dot(nn, w[0]) + 1.0,
+            });
+            out.push(PointConstraint {
+                piece: i,
+                tau,
+                a: t,
+                beta: dot(t, w[0]) + l + 0.5,
+            });
+            out.push(PointConstraint {
+                piece: i,
+                tau,
+                a: [-t[0], -t[1]],
+                beta: -dot(t, w[0]) + 0.5,
+            });
+        }
+    }
+    out
+}
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("minsnap");
+    g.sample_size(30);
+    for pieces in [10usize, 60, 200] {
+        let n = nodes(pieces);
+        let times = allocate_times(&n, &LIM);
+        for (label, cons) in [
+            ("free", Vec::new()),
+            ("corridor_all", slabs(&n, 1)),
+            ("corridor_fifth", slabs(&n, 5)),
+        ] {
+            g.bench_with_input(BenchmarkId::new(label, pieces), &cons, |b, cons| {
+                b.iter(|| {
+                    solve(&SolveInput {
+                        nodes: &n,
+                        times: &times,
+                        start: [[0.0; 3]; 2],
+                        constraints: cons,
+                    })
+                    .expect("solve")
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn table() {
+    println!("\nmin-snap solve, both axes, median of 31 runs (ms)");
+    println!(
+        "{:>7} {:>10} {:>14} {:>15}",
+        "pieces", "free", "corridor_all", "corridor_fifth"
+    );
+    for pieces in [10usize, 60, 200] {
+        let n = nodes(pieces);
+        let times = allocate_times(&n, &LIM);
+        let mut row = Vec::new();
+        for cons in [Vec::new(), slabs(&n, 1), slabs(&n, 5)] {
+            row.push(median(
+                (0..31)
+                    .map(|_| {
+                        let t = Instant::now();
+                        let _ = solve(&SolveInput {
+                            nodes: &n,
+                            times: &times,
+                            start: [[0.0; 3]; 2],
+                            constraints: &cons,
+                        })
+                        .expect("solve");
+                        t.elapsed().as_secs_f64() * 1e3
+                    })
+                    .collect(),
+            ));
+        }
+        println!(
+            "{:>7} {:>10.4} {:>14.3} {:>15.3}",
+            pieces, row[0], row[1], row[2]
+        );
+    }
+    let world = World::load("forest.ron").expect("forest.ron");
+    let pb = Problem::from_world(&world);
+    let plan = Method::Proposed.planner().plan(&pb).expect("plan");
+    let t = median(
+        (0..11)
+            .map(|_| {
+                let t = Instant::now();
+                let _ = fit_method(&pb, &world, &plan).expect("fit");
+                t.elapsed().as_secs_f64() * 1e3
+            })
+            .collect(),
+    );
+    let fit = fit_method(&pb, &world, &plan).expect("fit");
+    println!(
+        "forest.ron proposed optWP + genFormation: {t:.2} ms ({} pieces, {} corridor rounds, {} constrained pieces)",
+        fit.stats.pieces, fit.fit.rounds, fit.fit.constrained_pieces
+    );
+}
+
+criterion_group!(benches, bench);
+
+fn main() {
+    benches();
+    criterion::Criterion::default()
+        .configure_from_args()
+        .final_summary();
+    table();
+}
