@@ -94,9 +94,9 @@ fn plan(name: &str, json: bool, out: Option<PathBuf>) -> anyhow::Result<ExitCode
         &trajs,
     );
     if json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        emit(&format!("{}\n", serde_json::to_string_pretty(&report)?))?;
     } else {
-        print!("{}", report.table());
+        emit(&report.table())?;
     }
     if let Some(dir) = out {
         let files = plan_report::write_files(&dir, &problem, &plans, &trajs)
@@ -104,4 +104,14 @@ fn plan(name: &str, json: bool, out: Option<PathBuf>) -> anyhow::Result<ExitCode
         eprintln!("wrote {} files to {}", files.len(), dir.display());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Write to stdout; a closed pipe (`skyguide plan ... | head`) is not an error.
+fn emit(text: &str) -> anyhow::Result<()> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => Ok(other?),
+    }
 }
