@@ -5,8 +5,10 @@
 //! plan → control → physics → metrics → recording.
 
 pub mod map;
+pub mod metrics;
 pub mod plan;
 pub mod report;
+pub mod sim;
 pub mod traj;
 pub mod world;
 

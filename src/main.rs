@@ -2,8 +2,9 @@
 
 use anyhow::Context as _;
 use clap::{Parser, Subcommand};
-use skyguide::plan::{PlanError, Problem};
+use skyguide::plan::{Method, PlanError, Problem};
 use skyguide::report::plan_report;
+use skyguide::sim::{ControllerKind, Mission, MissionOptions};
 use skyguide::{World, WorldError};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -32,10 +33,20 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Plan and fly a whole mission (simulation not built yet: plans and says so).
+    /// Plan and fly a whole mission in the rapier simulation.
     World {
         /// World file, or a bare name looked up in worlds/.
         world: String,
+        /// Formation controller.
+        #[arg(long, default_value = "rgc")]
+        controller: ControllerKind,
+        /// Seed of the sensor noise and the initial positions (default: the world's sim.seed).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Accepted for compatibility: recordings are not written yet in any case.
+        #[arg(long)]
+        no_rrd: bool,
+        /// Print one JSON document on stdout instead of the summary.
         #[arg(long)]
         json: bool,
     },
@@ -67,11 +78,13 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Plan { world, json, out } => plan(&world, json, out),
-        Command::World { world, json } => {
-            let code = plan(&world, json, None)?;
-            eprintln!("note: the simulation (physics, formation control) is not built yet; this printed the plan only");
-            Ok(code)
-        }
+        Command::World {
+            world,
+            controller,
+            seed,
+            no_rrd: _,
+            json,
+        } => fly(&world, controller, seed, json),
     }
 }
 
@@ -114,4 +127,70 @@ fn emit(text: &str) -> anyhow::Result<()> {
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
         other => Ok(other?),
     }
+}
+
+/// Plan with the proposed method, fit T_r(t) and F_r(t), and fly the mission.
+fn fly(
+    name: &str,
+    controller: ControllerKind,
+    seed: Option<u64>,
+    json: bool,
+) -> anyhow::Result<ExitCode> {
+    let world = World::load(name)?;
+    let problem = Problem::from_world(&world);
+    let plan = Method::Proposed.planner().plan(&problem)?;
+    let traj =
+        skyguide::traj::fit_method(&problem, &world, &plan).context("fitting the trajectory")?;
+    let formation = traj
+        .formation
+        .clone()
+        .context("the proposed method always has a formation plan")?;
+    let seed = seed.unwrap_or(world.spec.sim.seed);
+    if !json {
+        eprintln!(
+            "planned {:.0} m, trajectory {:.1} s, F_r min {:.2}; flying with {} (seed {seed})...",
+            skyguide::plan::path_stats(&plan.waypoints, &problem.f_o).length_m,
+            traj.stats.traj_duration_s,
+            formation.min(),
+            controller.name()
+        );
+    }
+    let mut mission = Mission::new(
+        &world,
+        traj.fit.traj.clone(),
+        formation,
+        MissionOptions {
+            controller,
+            seed,
+            keep_samples: false,
+        },
+    )?;
+    let result = mission.run();
+    if json {
+        emit(&format!("{}\n", serde_json::to_string_pretty(&result)?))?;
+    } else {
+        emit(&format!(
+            "world {}: {} with {}, seed {}\n  reached goal: {}\n  collisions: {}\n  GMAE x/y: {:.3} / {:.3} m\n  FSE  x/y: {:.3} / {:.3} m\n  UGV min clearance: {:.2} m\n  mission time: {:.1} s (simulated/wall {:.0}x)\n  rotation drift: {:.2} deg\n{}",
+            world.name(),
+            if result.reached_goal { "mission complete" } else { "mission FAILED" },
+            result.controller,
+            result.seed,
+            result.reached_goal,
+            result.collisions,
+            result.gmae_x,
+            result.gmae_y,
+            result.fse_x,
+            result.fse_y,
+            result.ugv_min_clearance_m,
+            result.mission_time_s,
+            result.real_time_factor,
+            result.rotation_drift_deg,
+            result.failure.as_deref().map(|f| format!("  failure: {f}\n")).unwrap_or_default(),
+        ))?;
+    }
+    Ok(if result.reached_goal {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }

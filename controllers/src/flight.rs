@@ -60,9 +60,47 @@ impl Mixer {
         }
     }
 
-    /// Rotor thrusts for a collective thrust and body torque, clamped to [0, f_max].
+    /// Rotor thrusts for a collective thrust and body torque within [0, f_max]. When the
+    /// request does not fit, attitude keeps priority over yaw and over collective thrust:
+    /// first the yaw torque is scaled down, then roll/pitch torque (bisection)
+    /// until every rotor is within limits; only then are rotors clamped.
     pub fn allocate(&self, thrust: f64, torque: Vector3<f64>, f_max: f64) -> [f64; 4] {
-        let f = self.inverse * Vector4::new(thrust, torque.x, torque.y, torque.z);
+        let fits = |f: &Vector4<f64>| {
+            f.iter()
+                .all(|v| v.is_finite() && *v >= -1e-9 && *v <= f_max + 1e-9)
+        };
+        let solve = |t: f64, tau: Vector3<f64>| self.inverse * Vector4::new(t, tau.x, tau.y, tau.z);
+        let thrust = thrust.clamp(0.0, 4.0 * f_max);
+        let bisect = |ok: &dyn Fn(f64) -> bool| {
+            let (mut lo, mut hi) = (0.0, 1.0);
+            for _ in 0..20 {
+                let mid = 0.5 * (lo + hi);
+                if ok(mid) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            lo
+        };
+        let mut f = solve(thrust, torque);
+        if !fits(&f) {
+            let no_yaw = Vector3::new(torque.x, torque.y, 0.0);
+            f = solve(thrust, no_yaw);
+            if fits(&f) {
+                // Keep as much yaw torque as fits.
+                let s = bisect(&|s| {
+                    fits(&solve(
+                        thrust,
+                        Vector3::new(torque.x, torque.y, s * torque.z),
+                    ))
+                });
+                f = solve(thrust, Vector3::new(torque.x, torque.y, s * torque.z));
+            } else {
+                let s = bisect(&|s| fits(&solve(thrust, no_yaw * s)));
+                f = solve(thrust, no_yaw * s);
+            }
+        }
         let mut out = [0.0; 4];
         for (o, v) in out.iter_mut().zip(f.iter()) {
             *o = if v.is_finite() {
@@ -87,6 +125,9 @@ impl Mixer {
         (t, tau)
     }
 }
+
+/// Largest attitude error (vee of the SO(3) error) the attitude law acts on.
+pub const E_R_MAX: f64 = 0.3;
 
 /// Gains of the cascade.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -187,7 +228,16 @@ impl FlightController {
         let b1_d = b2_d.cross(&b3_d);
         let r_d = Matrix3::from_columns(&[b1_d, b2_d, b3_d]);
         let e = 0.5 * (r_d.transpose() * rot - rot.transpose() * r_d);
-        let e_r = Vector3::new(e[(2, 1)], e[(0, 2)], e[(1, 0)]);
+        let mut e_r = Vector3::new(e[(2, 1)], e[(0, 2)], e[(1, 0)]);
+        // Bound the attitude error the loop acts on (≈ 17°), tilt and yaw separately so a
+        // yaw error never starves the tilt correction: large errors are corrected at a
+        // bounded rate instead of with saturating torques.
+        let tilt = e_r.x.hypot(e_r.y);
+        if tilt > E_R_MAX {
+            e_r.x *= E_R_MAX / tilt;
+            e_r.y *= E_R_MAX / tilt;
+        }
+        e_r.z = e_r.z.clamp(-E_R_MAX, E_R_MAX);
         let j = Vector3::new(p.inertia[0], p.inertia[1], p.inertia[2]);
         let w = s.body_rates;
         let tau = -(e_r * g.k_r).component_mul(&j) - (w * g.k_w).component_mul(&j)

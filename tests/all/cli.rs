@@ -92,3 +92,34 @@ fn plan_out_writes_figure_and_data() {
     assert!(csv.starts_with("x,y\n10,30\n"), "{csv}");
     assert!(csv.trim_end().ends_with("190,70"), "{csv}");
 }
+
+#[test]
+fn world_json_reports_the_mission() {
+    let out = skyguide(&["world", "narrow_gap.ron", "--json", "--seed", "3"]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    for key in [
+        "gmae_x",
+        "gmae_y",
+        "fse_x",
+        "fse_y",
+        "ugv_min_clearance_m",
+        "mission_time_s",
+        "real_time_factor",
+    ] {
+        assert!(v[key].is_number(), "{key}");
+    }
+    assert_eq!(v["reached_goal"], true);
+    assert_eq!(v["collisions"], 0);
+    assert_eq!(v["controller"], "rgc");
+    assert_eq!(v["seed"], 3);
+    let out = skyguide(&["world", "unreachable.ron"]);
+    assert_eq!(out.status.code(), Some(1));
+    let out = skyguide(&["world", "forest.ron", "--controller", "pid"]);
+    assert_eq!(out.status.code(), Some(2));
+}

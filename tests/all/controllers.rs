@@ -323,9 +323,22 @@ fn mixer_allocation_inverts_the_wrench() {
     assert!((t - 16.0).abs() < 1e-9 && (w - tau).norm() < 1e-9);
     let sat = fc.mixer.allocate(100.0, Vector3::zeros(), 9.0);
     assert!(
-        sat.iter().all(|&x| x == 9.0),
-        "saturated at the rotor limit"
+        sat.iter().all(|&x| (x - 9.0).abs() < 1e-9),
+        "saturated at the rotor limit: {sat:?}"
     );
+    // A request that does not fit: yaw gives way first, then roll/pitch is scaled, and
+    // the roll/pitch torque keeps its direction (attitude has priority).
+    let want = Vector3::new(-1.0, -3.0, 0.2);
+    let f = fc.mixer.allocate(17.0, want, 9.0);
+    assert!(f.iter().all(|&x| (0.0..=9.0).contains(&x)));
+    let (t, w) = fc.mixer.wrench(f);
+    assert!((t - 17.0).abs() < 1e-6, "collective thrust kept: {t}");
+    let cross = w.x * want.y - w.y * want.x;
+    assert!(
+        cross.abs() < 1e-6 && w.x * want.x + w.y * want.y > 0.0,
+        "tilt torque direction kept: {w:?}"
+    );
+    assert!(w.z.abs() < 1e-6, "yaw dropped first: {w:?}");
 }
 
 #[test]

@@ -4,6 +4,7 @@ mod cli;
 mod controllers;
 mod map;
 mod planning;
+mod sim;
 mod traj;
 mod world;
 

@@ -1,0 +1,498 @@
+//! One mission on a fixed-timestep scheduler with an integer tick counter. Each tick runs
+//! the stages in a fixed order — sense → plan → control → actuate → physics step →
+//! metrics — each at its own rate (a divisor of the physics rate). The same `step()`
+//! serves the CLI, tests, benches and Monte-Carlo.
+
+use super::control::{make_law, ControllerKind};
+use super::physics::{self, Bodies, GROUP_GROUND};
+use super::quad::{quad_state, QuadActuator};
+use super::sensors::PositionSensors;
+use crate::metrics::{Metrics, MissionResult, Sample};
+use crate::traj::{FormationPlan, Trajectory};
+use crate::world::World;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rapier3d::prelude::*;
+use skyguide_controllers::apf::{Apf, ApfGains};
+use skyguide_controllers::flight::{FlightCommand, FlightController, FlightGains, QuadParams};
+use skyguide_controllers::kinematic::FormationLaw;
+use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
+use skyguide_controllers::ugv::{trilaterate, UgvGains, UgvGuidance};
+use skyguide_controllers::{turn_rate, FormationRef, V2};
+use std::sync::mpsc::{channel, Receiver};
+
+/// RGC gain k_v (1/s) and the weak heading gain used in missions.
+pub const RGC_K_V: f64 = 0.4;
+pub const RGC_K_HEADING: f64 = 1.0;
+
+/// Formation acquisition time before the leader starts along T_r (s).
+pub const ACQUISITION_S: f64 = 10.0;
+
+/// What can stop a mission from being set up.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    #[error("formation controller: {0}")]
+    Control(#[from] skyguide_controllers::ControlError),
+}
+
+/// How a mission ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Stop {
+    GoalReached,
+    Collision(String),
+    TimeLimit,
+    NonFinite(String),
+    Controller(String),
+}
+
+/// Options of a mission.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MissionOptions {
+    pub controller: ControllerKind,
+    pub seed: u64,
+    /// Keep every metrics sample (figures, tests) instead of only the sums.
+    pub keep_samples: bool,
+}
+
+/// A mission in progress.
+pub struct Mission {
+    tick: u64,
+    dt: f64,
+    sensor_every: u64,
+    control_every: u64,
+    pw: PhysicsWorld,
+    bodies: Bodies,
+    actuators: Vec<QuadActuator>,
+    flight: FlightController,
+    law: Box<dyn FormationLaw + Send>,
+    sensors: PositionSensors,
+    ugv: UgvGuidance,
+    ugv_estimate: V2,
+    traj: Trajectory,
+    formation: FormationPlan,
+    slots: Vec<V2>,
+    r_max: f64,
+    altitude: f64,
+    goal: V2,
+    goal_tolerance: f64,
+    time_limit: f64,
+    obstacles: Vec<crate::world::Obstacle>,
+    measured: Vec<V2>,
+    commands: Vec<V2>,
+    events: Receiver<CollisionEvent>,
+    collector: ChannelEventCollector,
+    pub metrics: Metrics,
+    pub collisions: usize,
+    pub controller: ControllerKind,
+    pub seed: u64,
+}
+
+impl Mission {
+    /// Set up the mission: UAVs hovering at altitude around the start, each displaced
+    /// from its slot by up to 15 % of the formation radius (seeded), the UGV at the start.
+    pub fn new(
+        world: &World,
+        traj: Trajectory,
+        formation: FormationPlan,
+        opts: MissionOptions,
+    ) -> Result<Self, SimError> {
+        let s = &world.spec;
+        let dt = 1.0 / s.sim.physics_hz as f64;
+        let slots: Vec<V2> = world.formation.slots[1..].to_vec();
+        let r0 = FormationRef {
+            leader: traj.position(0.0),
+            heading: traj.heading(0.0),
+            scale: formation.scale_at(0.0),
+            ..FormationRef::default()
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x005e_ed0f_1417);
+        let amp = 0.15 * s.formation.r_max * r0.scale;
+        let start: Vec<[f64; 3]> = slots
+            .iter()
+            .map(|c| {
+                let p = r0.slot(*c);
+                [
+                    p[0] + rng.random_range(-amp..=amp),
+                    p[1] + rng.random_range(-amp..=amp),
+                    s.mission.altitude,
+                ]
+            })
+            .collect();
+        let (pw, bodies) = physics::build(world, &start, r0.leader, r0.heading, dt);
+        let u = &s.vehicles.uav;
+        let params = QuadParams {
+            mass: u.mass,
+            inertia: [u.inertia.0, u.inertia.1, u.inertia.2],
+            arm: u.arm,
+            rotor_thrust_max: u.rotor_thrust_max,
+            drag_coefficient: u.drag_coefficient,
+        };
+        let flight = FlightController::new(params, FlightGains::default());
+        let actuators = (0..slots.len())
+            .map(|_| {
+                QuadActuator::new(
+                    flight.mixer,
+                    u.motor_tau,
+                    u.rotor_thrust_max,
+                    u.rotor_inertia,
+                    flight.hover_rotor_thrust(),
+                )
+            })
+            .collect();
+        let rgc = Rgc::new(
+            world.formation.clone(),
+            RgcGains {
+                k_v: RGC_K_V,
+                k_heading: RGC_K_HEADING,
+                u_max: 2.0 * s.planner.v_max,
+            },
+            RgcForm::Pseudoinverse,
+        )?;
+        let apf = Apf::new(
+            world.formation.clone(),
+            ApfGains {
+                u_max: 2.0 * s.planner.v_max,
+                ..ApfGains::default()
+            },
+        )?;
+        let law = make_law(opts.controller, rgc, apf, world.obstacles.clone());
+        let sn = &s.sensors;
+        let sensors =
+            PositionSensors::new(slots.len(), sn.sigma_s, sn.sigma_eps2, sn.beta, opts.seed);
+        let g = &s.vehicles.ugv;
+        let ugv = UgvGuidance::new(UgvGains {
+            max_speed: g.max_speed,
+            max_steer: g.max_steer,
+            ..UgvGains::default()
+        });
+        let (tx, rx) = channel();
+        let (ftx, _) = channel();
+        let (ttx, _) = channel();
+        let n = slots.len();
+        Ok(Self {
+            tick: 0,
+            dt,
+            sensor_every: (s.sim.physics_hz / s.sim.sensor_hz) as u64,
+            control_every: (s.sim.physics_hz / s.sim.control_hz) as u64,
+            pw,
+            bodies,
+            actuators,
+            flight,
+            law,
+            sensors,
+            ugv,
+            ugv_estimate: r0.leader,
+            traj,
+            formation,
+            slots,
+            r_max: s.formation.r_max,
+            altitude: s.mission.altitude,
+            goal: [s.mission.goal.0, s.mission.goal.1],
+            goal_tolerance: s.mission.goal_tolerance,
+            time_limit: s.sim.time_limit,
+            obstacles: world.obstacles.clone(),
+            measured: vec![[0.0; 2]; n],
+            commands: vec![[0.0; 2]; n],
+            events: rx,
+            collector: ChannelEventCollector::new(tx, ftx, ttx),
+            metrics: Metrics::new(opts.keep_samples),
+            collisions: 0,
+            controller: opts.controller,
+            seed: opts.seed,
+        })
+    }
+
+    /// Simulated time (s) from the integer tick counter.
+    pub fn time(&self) -> f64 {
+        self.tick as f64 * self.dt
+    }
+
+    /// The reference at simulated time t: held at T_r(0) during acquisition.
+    pub fn reference(&self, t: f64) -> FormationRef {
+        let tr = (t - ACQUISITION_S).max(0.0);
+        let moving = t > ACQUISITION_S;
+        let v = if moving {
+            self.traj.velocity(tr)
+        } else {
+            [0.0; 2]
+        };
+        let a = if moving {
+            self.traj.acceleration(tr)
+        } else {
+            [0.0; 2]
+        };
+        FormationRef {
+            leader: self.traj.position(tr),
+            velocity: v,
+            omega: turn_rate(v, a),
+            heading: self.traj.heading(tr),
+            scale: self.formation.scale_at(tr),
+            scale_rate: if moving {
+                self.formation.rate_at(tr)
+            } else {
+                0.0
+            },
+        }
+    }
+
+    /// True horizontal UAV positions.
+    pub fn uav_positions(&self) -> Vec<V2> {
+        self.bodies
+            .uavs
+            .iter()
+            .map(|&h| {
+                let p = self.pw.bodies[h].translation();
+                [p.x as f64, p.y as f64]
+            })
+            .collect()
+    }
+
+    /// Flight state of UAV `i` (true).
+    pub fn uav_state(&self, i: usize) -> Option<skyguide_controllers::flight::QuadState> {
+        self.bodies
+            .uavs
+            .get(i)
+            .map(|&h| quad_state(&self.pw.bodies[h]))
+    }
+
+    /// UGV speed along its heading.
+    pub fn ugv_speed(&self) -> f64 {
+        let b = &self.pw.bodies[self.bodies.ugv];
+        b.linvel().dot(b.position().rotation * Vector::X) as f64
+    }
+
+    /// Altitude of UAV `i`.
+    pub fn uav_z(&self, i: usize) -> f64 {
+        self.bodies
+            .uavs
+            .get(i)
+            .map_or(f64::NAN, |&h| self.pw.bodies[h].translation().z as f64)
+    }
+
+    /// UGV position and heading.
+    pub fn ugv_pose(&self) -> (V2, f64) {
+        let b = &self.pw.bodies[self.bodies.ugv];
+        let p = b.translation();
+        let fwd = b.position().rotation * Vector::X;
+        ([p.x as f64, p.y as f64], (fwd.y as f64).atan2(fwd.x as f64))
+    }
+
+    /// One physics tick with the stages due at it. `Some(stop)` ends the mission.
+    pub fn step(&mut self) -> Option<Stop> {
+        let t = self.time();
+        let r = self.reference(t);
+        let truth = self.uav_positions();
+        // sense
+        if self.tick.is_multiple_of(self.sensor_every) {
+            self.sensors.measure(&truth, &mut self.measured);
+        }
+        // control (formation law on measurements, UGV guidance)
+        if self.tick.is_multiple_of(self.control_every) {
+            if let Err(e) = self.law.step(&self.measured, &r, &mut self.commands) {
+                return Some(Stop::Controller(e.to_string()));
+            }
+            let cdt = self.control_every as f64 * self.dt;
+            let (ugv_p, ugv_heading) = self.ugv_pose();
+            let ranges: Vec<f64> = truth
+                .iter()
+                .map(|q| (q[0] - ugv_p[0]).hypot(q[1] - ugv_p[1]))
+                .collect();
+            if let Some(est) = trilaterate(&self.measured, &ranges) {
+                self.ugv_estimate = est;
+            }
+            let n = self.measured.len() as f64;
+            let centre = [
+                self.measured.iter().map(|m| m[0]).sum::<f64>() / n,
+                self.measured.iter().map(|m| m[1]).sum::<f64>() / n,
+            ];
+            let cmd = self
+                .ugv
+                .step(self.ugv_estimate, ugv_heading, centre, r.velocity, cdt);
+            let b = &self.pw.bodies[self.bodies.ugv];
+            let fwd = b.position().rotation * Vector::X;
+            let speed = b.linvel().dot(fwd) as f64;
+            let mass = b.mass() as f64;
+            let force = (20.0 * mass * (cmd.speed - speed)).clamp(-20.0 * mass, 20.0 * mass);
+            for (i, w) in self.bodies.vehicle.wheels_mut().iter_mut().enumerate() {
+                w.engine_force = (force / 4.0) as f32;
+                w.steering = if i < 2 { cmd.steer as f32 } else { 0.0 };
+                w.brake = if cmd.speed < 0.05 && speed.abs() < 0.2 {
+                    5.0
+                } else {
+                    0.0
+                };
+            }
+            self.record_metrics(t, &r, &truth, ugv_p);
+        }
+        // actuate: flight controllers at the physics rate.
+        for (k, (&h, act)) in self
+            .bodies
+            .uavs
+            .iter()
+            .zip(self.actuators.iter_mut())
+            .enumerate()
+        {
+            let body = &mut self.pw.bodies[h];
+            let st = quad_state(body);
+            if !(st.position.iter().all(|v| v.is_finite())) {
+                return Some(Stop::NonFinite(format!("UAV {k} state")));
+            }
+            let cmd = FlightCommand {
+                velocity: self.commands[k],
+                acceleration: [0.0; 2],
+                altitude: self.altitude,
+                yaw: 0.0,
+            };
+            let thrusts = self.flight.rotor_thrusts(&st, &cmd);
+            act.apply(body, thrusts, self.dt);
+        }
+        let q = self.pw.broad_phase.as_query_pipeline_mut(
+            self.pw.narrow_phase.query_dispatcher(),
+            &mut self.pw.bodies,
+            &mut self.pw.colliders,
+            QueryFilter::exclude_dynamic().exclude_rigid_body(self.bodies.ugv),
+        );
+        self.bodies.vehicle.update_vehicle(self.dt as f32, q);
+        // physics step
+        self.pw.step_with_events(&(), &self.collector);
+        self.tick += 1;
+        // metrics: collisions from contact events.
+        while let Ok(ev) = self.events.try_recv() {
+            if let CollisionEvent::Started(a, b, _) = ev {
+                if let Some(what) = self.classify(a, b) {
+                    self.collisions += 1;
+                    return Some(Stop::Collision(what));
+                }
+            }
+        }
+        let tr = t - ACQUISITION_S;
+        if tr >= self.traj.duration() {
+            let (ugv_p, _) = self.ugv_pose();
+            let c = truth.iter().fold([0.0, 0.0], |a, p| {
+                [
+                    a[0] + p[0] / truth.len() as f64,
+                    a[1] + p[1] / truth.len() as f64,
+                ]
+            });
+            let near =
+                |p: V2| (p[0] - self.goal[0]).hypot(p[1] - self.goal[1]) <= self.goal_tolerance;
+            if near(ugv_p) && near(c) {
+                return Some(Stop::GoalReached);
+            }
+        }
+        if self.time() >= self.time_limit {
+            return Some(Stop::TimeLimit);
+        }
+        None
+    }
+
+    /// Name the pair if a contact between these colliders is a collision.
+    fn classify(&self, a: ColliderHandle, b: ColliderHandle) -> Option<String> {
+        let uav = |h: ColliderHandle| self.bodies.uav_colliders.iter().position(|&c| c == h);
+        let ground = |h: ColliderHandle| {
+            self.pw
+                .colliders
+                .get(h)
+                .is_some_and(|c| c.collision_groups().memberships == GROUP_GROUND)
+        };
+        let ugv = |h: ColliderHandle| h == self.bodies.ugv_collider;
+        match (uav(a), uav(b)) {
+            (Some(i), Some(j)) => Some(format!("UAV {i} hit UAV {j}")),
+            (Some(i), None) | (None, Some(i)) => Some(if ground(a) || ground(b) {
+                format!("UAV {i} hit the ground")
+            } else {
+                format!("UAV {i} hit an obstacle")
+            }),
+            (None, None) if (ugv(a) || ugv(b)) && !(ground(a) || ground(b)) => {
+                Some("UGV hit an obstacle".into())
+            }
+            _ => None,
+        }
+    }
+
+    fn record_metrics(&mut self, t: f64, r: &FormationRef, truth: &[V2], ugv_p: V2) {
+        let after = t >= ACQUISITION_S;
+        let errors: Vec<V2> = truth
+            .iter()
+            .zip(&self.slots)
+            .map(|(p, c)| {
+                let s = r.slot(*c);
+                [p[0] - s[0], p[1] - s[1]]
+            })
+            .collect();
+        if after {
+            self.metrics.record_errors(&errors);
+        }
+        let actual = truth
+            .iter()
+            .map(|p| (p[0] - r.leader[0]).hypot(p[1] - r.leader[1]))
+            .sum::<f64>()
+            / truth.len().max(1) as f64;
+        let clearance = self
+            .obstacles
+            .iter()
+            .map(|o| o.signed_distance(ugv_p))
+            .fold(f64::INFINITY, f64::min);
+        let (mut sn, mut cs) = (0.0, 0.0);
+        for (p, c) in truth.iter().zip(&self.slots) {
+            let want = skyguide_controllers::rotate(*c, r.heading);
+            let have = [p[0] - r.leader[0], p[1] - r.leader[1]];
+            sn += want[0] * have[1] - want[1] * have[0];
+            cs += want[0] * have[0] + want[1] * have[1];
+        }
+        self.metrics.record(
+            Sample {
+                t,
+                ideal_size: r.scale * self.r_max,
+                actual_size: actual,
+                ugv_clearance: clearance,
+                rotation: sn.atan2(cs),
+            },
+            after,
+        );
+    }
+
+    /// Run to the end and summarise.
+    pub fn run(&mut self) -> MissionResult {
+        let wall = std::time::Instant::now();
+        let stop = loop {
+            if let Some(s) = self.step() {
+                break s;
+            }
+        };
+        let sim_t = self.time();
+        let rtf = sim_t / wall.elapsed().as_secs_f64().max(1e-9);
+        self.result(&stop, rtf)
+    }
+
+    /// The result for a given stop.
+    pub fn result(&self, stop: &Stop, real_time_factor: f64) -> MissionResult {
+        let g = self.metrics.gmae();
+        let f = self.metrics.fse();
+        let failure = match stop {
+            Stop::GoalReached => None,
+            Stop::Collision(w) => Some(format!("collision: {w}")),
+            Stop::TimeLimit => Some(format!(
+                "time limit of {} s reached before the goal",
+                self.time_limit
+            )),
+            Stop::NonFinite(w) => Some(format!("non-finite {w}")),
+            Stop::Controller(w) => Some(format!("controller: {w}")),
+        };
+        MissionResult {
+            reached_goal: matches!(stop, Stop::GoalReached),
+            collisions: self.collisions,
+            gmae_x: g[0],
+            gmae_y: g[1],
+            fse_x: f[0],
+            fse_y: f[1],
+            ugv_min_clearance_m: self.metrics.ugv_min_clearance,
+            mission_time_s: self.time(),
+            real_time_factor,
+            controller: self.controller.name().to_string(),
+            seed: self.seed,
+            rotation_drift_deg: self.metrics.rotation_drift_deg(),
+            failure,
+        }
+    }
+}

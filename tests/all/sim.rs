@@ -1,0 +1,121 @@
+//! The simulation: hover, whole missions, determinism.
+
+use skyguide::metrics::MissionResult;
+use skyguide::plan::{Method, Problem};
+use skyguide::sim::{fly_single, ControllerKind, Mission, MissionOptions};
+use skyguide::world::World;
+use skyguide_controllers::flight::FlightCommand;
+
+fn fly(name: &str, controller: ControllerKind, seed: u64) -> MissionResult {
+    let w = World::load(name).unwrap();
+    let pb = Problem::from_world(&w);
+    let plan = Method::Proposed.planner().plan(&pb).unwrap();
+    let tr = skyguide::traj::fit_method(&pb, &w, &plan).unwrap();
+    let mut m = Mission::new(
+        &w,
+        tr.fit.traj.clone(),
+        tr.formation.clone().unwrap(),
+        MissionOptions {
+            controller,
+            seed,
+            keep_samples: false,
+        },
+    )
+    .unwrap();
+    m.run()
+}
+
+#[test]
+fn flight_controller_holds_a_hover_under_gravity() {
+    let w = World::load("narrow_gap.ron").unwrap();
+    let start = [20.0, 80.0, 6.0];
+    let trace = fly_single(
+        &w,
+        start,
+        |_| FlightCommand {
+            altitude: 6.0,
+            ..Default::default()
+        },
+        10.0,
+    );
+    // Stated error: within 2 cm of altitude and 2 cm horizontally over 10 s.
+    for (t, s) in &trace {
+        assert!(
+            (s.position.z - 6.0).abs() < 0.02,
+            "altitude {} at t = {t}",
+            s.position.z
+        );
+        assert!(
+            (s.position.x - start[0]).hypot(s.position.y - start[1]) < 0.02,
+            "drift at t = {t}"
+        );
+    }
+    // And it comes back to hover after an aggressive, rapidly switching command.
+    let trace = fly_single(
+        &w,
+        start,
+        |t| FlightCommand {
+            velocity: if t > 1.0 && t < 5.0 {
+                if ((t * 10.0) as i64) % 2 == 0 {
+                    [7.0, 0.0]
+                } else {
+                    [0.0, -7.0]
+                }
+            } else {
+                [0.0, 0.0]
+            },
+            altitude: 6.0,
+            ..Default::default()
+        },
+        12.0,
+    );
+    let min_z = trace
+        .iter()
+        .map(|(_, s)| s.position.z)
+        .fold(f64::INFINITY, f64::min);
+    assert!(min_z > 5.0, "stays airborne: lowest {min_z}");
+    let (_, last) = trace.last().unwrap();
+    assert!(last.velocity.norm() < 0.05 && (last.position.z - 6.0).abs() < 0.05);
+}
+
+#[test]
+fn rgc_flies_the_narrow_gap_safely() {
+    let r = fly("narrow_gap.ron", ControllerKind::Rgc, 1);
+    assert!(r.reached_goal, "{:?}", r.failure);
+    assert_eq!(r.collisions, 0);
+    assert!(r.ugv_min_clearance_m > 0.0);
+    assert!(r.gmae_x.is_finite() && r.gmae_x > 0.0 && r.fse_y.is_finite());
+}
+
+#[test]
+fn rgc_flies_the_forest_safely() {
+    let r = fly("forest.ron", ControllerKind::Rgc, 1);
+    assert!(r.reached_goal, "{:?}", r.failure);
+    assert_eq!(r.collisions, 0);
+    assert!(r.ugv_min_clearance_m > 0.0);
+}
+
+#[test]
+fn apf_runs_the_same_mission() {
+    let r = fly("narrow_gap.ron", ControllerKind::Apf, 1);
+    assert!(r.gmae_x.is_finite() && r.fse_x.is_finite());
+    assert_eq!(r.controller, "apf");
+}
+
+#[test]
+fn one_seed_gives_the_same_mission_bit_for_bit() {
+    let a = fly("narrow_gap.ron", ControllerKind::Rgc, 7);
+    let b = fly("narrow_gap.ron", ControllerKind::Rgc, 7);
+    let strip = |r: &MissionResult| MissionResult {
+        real_time_factor: 0.0,
+        ..r.clone()
+    };
+    assert_eq!(strip(&a), strip(&b));
+    assert_eq!(a.gmae_x.to_bits(), b.gmae_x.to_bits());
+    let c = fly("narrow_gap.ron", ControllerKind::Rgc, 8);
+    assert_ne!(
+        a.gmae_x.to_bits(),
+        c.gmae_x.to_bits(),
+        "another seed gives other noise"
+    );
+}
