@@ -5,7 +5,7 @@
 
 use super::control::{make_law, ControllerKind};
 use super::physics::{self, Bodies, GROUP_GROUND};
-use super::quad::{quad_state, QuadActuator};
+use super::quad::{quad_params, quad_state, QuadActuator};
 use super::sensors::PositionSensors;
 use crate::metrics::{Metrics, MissionResult, Sample};
 use crate::traj::{FormationPlan, Trajectory};
@@ -14,7 +14,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rapier3d::prelude::*;
 use skyguide_controllers::apf::{Apf, ApfGains};
-use skyguide_controllers::flight::{FlightCommand, FlightController, FlightGains, QuadParams};
+use skyguide_controllers::flight::{FlightCommand, FlightController, FlightGains};
 use skyguide_controllers::kinematic::FormationLaw;
 use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
 use skyguide_controllers::ugv::{trilaterate, UgvGains, UgvGuidance};
@@ -120,14 +120,7 @@ impl Mission {
             .collect();
         let (pw, bodies) = physics::build(world, &start, r0.leader, r0.heading, dt);
         let u = &s.vehicles.uav;
-        let params = QuadParams {
-            mass: u.mass,
-            inertia: [u.inertia.0, u.inertia.1, u.inertia.2],
-            arm: u.arm,
-            rotor_thrust_max: u.rotor_thrust_max,
-            drag_coefficient: u.drag_coefficient,
-        };
-        let flight = FlightController::new(params, FlightGains::default());
+        let flight = FlightController::new(quad_params(world), FlightGains::default());
         let actuators = (0..slots.len())
             .map(|_| {
                 QuadActuator::new(

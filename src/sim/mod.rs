@@ -12,9 +12,7 @@ pub use control::ControllerKind;
 pub use mission::{Mission, MissionOptions, SimError, Stop, ACQUISITION_S};
 
 use crate::world::World;
-use skyguide_controllers::flight::{
-    FlightCommand, FlightController, FlightGains, QuadParams, QuadState,
-};
+use skyguide_controllers::flight::{FlightCommand, FlightController, FlightGains, QuadState};
 
 /// Fly one quadrotor of the world's type (no formation, no noise) with a command
 /// schedule, at the world's physics rate, and return its true state at every step.
@@ -28,14 +26,7 @@ pub fn fly_single(
     let dt = 1.0 / world.spec.sim.physics_hz as f64;
     let (mut pw, bodies) = physics::build(world, &[start], [start[0] + 5.0, start[1]], 0.0, dt);
     let u = &world.spec.vehicles.uav;
-    let params = QuadParams {
-        mass: u.mass,
-        inertia: [u.inertia.0, u.inertia.1, u.inertia.2],
-        arm: u.arm,
-        rotor_thrust_max: u.rotor_thrust_max,
-        drag_coefficient: u.drag_coefficient,
-    };
-    let fc = FlightController::new(params, FlightGains::default());
+    let fc = FlightController::new(quad::quad_params(world), FlightGains::default());
     let mut act = quad::QuadActuator::new(
         fc.mixer,
         u.motor_tau,

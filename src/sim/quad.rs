@@ -72,6 +72,18 @@ impl QuadActuator {
     }
 }
 
+/// The flight controller's parameters of the world's UAV type.
+pub fn quad_params(world: &crate::world::World) -> skyguide_controllers::flight::QuadParams {
+    let u = &world.spec.vehicles.uav;
+    skyguide_controllers::flight::QuadParams {
+        mass: u.mass,
+        inertia: [u.inertia.0, u.inertia.1, u.inertia.2],
+        arm: u.arm,
+        rotor_thrust_max: u.rotor_thrust_max,
+        drag_coefficient: u.drag_coefficient,
+    }
+}
+
 /// The flight controller's view of a body (an ideal IMU).
 pub fn quad_state(body: &RigidBody) -> QuadState {
     let p = body.translation();

@@ -167,6 +167,17 @@ fn slab(piece: usize, a: [f64; 2], b: [f64; 2], g: &Guard, out: &mut Vec<PointCo
     }
 }
 
+/// The slab constraints of every guarded piece.
+fn guard_constraints(guards: &[Guard], nodes: &[[f64; 2]]) -> Vec<PointConstraint> {
+    let mut cons = Vec::new();
+    for (i, g) in guards.iter().enumerate() {
+        if g.active {
+            slab(i, nodes[i], nodes[i + 1], g, &mut cons);
+        }
+    }
+    cons
+}
+
 /// Room around the chord a→b: the smallest F_u along it, less half a cell (the cell
 /// test's resolution), never below 5 % of a cell.
 fn chord_width(c: &Corridor, a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -234,12 +245,7 @@ pub fn fit(input_nodes: &[[f64; 2]], opts: &FitOptions<'_>) -> Result<Fit, TrajE
     let mut rounds = 0usize;
     let mut traj;
     loop {
-        let mut cons = Vec::new();
-        for (i, g) in guards.iter().enumerate() {
-            if g.active {
-                slab(i, nodes[i], nodes[i + 1], g, &mut cons);
-            }
-        }
+        let cons = guard_constraints(&guards, &nodes);
         traj = solve(&SolveInput {
             nodes: &nodes,
             times: &times,
@@ -344,12 +350,7 @@ pub fn fit(input_nodes: &[[f64; 2]], opts: &FitOptions<'_>) -> Result<Fit, TrajE
         for t in times.iter_mut() {
             *t *= k;
         }
-        let mut cons = Vec::new();
-        for (i, g) in guards.iter().enumerate() {
-            if g.active {
-                slab(i, nodes[i], nodes[i + 1], g, &mut cons);
-            }
-        }
+        let cons = guard_constraints(&guards, &nodes);
         traj = solve(&SolveInput {
             nodes: &nodes,
             times: &times,
