@@ -71,6 +71,22 @@ fn table() {
     let bare_step = t.elapsed().as_secs_f64() / n as f64;
     let (_, mut whole) = setup();
     let r = whole.run();
+    // The same mission with a rerun recording at the world's log rate.
+    let (w2, mut logged) = setup();
+    let pb = Problem::from_world(&w2);
+    let plan = Method::Proposed.planner().plan(&pb).expect("plan");
+    let tr = skyguide::traj::fit_method(&pb, &w2, &plan).expect("fit");
+    let path = std::env::temp_dir().join("skyguide-bench.rrd");
+    let rec = skyguide::log::Recorder::create(&path, &w2, &pb, &plan, &tr.fit.traj, &tr.fit.nodes)
+        .expect("recorder");
+    logged.set_log(Box::new(rec));
+    let t = Instant::now();
+    let rl = logged.run();
+    drop(logged.take_log());
+    let with_log = t.elapsed().as_secs_f64();
+    let without = r.mission_time_s / r.real_time_factor;
+    let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+    let _ = std::fs::remove_file(&path);
     println!(
         "\nsimulation speed (forest.ron, 500 Hz, {} UAVs + UGV, {} static colliders)",
         w.formation.followers(),
@@ -85,6 +101,15 @@ fn table() {
     println!(
         "  whole mission: {:.1} s simulated, real-time factor {:.0}x (reached goal: {})",
         r.mission_time_s, r.real_time_factor, r.reached_goal
+    );
+    println!(
+        "  with a rerun recording at {} Hz: {:.2} s wall vs {:.2} s without: logging costs {:.0} % of the simulation ({} MB, reached goal: {})",
+        w.spec.sim.log_hz,
+        with_log,
+        without,
+        100.0 * (with_log - without) / without,
+        size / 1_000_000,
+        rl.reached_goal
     );
 }
 

@@ -4,6 +4,7 @@
 //! fields) → [`plan`] (safe-corridor planner and baselines) → trajectory → formation
 //! plan → control → physics → metrics → recording.
 
+pub mod log;
 pub mod map;
 pub mod metrics;
 pub mod plan;

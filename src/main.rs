@@ -43,9 +43,18 @@ enum Command {
         /// Seed of the sensor noise and the initial positions (default: the world's sim.seed).
         #[arg(long)]
         seed: Option<u64>,
-        /// Accepted for compatibility: recordings are not written yet in any case.
+        /// Write the rerun recording here (default: out/<world>-<controller>-<seed>.rrd).
+        #[arg(long, conflicts_with = "no_rrd")]
+        rrd: Option<PathBuf>,
+        /// Do not write a recording.
         #[arg(long)]
         no_rrd: bool,
+        /// Open the recording in a rerun viewer found on PATH when the mission ends.
+        #[arg(long, conflicts_with = "no_rrd")]
+        spawn: bool,
+        /// Write the mission's time series (CSV) and Fig. 7-9-style PNGs into this folder.
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Print one JSON document on stdout instead of the summary.
         #[arg(long)]
         json: bool,
@@ -82,9 +91,19 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             world,
             controller,
             seed,
-            no_rrd: _,
+            rrd,
+            no_rrd,
+            spawn,
+            out,
             json,
-        } => fly(&world, controller, seed, json),
+        } => {
+            let recording = if no_rrd {
+                Recording::Off
+            } else {
+                Recording::To(rrd, spawn)
+            };
+            fly(&world, controller, seed, json, recording, out)
+        }
     }
 }
 
@@ -129,12 +148,21 @@ fn emit(text: &str) -> anyhow::Result<()> {
     }
 }
 
+/// Whether and where to record.
+enum Recording {
+    Off,
+    /// Path (default when `None`) and whether to spawn a viewer.
+    To(Option<PathBuf>, bool),
+}
+
 /// Plan with the proposed method, fit T_r(t) and F_r(t), and fly the mission.
 fn fly(
     name: &str,
     controller: ControllerKind,
     seed: Option<u64>,
     json: bool,
+    recording: Recording,
+    out: Option<PathBuf>,
 ) -> anyhow::Result<ExitCode> {
     let world = World::load(name)?;
     let problem = Problem::from_world(&world);
@@ -162,10 +190,58 @@ fn fly(
         MissionOptions {
             controller,
             seed,
-            keep_samples: false,
+            keep_samples: out.is_some(),
         },
     )?;
+    let rrd = match &recording {
+        Recording::Off => None,
+        Recording::To(path, spawn) => {
+            let path = path.clone().unwrap_or_else(|| {
+                PathBuf::from("out").join(format!(
+                    "{}-{}-{seed}.rrd",
+                    world.name(),
+                    controller.name()
+                ))
+            });
+            let rec = skyguide::log::Recorder::create(
+                &path,
+                &world,
+                &problem,
+                &plan,
+                &traj.fit.traj,
+                &traj.fit.nodes,
+            )?;
+            mission.set_log(Box::new(rec));
+            Some((path, *spawn))
+        }
+    };
     let result = mission.run();
+    // Dropping the recorder completes the file.
+    drop(mission.take_log());
+    if let Some(dir) = &out {
+        let files = skyguide::report::mission_report::write_mission(
+            dir,
+            &world,
+            &traj.fit.traj,
+            &mission.metrics.samples,
+            controller.name(),
+        )
+        .with_context(|| format!("writing results to {}", dir.display()))?;
+        eprintln!("wrote {} files to {}", files.len(), dir.display());
+    }
+    if let Some((path, spawn)) = &rrd {
+        eprintln!(
+            "recording: {} (view it: pip install rerun-sdk==0.36.3, then rerun {})",
+            path.display(),
+            path.display()
+        );
+        if *spawn {
+            std::process::Command::new("rerun")
+                .arg(path)
+                .spawn()
+                .context("--spawn: no `rerun` viewer on PATH (pip install rerun-sdk==0.36.3)")?;
+        }
+    }
     if json {
         emit(&format!("{}\n", serde_json::to_string_pretty(&result)?))?;
     } else {

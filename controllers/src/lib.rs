@@ -71,14 +71,16 @@ impl FormationRef {
     }
 }
 
-/// Turn rate of eq. (19) from velocity and acceleration; 0 when nearly at rest.
+/// Speed below which the heading is held and the turn rate fades out (m/s).
+pub const HEADING_SPEED: f64 = 0.3;
+
+/// Turn rate of eq. (19) from velocity and acceleration, regularised at low speed:
+/// ω = (v_x a_y − v_y a_x) / max(v_x² + v_y², v_0²) with v_0 = [`HEADING_SPEED`]. As
+/// printed, (19) divides by |v|², which blows up as the trajectory starts and stops and
+/// would spin the formation in place.
 pub fn turn_rate(v: V2, a: V2) -> f64 {
-    let s = v[0] * v[0] + v[1] * v[1];
-    if s < 1e-6 {
-        0.0
-    } else {
-        (v[0] * a[1] - v[1] * a[0]) / s
-    }
+    let s = (v[0] * v[0] + v[1] * v[1]).max(HEADING_SPEED * HEADING_SPEED);
+    (v[0] * a[1] - v[1] * a[0]) / s
 }
 
 /// A horizontal vector.

@@ -15,6 +15,14 @@ pub struct Sample {
     pub ugv_clearance: f64,
     /// Least-squares rotation of the formation against its slots (rad).
     pub rotation: f64,
+    /// Errors count from here on (formation acquisition is over).
+    pub after_acquisition: bool,
+    /// T_r(t), the true, measured and desired UAV positions, the UGV position.
+    pub leader: [f64; 2],
+    pub uavs: Vec<[f64; 2]>,
+    pub measured: Vec<[f64; 2]>,
+    pub slots: Vec<[f64; 2]>,
+    pub ugv: [f64; 2],
 }
 
 /// Running sums of the metrics.

@@ -18,12 +18,38 @@ use skyguide_controllers::flight::{FlightCommand, FlightController, FlightGains}
 use skyguide_controllers::kinematic::FormationLaw;
 use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
 use skyguide_controllers::ugv::{trilaterate, UgvGains, UgvGuidance};
-use skyguide_controllers::{turn_rate, FormationRef, V2};
+use skyguide_controllers::{FormationRef, V2};
 use std::sync::mpsc::{channel, Receiver};
 
 /// RGC gain k_v (1/s) and the weak heading gain used in missions.
 pub const RGC_K_V: f64 = 0.4;
 pub const RGC_K_HEADING: f64 = 1.0;
+
+/// Largest turn rate of the formation's reference heading (rad/s).
+pub const HEADING_RATE_MAX: f64 = 0.25;
+/// Sampling step of the reference heading table (s).
+const HEADING_DT: f64 = 0.1;
+
+/// The reference heading ψ̃(t): the trajectory heading ψ(t), unwrapped and rate-limited
+/// to [`HEADING_RATE_MAX`] (forward pass), sampled every 0.1 s. A sharp turn of T_r at
+/// low speed would otherwise ask the whole formation to rotate almost instantly.
+fn heading_table(traj: &Trajectory) -> Vec<f64> {
+    let n = ((traj.duration() / HEADING_DT).ceil() as usize).max(1);
+    let mut out: Vec<f64> = Vec::with_capacity(n + 1);
+    let step = HEADING_RATE_MAX * HEADING_DT;
+    for k in 0..=n {
+        let raw = traj.heading((k as f64 * HEADING_DT).min(traj.duration()));
+        match out.last().copied() {
+            None => out.push(raw),
+            Some(prev) => {
+                let mut d = raw - prev;
+                d -= (d / std::f64::consts::TAU).round() * std::f64::consts::TAU;
+                out.push(prev + d.clamp(-step, step));
+            }
+        }
+    }
+    out
+}
 
 /// Formation acquisition time before the leader starts along T_r (s).
 pub const ACQUISITION_S: f64 = 10.0;
@@ -54,6 +80,11 @@ pub struct MissionOptions {
     pub keep_samples: bool,
 }
 
+/// The scheduler's log stage: called after each physics step at the log rate.
+pub trait MissionLog {
+    fn log(&mut self, mission: &Mission);
+}
+
 /// A mission in progress.
 pub struct Mission {
     tick: u64,
@@ -69,6 +100,7 @@ pub struct Mission {
     ugv: UgvGuidance,
     ugv_estimate: V2,
     traj: Trajectory,
+    headings: Vec<f64>,
     formation: FormationPlan,
     slots: Vec<V2>,
     r_max: f64,
@@ -82,6 +114,8 @@ pub struct Mission {
     events: Receiver<CollisionEvent>,
     collector: ChannelEventCollector,
     pub metrics: Metrics,
+    log_every: u64,
+    sink: Option<Box<dyn MissionLog + Send>>,
     pub collisions: usize,
     pub controller: ControllerKind,
     pub seed: u64,
@@ -101,7 +135,7 @@ impl Mission {
         let slots: Vec<V2> = world.formation.slots[1..].to_vec();
         let r0 = FormationRef {
             leader: traj.position(0.0),
-            heading: traj.heading(0.0),
+            heading: heading_table(&traj).first().copied().unwrap_or(0.0),
             scale: formation.scale_at(0.0),
             ..FormationRef::default()
         };
@@ -175,6 +209,7 @@ impl Mission {
             sensors,
             ugv,
             ugv_estimate: r0.leader,
+            headings: heading_table(&traj),
             traj,
             formation,
             slots,
@@ -189,10 +224,60 @@ impl Mission {
             events: rx,
             collector: ChannelEventCollector::new(tx, ftx, ttx),
             metrics: Metrics::new(opts.keep_samples),
+            log_every: (s.sim.physics_hz / s.sim.log_hz) as u64,
+            sink: None,
             collisions: 0,
             controller: opts.controller,
             seed: opts.seed,
         })
+    }
+
+    /// Attach the log stage (e.g. a rerun recorder).
+    pub fn set_log(&mut self, sink: Box<dyn MissionLog + Send>) {
+        self.sink = Some(sink);
+    }
+
+    /// Detach the log stage (a recorder finishes its file when dropped).
+    pub fn take_log(&mut self) -> Option<Box<dyn MissionLog + Send>> {
+        self.sink.take()
+    }
+
+    /// UAV poses: position (x, y, z) and attitude quaternion (x, y, z, w).
+    pub fn uav_poses(&self) -> Vec<([f32; 3], [f32; 4])> {
+        self.bodies
+            .uavs
+            .iter()
+            .map(|&h| pose_of(&self.pw.bodies[h]))
+            .collect()
+    }
+
+    /// UGV pose: position and attitude quaternion (x, y, z, w).
+    pub fn ugv_pose3(&self) -> ([f32; 3], [f32; 4]) {
+        pose_of(&self.pw.bodies[self.bodies.ugv])
+    }
+
+    /// Latest noisy position measurements.
+    pub fn measured(&self) -> &[V2] {
+        &self.measured
+    }
+
+    /// Template slot offsets c_i of the followers.
+    pub fn slots(&self) -> &[V2] {
+        &self.slots
+    }
+
+    /// UGV centre to the nearest obstacle surface.
+    pub fn ugv_clearance(&self) -> f64 {
+        let (p, _) = self.ugv_pose();
+        self.obstacles
+            .iter()
+            .map(|o| o.signed_distance(p))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Full-size formation radius r_max.
+    pub fn r_max(&self) -> f64 {
+        self.r_max
     }
 
     /// Simulated time (s) from the integer tick counter.
@@ -200,7 +285,9 @@ impl Mission {
         self.tick as f64 * self.dt
     }
 
-    /// The reference at simulated time t: held at T_r(0) during acquisition.
+    /// The reference at simulated time t: held at T_r(0) during acquisition. Heading
+    /// and turn rate come from the rate-limited heading table (ω is its slope), the
+    /// same for every controller and for the metrics.
     pub fn reference(&self, t: f64) -> FormationRef {
         let tr = (t - ACQUISITION_S).max(0.0);
         let moving = t > ACQUISITION_S;
@@ -209,16 +296,23 @@ impl Mission {
         } else {
             [0.0; 2]
         };
-        let a = if moving {
-            self.traj.acceleration(tr)
-        } else {
-            [0.0; 2]
-        };
+        let u = (tr / HEADING_DT).min((self.headings.len().saturating_sub(1)) as f64);
+        let i = (u.floor() as usize).min(self.headings.len().saturating_sub(2));
+        let j = (i + 1).min(self.headings.len().saturating_sub(1));
+        let (hi, hj) = (
+            self.headings.get(i).copied().unwrap_or(0.0),
+            self.headings.get(j).copied().unwrap_or(0.0),
+        );
+        let f = (u - i as f64).clamp(0.0, 1.0);
         FormationRef {
             leader: self.traj.position(tr),
             velocity: v,
-            omega: turn_rate(v, a),
-            heading: self.traj.heading(tr),
+            omega: if moving && j > i {
+                (hj - hi) / HEADING_DT
+            } else {
+                0.0
+            },
+            heading: hi + f * (hj - hi),
             scale: self.formation.scale_at(tr),
             scale_rate: if moving {
                 self.formation.rate_at(tr)
@@ -349,6 +443,13 @@ impl Mission {
         // physics step
         self.pw.step_with_events(&(), &self.collector);
         self.tick += 1;
+        // log
+        if self.tick.is_multiple_of(self.log_every) {
+            if let Some(mut sink) = self.sink.take() {
+                sink.log(self);
+                self.sink = Some(sink);
+            }
+        }
         // metrics: collisions from contact events.
         while let Ok(ev) = self.events.try_recv() {
             if let CollisionEvent::Started(a, b, _) = ev {
@@ -433,6 +534,7 @@ impl Mission {
             sn += want[0] * have[1] - want[1] * have[0];
             cs += want[0] * have[0] + want[1] * have[1];
         }
+        let slots: Vec<V2> = self.slots.iter().map(|c| r.slot(*c)).collect();
         self.metrics.record(
             Sample {
                 t,
@@ -440,6 +542,24 @@ impl Mission {
                 actual_size: actual,
                 ugv_clearance: clearance,
                 rotation: sn.atan2(cs),
+                after_acquisition: after,
+                leader: r.leader,
+                uavs: if self.metrics.keep_samples {
+                    truth.to_vec()
+                } else {
+                    Vec::new()
+                },
+                measured: if self.metrics.keep_samples {
+                    self.measured.clone()
+                } else {
+                    Vec::new()
+                },
+                slots: if self.metrics.keep_samples {
+                    slots
+                } else {
+                    Vec::new()
+                },
+                ugv: ugv_p,
             },
             after,
         );
@@ -488,4 +608,10 @@ impl Mission {
             failure,
         }
     }
+}
+
+fn pose_of(b: &RigidBody) -> ([f32; 3], [f32; 4]) {
+    let p = b.translation();
+    let q = b.position().rotation;
+    ([p.x, p.y, p.z], [q.x, q.y, q.z, q.w])
 }

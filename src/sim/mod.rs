@@ -9,7 +9,7 @@ pub mod quad;
 pub mod sensors;
 
 pub use control::ControllerKind;
-pub use mission::{Mission, MissionOptions, SimError, Stop, ACQUISITION_S};
+pub use mission::{Mission, MissionLog, MissionOptions, SimError, Stop, ACQUISITION_S};
 
 use crate::world::World;
 use skyguide_controllers::flight::{FlightCommand, FlightController, FlightGains, QuadState};

@@ -357,9 +357,18 @@ pub fn solve(input: &SolveInput<'_>) -> Result<Trajectory, TrajError> {
     let rest_heading = first.map_or(0.0, |p| {
         (p[1] - input.nodes[0][1]).atan2(p[0] - input.nodes[0][0])
     });
+    let last = input.nodes[input.nodes.len() - 1];
+    let before = input
+        .nodes
+        .iter()
+        .rev()
+        .skip(1)
+        .find(|p| (p[0] - last[0]).hypot(p[1] - last[1]) > 1e-9);
+    let end_heading = before.map_or(rest_heading, |p| (last[1] - p[1]).atan2(last[0] - p[0]));
     let traj = Trajectory {
         pieces,
         rest_heading,
+        end_heading,
     };
     if traj
         .pieces

@@ -35,8 +35,10 @@ pub fn falling(k: usize, d: usize) -> f64 {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
     pub pieces: Vec<Piece>,
-    /// Heading used while the trajectory is at rest (start direction).
+    /// Heading used while the trajectory is at rest: the start direction in the first
+    /// half, the arrival direction in the second.
     pub rest_heading: f64,
+    pub end_heading: f64,
 }
 
 impl Trajectory {
@@ -88,13 +90,39 @@ impl Trajectory {
         self.derivative(t, 4)
     }
 
-    /// Heading ψ(t) = atan2(v_y, v_x), or the rest heading when nearly still.
+    /// Heading ψ(t) = atan2(v_y, v_x) while the speed is at least
+    /// [`HEADING_SPEED`](skyguide_controllers::HEADING_SPEED); below it the heading of the
+    /// last faster instant is held (the first one at the very start), so that slowing
+    /// down, stopping or a tiny reversal of the velocity never flips the formation.
     pub fn heading(&self, t: f64) -> f64 {
-        let v = self.velocity(t);
-        if v[0].hypot(v[1]) < 1e-3 {
+        let v0 = skyguide_controllers::HEADING_SPEED;
+        let at = |t: f64| {
+            let v = self.velocity(t);
+            (v[0].hypot(v[1]) >= v0).then(|| v[1].atan2(v[0]))
+        };
+        if let Some(h) = at(t) {
+            return h;
+        }
+        let d = self.duration();
+        let step = 0.1;
+        let mut s = t.min(d);
+        while s > 0.0 {
+            s -= step;
+            if let Some(h) = at(s.max(0.0)) {
+                return h;
+            }
+        }
+        let mut s = t.max(0.0);
+        while s < d {
+            s += step;
+            if let Some(h) = at(s.min(d)) {
+                return h;
+            }
+        }
+        if t < 0.5 * d {
             self.rest_heading
         } else {
-            v[1].atan2(v[0])
+            self.end_heading
         }
     }
 

@@ -95,7 +95,19 @@ fn plan_out_writes_figure_and_data() {
 
 #[test]
 fn world_json_reports_the_mission() {
-    let out = skyguide(&["world", "narrow_gap.ron", "--json", "--seed", "3"]);
+    let dir = std::env::temp_dir().join(format!("skyguide-world-{}", std::process::id()));
+    let rrd = dir.join("m.rrd");
+    let out = skyguide(&[
+        "world",
+        "narrow_gap.ron",
+        "--json",
+        "--seed",
+        "3",
+        "--out",
+        dir.to_str().unwrap(),
+        "--rrd",
+        rrd.to_str().unwrap(),
+    ]);
     assert_eq!(
         out.status.code(),
         Some(0),
@@ -118,6 +130,38 @@ fn world_json_reports_the_mission() {
     assert_eq!(v["collisions"], 0);
     assert_eq!(v["controller"], "rgc");
     assert_eq!(v["seed"], 3);
+    // The time series recomputes the reported GMAE_x.
+    let csv = std::fs::read_to_string(dir.join("mission.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (mut sum, mut n) = (0.0, 0usize);
+    for line in lines {
+        let f: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        if f[col("after_acquisition")] == 1.0 {
+            for i in 0..5 {
+                sum += (f[col(&format!("uav{i}_x"))] - f[col(&format!("slot{i}_x"))]).abs();
+                n += 1;
+            }
+        }
+    }
+    let gmae_x = sum / n as f64;
+    assert!(
+        (gmae_x - v["gmae_x"].as_f64().unwrap()).abs() < 1e-4,
+        "{gmae_x} vs {}",
+        v["gmae_x"]
+    );
+    for png in [
+        "fig7_trajectories.png",
+        "fig8_errors.png",
+        "fig9_size_clearance.png",
+    ] {
+        assert_eq!(&std::fs::read(dir.join(png)).unwrap()[..4], b"\x89PNG");
+    }
+    assert!(
+        std::fs::metadata(&rrd).unwrap().len() > 100_000,
+        "recording written"
+    );
     let out = skyguide(&["world", "unreachable.ron"]);
     assert_eq!(out.status.code(), Some(1));
     let out = skyguide(&["world", "forest.ron", "--controller", "pid"]);

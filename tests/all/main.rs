@@ -2,6 +2,7 @@
 
 mod cli;
 mod controllers;
+mod log;
 mod map;
 mod planning;
 mod sim;

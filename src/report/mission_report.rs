@@ -1,0 +1,327 @@
+//! `skyguide world ... --out DIR`: the mission's time series as CSV (every reported metric
+//! can be recomputed from it) and Fig. 7–9-style PNGs.
+
+use super::plot::{draw_err, ensure_font};
+use super::{io_err, ReportError};
+use crate::metrics::Sample;
+use crate::traj::Trajectory;
+use crate::world::{Obstacle, World};
+use plotters::prelude::*;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The CSV: `t,after_acquisition,leader_x,leader_y`, then per UAV i
+/// `uav{i}_x,uav{i}_y,meas{i}_x,meas{i}_y,slot{i}_x,slot{i}_y`, then
+/// `ugv_x,ugv_y,ideal_size_m,actual_size_m,ugv_clearance_m`. GMAE_x is the mean of
+/// |uav_x − slot_x| over the rows with after_acquisition = 1, FSE_x the mean over those
+/// rows of the population standard deviation over i of (uav_x − slot_x).
+pub fn series_csv(samples: &[Sample]) -> String {
+    let n = samples.first().map_or(0, |s| s.uavs.len());
+    let mut s = String::from("t,after_acquisition,leader_x,leader_y");
+    for i in 0..n {
+        let _ = write!(
+            s,
+            ",uav{i}_x,uav{i}_y,meas{i}_x,meas{i}_y,slot{i}_x,slot{i}_y"
+        );
+    }
+    s.push_str(",ugv_x,ugv_y,ideal_size_m,actual_size_m,ugv_clearance_m\n");
+    for r in samples {
+        let _ = write!(
+            s,
+            "{:.2},{},{:.6},{:.6}",
+            r.t,
+            u8::from(r.after_acquisition),
+            r.leader[0],
+            r.leader[1]
+        );
+        for i in 0..n {
+            let (p, m, q) = (r.uavs.get(i), r.measured.get(i), r.slots.get(i));
+            let f = |v: Option<&[f64; 2]>, k: usize| v.map_or(f64::NAN, |v| v[k]);
+            let _ = write!(
+                s,
+                ",{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
+                f(p, 0),
+                f(p, 1),
+                f(m, 0),
+                f(m, 1),
+                f(q, 0),
+                f(q, 1)
+            );
+        }
+        let _ = writeln!(
+            s,
+            ",{:.6},{:.6},{:.6},{:.6},{:.6}",
+            r.ugv[0], r.ugv[1], r.ideal_size, r.actual_size, r.ugv_clearance
+        );
+    }
+    s
+}
+
+const UAV_COLORS: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
+
+fn color(i: usize) -> RGBColor {
+    UAV_COLORS[i % UAV_COLORS.len()]
+}
+
+/// Write `mission.csv`, `fig7_trajectories.png`, `fig8_errors.png`, `fig9_size_clearance.png`.
+pub fn write_mission(
+    dir: &Path,
+    world: &World,
+    traj: &Trajectory,
+    samples: &[Sample],
+    controller: &str,
+) -> Result<Vec<String>, ReportError> {
+    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let mut out = Vec::new();
+    let p = dir.join("mission.csv");
+    std::fs::write(&p, series_csv(samples)).map_err(io_err(&p))?;
+    out.push(p.display().to_string());
+    let p = dir.join("fig7_trajectories.png");
+    fig7(&p, world, traj, samples, controller)?;
+    out.push(p.display().to_string());
+    let p = dir.join("fig8_errors.png");
+    fig8(&p, samples, controller)?;
+    out.push(p.display().to_string());
+    let p = dir.join("fig9_size_clearance.png");
+    fig9(&p, samples, controller)?;
+    out.push(p.display().to_string());
+    Ok(out)
+}
+
+fn fig7(
+    path: &Path,
+    world: &World,
+    traj: &Trajectory,
+    samples: &[Sample],
+    controller: &str,
+) -> Result<(), ReportError> {
+    let e = draw_err(path);
+    ensure_font().map_err(&e)?;
+    let (w, h) = world.spec.map.size;
+    let root = BitMapBackend::new(
+        path,
+        (1400, ((1320.0 * h / w) as u32 + 110).clamp(300, 1600)),
+    )
+    .into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!("Formation trajectories, ideal vs actual ({controller}; cf. Fig. 7)"),
+            ("sans-serif", 22),
+        )
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(45)
+        .build_cartesian_2d(0.0..w, 0.0..h)
+        .map_err(|x| e(x.to_string()))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .draw()
+        .map_err(|x| e(x.to_string()))?;
+    let grey = RGBColor(70, 70, 70);
+    for o in &world.obstacles {
+        let c = o.center();
+        let r = match *o {
+            Obstacle::Cylinder { radius, .. } => radius,
+            Obstacle::Box { .. } => o.bounding_radius(),
+        };
+        match *o {
+            Obstacle::Box {
+                center,
+                half,
+                yaw: 0.0,
+                ..
+            } => {
+                chart
+                    .draw_series([Rectangle::new(
+                        [
+                            (center[0] - half[0], center[1] - half[1]),
+                            (center[0] + half[0], center[1] + half[1]),
+                        ],
+                        grey.filled(),
+                    )])
+                    .map_err(|x| e(x.to_string()))?;
+            }
+            _ => {
+                let n = 16;
+                let pts: Vec<(f64, f64)> = (0..n)
+                    .map(|k| {
+                        let a = k as f64 / n as f64 * std::f64::consts::TAU;
+                        (c[0] + r * a.cos(), c[1] + r * a.sin())
+                    })
+                    .collect();
+                chart
+                    .draw_series([Polygon::new(pts, grey.filled())])
+                    .map_err(|x| e(x.to_string()))?;
+            }
+        }
+    }
+    let ideal: Vec<(f64, f64)> = traj
+        .sample_times(0.5)
+        .into_iter()
+        .map(|t| {
+            let p = traj.position(t);
+            (p[0], p[1])
+        })
+        .collect();
+    chart
+        .draw_series(LineSeries::new(ideal, BLACK.stroke_width(2)))
+        .map_err(|x| e(x.to_string()))?
+        .label("ideal T_r(t)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(2)));
+    let n = samples.first().map_or(0, |s| s.uavs.len());
+    for i in 0..n {
+        let c = color(i);
+        chart
+            .draw_series(LineSeries::new(
+                samples
+                    .iter()
+                    .filter_map(|s| s.uavs.get(i).map(|p| (p[0], p[1]))),
+                c.stroke_width(1),
+            ))
+            .map_err(|x| e(x.to_string()))?
+            .label(format!("UAV {i}"))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2)));
+    }
+    let ugv = RGBColor(230, 160, 20);
+    chart
+        .draw_series(LineSeries::new(
+            samples.iter().map(|s| (s.ugv[0], s.ugv[1])),
+            ugv.stroke_width(2),
+        ))
+        .map_err(|x| e(x.to_string()))?
+        .label("UGV")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], ugv.stroke_width(2)));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(|x| e(x.to_string()))?;
+    root.present().map_err(|x| e(x.to_string()))?;
+    Ok(())
+}
+
+/// One labelled, coloured line of a time-series panel.
+type Line = (String, RGBColor, Vec<(f64, f64)>);
+
+/// Time-series panels sharing one x axis.
+fn panels(path: &Path, title: &str, series: &[(&str, Vec<Line>)]) -> Result<(), ReportError> {
+    let e = draw_err(path);
+    ensure_font().map_err(&e)?;
+    let root = BitMapBackend::new(path, (1200, 380 * series.len() as u32 + 40)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+    let (top, rest) = root.split_vertically(40);
+    top.titled(title, ("sans-serif", 22))
+        .map_err(|x| e(x.to_string()))?;
+    let t_end = series
+        .iter()
+        .flat_map(|(_, s)| s.iter().flat_map(|(_, _, p)| p.iter().map(|q| q.0)))
+        .fold(1.0, f64::max);
+    for ((name, lines), area) in series.iter().zip(rest.split_evenly((series.len(), 1))) {
+        let (lo, hi) = lines
+            .iter()
+            .flat_map(|(_, _, p)| p.iter().map(|q| q.1))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+        let (lo, hi) = if lo.is_finite() && hi > lo {
+            (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo))
+        } else {
+            (-1.0, 1.0)
+        };
+        let mut chart = ChartBuilder::on(&area)
+            .caption(*name, ("sans-serif", 18))
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(55)
+            .build_cartesian_2d(0.0..t_end, lo..hi)
+            .map_err(|x| e(x.to_string()))?;
+        chart
+            .configure_mesh()
+            .x_desc("t (s)")
+            .draw()
+            .map_err(|x| e(x.to_string()))?;
+        for (label, c, pts) in lines {
+            let c = *c;
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(1)))
+                .map_err(|x| e(x.to_string()))?
+                .label(label.as_str())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|x| e(x.to_string()))?;
+    }
+    root.present().map_err(|x| e(x.to_string()))?;
+    Ok(())
+}
+
+fn fig8(path: &Path, samples: &[Sample], controller: &str) -> Result<(), ReportError> {
+    let n = samples.first().map_or(0, |s| s.uavs.len());
+    let after: Vec<&Sample> = samples.iter().filter(|s| s.after_acquisition).collect();
+    let axis = |k: usize| -> Vec<Line> {
+        (0..n)
+            .map(|i| {
+                let pts = after
+                    .iter()
+                    .filter_map(|s| Some((s.t, s.uavs.get(i)?[k] - s.slots.get(i)?[k])))
+                    .collect();
+                (format!("UAV {i}"), color(i), pts)
+            })
+            .collect()
+    };
+    panels(
+        path,
+        &format!("Formation error of each UAV after acquisition ({controller}; cf. Fig. 8)"),
+        &[("(a) e_y (m)", axis(1)), ("(b) e_x (m)", axis(0))],
+    )
+}
+
+fn fig9(path: &Path, samples: &[Sample], controller: &str) -> Result<(), ReportError> {
+    let size = vec![
+        (
+            "ideal F_r(t)·r_max".to_string(),
+            BLACK,
+            samples.iter().map(|s| (s.t, s.ideal_size)).collect(),
+        ),
+        (
+            "actual mean radius".to_string(),
+            RGBColor(214, 39, 40),
+            samples.iter().map(|s| (s.t, s.actual_size)).collect(),
+        ),
+    ];
+    let clear = vec![(
+        "UGV to nearest obstacle".to_string(),
+        RGBColor(230, 160, 20),
+        samples.iter().map(|s| (s.t, s.ugv_clearance)).collect(),
+    )];
+    panels(
+        path,
+        &format!("Formation size and UGV clearance ({controller}; cf. Fig. 9)"),
+        &[
+            ("(a) formation size (m)", size),
+            ("(b) UGV distance to the nearest obstacle (m)", clear),
+        ],
+    )
+}
