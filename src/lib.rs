@@ -7,6 +7,7 @@
 pub mod log;
 pub mod map;
 pub mod metrics;
+pub mod montecarlo;
 pub mod plan;
 pub mod report;
 pub mod sim;

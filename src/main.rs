@@ -33,6 +33,46 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Fly many missions per controller with seeded disturbances and summarise them.
+    Montecarlo {
+        /// World file, or a bare name looked up in worlds/.
+        world: String,
+        /// Missions per controller.
+        #[arg(long)]
+        runs: u64,
+        /// Controllers, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "rgc,apf")]
+        controller: Vec<ControllerKind>,
+        /// Sweep seed S; run i uses a seed derived from (S, i).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Run only the K-th of M slices of the run indices (i mod M = K).
+        #[arg(long, default_value = "0/1")]
+        shard: String,
+        /// Results folder (default: out/montecarlo-<world>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Keep the rows already in the results CSV and run only the missing ones.
+        #[arg(long)]
+        resume: bool,
+        /// Write a rerun recording of every failed run into the results folder.
+        #[arg(long)]
+        rrd_failures: bool,
+        /// Print the summary as one JSON document on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Merge the results CSVs of several shards (folders) into one summary.
+    Merge {
+        /// Folders holding `runs*.csv` files.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
     /// Plan and fly a whole mission in the rapier simulation.
     World {
         /// World file, or a bare name looked up in worlds/.
@@ -63,7 +103,7 @@ enum Command {
 
 /// How a failure maps to an exit status: 2 for bad input, 1 for a mission that failed.
 fn exit_code(err: &anyhow::Error) -> u8 {
-    if err.downcast_ref::<WorldError>().is_some() {
+    if err.downcast_ref::<WorldError>().is_some() || err.downcast_ref::<BadInput>().is_some() {
         return 2;
     }
     match err.downcast_ref::<PlanError>() {
@@ -87,6 +127,30 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Plan { world, json, out } => plan(&world, json, out),
+        Command::Montecarlo {
+            world,
+            runs,
+            controller,
+            seed,
+            jobs,
+            shard,
+            out,
+            resume,
+            rrd_failures,
+            json,
+        } => montecarlo(
+            &world,
+            runs,
+            controller,
+            seed,
+            jobs,
+            &shard,
+            out,
+            resume,
+            rrd_failures,
+            json,
+        ),
+        Command::Merge { dirs, json } => merge(&dirs, json),
         Command::World {
             world,
             controller,
@@ -270,3 +334,103 @@ fn fly(
         ExitCode::from(1)
     })
 }
+
+/// `skyguide montecarlo`.
+#[allow(clippy::too_many_arguments)]
+fn montecarlo(
+    name: &str,
+    runs: u64,
+    controllers: Vec<ControllerKind>,
+    seed: u64,
+    jobs: Option<usize>,
+    shard: &str,
+    out: Option<PathBuf>,
+    resume: bool,
+    rrd_failures: bool,
+    json: bool,
+) -> anyhow::Result<ExitCode> {
+    use skyguide::montecarlo as mc;
+    let world = World::load(name)?;
+    let shard = mc::parse_shard(shard).map_err(|e| anyhow::Error::new(BadInput(e.to_string())))?;
+    let problem = Problem::from_world(&world);
+    let plan = Method::Proposed.planner().plan(&problem)?;
+    let traj =
+        skyguide::traj::fit_method(&problem, &world, &plan).context("fitting the trajectory")?;
+    let formation = traj
+        .formation
+        .clone()
+        .context("the proposed method always has a formation plan")?;
+    let dir =
+        out.unwrap_or_else(|| PathBuf::from("out").join(format!("montecarlo-{}", world.name())));
+    let csv = if shard.1 == 1 {
+        dir.join("runs.csv")
+    } else {
+        dir.join(format!("runs-shard{}-of-{}.csv", shard.0, shard.1))
+    };
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let sweep = mc::Sweep {
+        world: &world,
+        traj: &traj.fit.traj,
+        formation: &formation,
+        runs,
+        controllers,
+        seed,
+        jobs,
+        shard,
+        csv: csv.clone(),
+        resume,
+        rrd_failures: rrd_failures.then(|| dir.clone()),
+        progress: true,
+    };
+    let rows = mc::run(&sweep)?;
+    let summary = mc::summarise(&rows);
+    if json {
+        emit(&format!("{}\n", serde_json::to_string_pretty(&summary)?))?;
+    } else {
+        emit(&mc::table(&summary))?;
+    }
+    eprintln!("results: {}", csv.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `skyguide merge`.
+fn merge(dirs: &[PathBuf], json: bool) -> anyhow::Result<ExitCode> {
+    use skyguide::montecarlo as mc;
+    let mut rows = Vec::new();
+    for d in dirs {
+        let entries = std::fs::read_dir(d)
+            .with_context(|| format!("{}: cannot read the folder", d.display()))
+            .map_err(|e| anyhow::Error::new(BadInput(format!("{e:#}"))))?;
+        let mut files: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                p.file_name()
+                    .and_then(|n| n.to_str())
+                    .is_some_and(|n| n.starts_with("runs") && n.ends_with(".csv"))
+            })
+            .collect();
+        files.sort();
+        for f in files {
+            rows.extend(mc::read_csv(&f)?);
+        }
+    }
+    let summary = mc::summarise(&rows);
+    if json {
+        emit(&format!("{}\n", serde_json::to_string_pretty(&summary)?))?;
+    } else {
+        emit(&mc::table(&summary))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A bad-input error raised by the binary itself (exit status 2).
+#[derive(Debug)]
+struct BadInput(String);
+
+impl std::fmt::Display for BadInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BadInput {}

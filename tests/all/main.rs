@@ -4,6 +4,7 @@ mod cli;
 mod controllers;
 mod log;
 mod map;
+mod montecarlo;
 mod planning;
 mod sim;
 mod traj;
