@@ -318,3 +318,26 @@ impl MissionLog for Recorder {
         }
     }
 }
+
+/// Read a recording back with rerun's own decoder: the entity paths it holds and the
+/// total number of rows over all its chunks.
+pub fn recorded_entities(
+    path: &Path,
+) -> Result<(std::collections::BTreeSet<String>, usize), LogError> {
+    let file = std::fs::File::open(path).map_err(|e| LogError::Create {
+        path: path.display().to_string(),
+        msg: e.to_string(),
+    })?;
+    let mut entities = std::collections::BTreeSet::new();
+    let mut rows = 0usize;
+    let decoder =
+        re_log_encoding::DecoderApp::decode_eager(std::io::BufReader::new(file)).map_err(err)?;
+    for msg in decoder {
+        if let rerun::external::re_log_types::LogMsg::ArrowMsg(_, arrow) = msg.map_err(err)? {
+            let chunk = rerun::log::Chunk::from_arrow_msg(&arrow).map_err(err)?;
+            rows += chunk.num_rows();
+            entities.insert(chunk.entity_path().to_string());
+        }
+    }
+    Ok((entities, rows))
+}

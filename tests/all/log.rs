@@ -3,7 +3,6 @@
 use skyguide::plan::{Method, Problem};
 use skyguide::sim::{ControllerKind, Mission, MissionOptions};
 use skyguide::world::World;
-use std::collections::BTreeSet;
 
 #[test]
 fn recording_holds_the_scene_the_vehicles_and_the_scalars() {
@@ -31,16 +30,7 @@ fn recording_holds_the_scene_the_vehicles_and_the_scalars() {
         assert!(m.step().is_none());
     }
     drop(m.take_log());
-    let file = std::fs::File::open(&path).unwrap();
-    let mut entities = BTreeSet::new();
-    let mut rows = 0usize;
-    for msg in re_log_encoding::DecoderApp::decode_eager(std::io::BufReader::new(file)).unwrap() {
-        if let rerun::external::re_log_types::LogMsg::ArrowMsg(_, arrow) = msg.unwrap() {
-            let chunk = rerun::log::Chunk::from_arrow_msg(&arrow).unwrap();
-            rows += chunk.num_rows();
-            entities.insert(chunk.entity_path().to_string());
-        }
-    }
+    let (entities, rows) = skyguide::log::recorded_entities(&path).unwrap();
     let _ = std::fs::remove_file(&path);
     for want in [
         "/world/uavs",
