@@ -21,6 +21,7 @@ fn setup() -> (World, Mission) {
             controller: ControllerKind::Rgc,
             seed: 1,
             keep_samples: false,
+            disturbed: false,
         },
     )
     .expect("mission");
@@ -34,6 +35,7 @@ fn bare(w: &World) -> rapier3d::prelude::PhysicsWorld {
     let (pw, _) = physics::build(
         w,
         &starts,
+        &[],
         [2.0, 50.0],
         0.0,
         1.0 / w.spec.sim.physics_hz as f64,

@@ -255,6 +255,7 @@ fn fly(
             controller,
             seed,
             keep_samples: out.is_some(),
+            disturbed: false,
         },
     )?;
     let rrd = match &recording {
@@ -360,6 +361,7 @@ fn montecarlo(
         .formation
         .clone()
         .context("the proposed method always has a formation plan")?;
+    let plots = out.is_some();
     let dir =
         out.unwrap_or_else(|| PathBuf::from("out").join(format!("montecarlo-{}", world.name())));
     let csv = if shard.1 == 1 {
@@ -384,6 +386,11 @@ fn montecarlo(
     };
     let rows = mc::run(&sweep)?;
     let summary = mc::summarise(&rows);
+    if plots {
+        let png = dir.join("boxplots.png");
+        skyguide::report::sweep_plot::box_plots(&png, &rows)?;
+        eprintln!("box plots: {}", png.display());
+    }
     if json {
         emit(&format!("{}\n", serde_json::to_string_pretty(&summary)?))?;
     } else {

@@ -57,7 +57,12 @@ pub struct Rgc {
     d_star: Vec<f64>,
     pbar: Vec<V2>,
     rhs: Vec<f64>,
+    /// Band of R_F R_Fᵀ and then of its Cholesky factor: row e holds columns
+    /// e−band..=e at `m[e·(band+1) + (e − f)]`.
     m: Vec<f64>,
+    /// Structure of the band: (R_F R_Fᵀ)_ef = coef_ef · p̄_e·p̄_f, where coef_ef sums the
+    /// sign products s_e(n)·s_f(n) over the follower nodes the two edges share.
+    coef: Vec<f64>,
     pos: Vec<V2>,
     /// Half-bandwidth of R_F R_Fᵀ in the internal edge order.
     band: usize,
@@ -83,24 +88,47 @@ impl Rgc {
         formation.edges.sort_by_key(|&(a, b)| (a.max(b), a.min(b)));
         let l = formation.edges.len();
         let n = formation.nodes();
+        let edges = &formation.edges;
+        let sign = |e: (usize, usize), n: usize| -> f64 {
+            if n == 0 {
+                0.0 // the leader's column is not in R_F
+            } else if e.0 == n {
+                1.0
+            } else if e.1 == n {
+                -1.0
+            } else {
+                0.0
+            }
+        };
+        let coef_of = |e: usize, f: usize| -> f64 {
+            let (ea, fa) = (edges[e], edges[f]);
+            [ea.0, ea.1]
+                .iter()
+                .map(|&n| sign(ea, n) * sign(fa, n))
+                .sum()
+        };
         let mut band = 0;
         for e in 0..l {
             for f in 0..e {
-                let (ea, fa) = (formation.edges[e], formation.edges[f]);
-                let shared = [ea.0, ea.1]
-                    .iter()
-                    .any(|&x| x != 0 && (x == fa.0 || x == fa.1));
-                if shared {
+                if coef_of(e, f) != 0.0 {
                     band = band.max(e - f);
                 }
             }
         }
+        let w = band + 1;
+        let mut coef = vec![0.0; l * w];
+        for e in 0..l {
+            for f in e.saturating_sub(band)..=e {
+                coef[e * w + (e - f)] = coef_of(e, f);
+            }
+        }
         Ok(Self {
             band,
+            coef,
             d_star: formation.distances(),
             pbar: vec![[0.0; 2]; l],
             rhs: vec![0.0; l],
-            m: vec![0.0; l * l],
+            m: vec![0.0; l * w],
             pos: vec![[0.0; 2]; n],
             formation,
             gains,
@@ -202,13 +230,18 @@ impl Rgc {
 
     /// Least-squares rotation angle from the desired spoke directions to the actual ones.
     pub fn rotation_error(&self, r: &FormationRef) -> f64 {
-        let (mut s, mut c) = (0.0, 0.0);
-        for (i, slot) in self.formation.slots.iter().enumerate().skip(1) {
-            let want = rotate(*slot, r.heading);
-            let have = sub(self.pos[i], r.leader);
-            s += want[0] * have[1] - want[1] * have[0];
-            c += dot(want, have);
+        // Sums in the template frame (cross and dot products are rotation invariant),
+        // then rotated by −ψ once: one sin/cos per call instead of one per slot.
+        let (mut sx, mut cx) = (0.0, 0.0);
+        for (slot, p) in self.formation.slots.iter().zip(&self.pos).skip(1) {
+            let have = sub(*p, r.leader);
+            sx += slot[0] * have[1] - slot[1] * have[0];
+            cx += dot(*slot, have);
         }
+        // Σ want×have with want = Rot(ψ)·slot equals Σ slot×Rot(−ψ)·have.
+        let (sn, cs) = r.heading.sin_cos();
+        let s = cs * sx - sn * cx;
+        let c = cs * cx + sn * sx;
         if s == 0.0 && c == 0.0 {
             0.0
         } else {
@@ -216,72 +249,55 @@ impl Rgc {
         }
     }
 
-    /// Solve (R_F R_Fᵀ + εI) y = rhs in place (banded Cholesky; ε guards near-singular
-    /// frames).
+    /// Solve (R_F R_Fᵀ + εI) y = rhs in place (banded Cholesky in band storage; ε guards
+    /// near-singular frames).
     fn solve_rrt(&mut self) {
-        let edges = &self.formation.edges;
-        let l = edges.len();
-        let m = &mut self.m;
-        // (R_F R_Fᵀ)_ef = Σ over shared follower nodes of s_e(n)·s_f(n)·p̄_e·p̄_f.
-        let sign = |e: (usize, usize), n: usize| -> f64 {
-            if e.0 == n {
-                1.0
-            } else if e.1 == n {
-                -1.0
-            } else {
-                0.0
-            }
-        };
+        let l = self.rhs.len();
         let bw = self.band;
+        let w = bw + 1;
+        let m = &mut self.m[..l * w];
+        let coef = &self.coef[..l * w];
+        let pbar = &self.pbar[..l];
         let mut trace = 0.0;
         for e in 0..l {
-            for f in e.saturating_sub(bw)..=e {
-                let (ea, fa) = (edges[e], edges[f]);
-                let mut v = 0.0;
-                for n in [ea.0, ea.1] {
-                    if n != 0 {
-                        let s = sign(ea, n) * sign(fa, n);
-                        if s != 0.0 {
-                            v += s * dot(self.pbar[e], self.pbar[f]);
-                        }
-                    }
-                }
-                m[e * l + f] = v;
+            for k in 0..w.min(e + 1) {
+                m[e * w + k] = coef[e * w + k] * dot(pbar[e], pbar[e - k]);
             }
-            trace += m[e * l + e];
+            trace += m[e * w];
         }
         let eps = 1e-10 * (trace / l as f64) + 1e-18;
-        // Banded Cholesky (lower), in place: L has the bandwidth of the matrix.
+        // L(i, j) lives at m[i·w + (i − j)].
         for j in 0..l {
             let lo = j.saturating_sub(bw);
-            let mut d = m[j * l + j] + eps;
+            let mut d = m[j * w] + eps;
             for k in lo..j {
-                d -= m[j * l + k] * m[j * l + k];
+                let v = m[j * w + (j - k)];
+                d -= v * v;
             }
             let d = d.max(eps).sqrt();
-            m[j * l + j] = d;
-            for i in j + 1..(j + bw + 1).min(l) {
-                let mut s = m[i * l + j];
+            m[j * w] = d;
+            for i in j + 1..(j + w).min(l) {
+                let mut s = m[i * w + (i - j)];
                 for k in i.saturating_sub(bw)..j {
-                    s -= m[i * l + k] * m[j * l + k];
+                    s -= m[i * w + (i - k)] * m[j * w + (j - k)];
                 }
-                m[i * l + j] = s / d;
+                m[i * w + (i - j)] = s / d;
             }
         }
-        let y = &mut self.rhs;
+        let y = &mut self.rhs[..l];
         for i in 0..l {
             let mut s = y[i];
             for k in i.saturating_sub(bw)..i {
-                s -= m[i * l + k] * y[k];
+                s -= m[i * w + (i - k)] * y[k];
             }
-            y[i] = s / m[i * l + i];
+            y[i] = s / m[i * w];
         }
         for i in (0..l).rev() {
             let mut s = y[i];
-            for k in i + 1..(i + bw + 1).min(l) {
-                s -= m[k * l + i] * y[k];
+            for k in i + 1..(i + w).min(l) {
+                s -= m[k * w + (k - i)] * y[k];
             }
-            y[i] = s / m[i * l + i];
+            y[i] = s / m[i * w];
         }
     }
 }

@@ -237,21 +237,87 @@ pub fn read_csv(path: &Path) -> Result<Vec<RunRow>, SweepError> {
     Ok(rows)
 }
 
-fn fly_one(s: &Sweep<'_>, run: u64, kind: ControllerKind) -> RunRow {
-    let seed = run_seed(s.seed, run);
+/// The world, trajectory and formation plan one run flies: the sweep's own, or, with
+/// `montecarlo.regenerate_forest`, a forest redrawn from the run's seed and planned again.
+struct RunSetup<'a> {
+    world: std::borrow::Cow<'a, World>,
+    traj: std::borrow::Cow<'a, Trajectory>,
+    formation: std::borrow::Cow<'a, FormationPlan>,
+}
+
+fn setup<'a>(s: &'a Sweep<'_>, seed: u64) -> Result<RunSetup<'a>, String> {
+    use std::borrow::Cow;
+    let regenerate = s
+        .world
+        .spec
+        .montecarlo
+        .as_ref()
+        .is_some_and(|m| m.regenerate_forest);
+    if !regenerate {
+        return Ok(RunSetup {
+            world: Cow::Borrowed(s.world),
+            traj: Cow::Borrowed(s.traj),
+            formation: Cow::Borrowed(s.formation),
+        });
+    }
+    let mut spec = s.world.spec.clone();
+    if let Some(r) = spec.obstacles.random.as_mut() {
+        r.seed = seed;
+    }
+    let world = World::from_spec(spec, &s.world.source, "").map_err(|e| format!("world: {e}"))?;
+    let problem = crate::plan::Problem::from_world(&world);
+    let plan = crate::plan::Method::Proposed
+        .planner()
+        .plan(&problem)
+        .map_err(|e| format!("plan: {e}"))?;
+    let fitted =
+        crate::traj::fit_method(&problem, &world, &plan).map_err(|e| format!("trajectory: {e}"))?;
+    let formation = fitted
+        .formation
+        .ok_or_else(|| "trajectory: no formation plan".to_string())?;
+    Ok(RunSetup {
+        world: Cow::Owned(world),
+        traj: Cow::Owned(fitted.fit.traj),
+        formation: Cow::Owned(formation),
+    })
+}
+
+/// Fly run `run` with controller `kind` and seed `seed`: the mission as the sweep
+/// describes it. [`run_with`] takes any function of this shape.
+pub fn fly_mission(
+    s: &Sweep<'_>,
+    run: u64,
+    kind: ControllerKind,
+    seed: u64,
+) -> Result<MissionResult, String> {
+    let _ = run;
+    let set = setup(s, seed)?;
     let opts = MissionOptions {
         controller: kind,
         seed,
         keep_samples: false,
+        disturbed: true,
     };
-    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        let mut m = Mission::new(s.world, s.traj.clone(), s.formation.clone(), opts)
-            .map_err(|e| e.to_string())?;
-        Ok::<_, String>(m.run())
-    }));
+    let mut m = Mission::new(
+        &set.world,
+        set.traj.into_owned(),
+        set.formation.into_owned(),
+        opts,
+    )
+    .map_err(|e| format!("set-up: {e}"))?;
+    Ok(m.run())
+}
+
+fn fly_one<F>(s: &Sweep<'_>, fly: &F, run: u64, kind: ControllerKind) -> RunRow
+where
+    F: Fn(&Sweep<'_>, u64, ControllerKind, u64) -> Result<MissionResult, String>,
+{
+    let seed = run_seed(s.seed, run);
+    let outcome =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| fly(s, run, kind, seed)));
     let row = match outcome {
         Ok(Ok(r)) => RunRow::from_result(run, &r),
-        Ok(Err(e)) => RunRow::failed(run, seed, kind, format!("set-up: {e}")),
+        Ok(Err(e)) => RunRow::failed(run, seed, kind, e),
         Err(p) => {
             let msg = p
                 .downcast_ref::<String>()
@@ -271,24 +337,35 @@ fn fly_one(s: &Sweep<'_>, run: u64, kind: ControllerKind) -> RunRow {
 
 /// Re-fly a failed run with a recording (deterministic: same seed, same mission).
 fn record_failure(s: &Sweep<'_>, dir: &Path, run: u64, seed: u64, kind: ControllerKind) {
-    let problem = crate::plan::Problem::from_world(s.world);
+    let Ok(set) = setup(s, seed) else {
+        return;
+    };
+    let world: &World = &set.world;
+    let problem = crate::plan::Problem::from_world(world);
     let Ok(plan) = crate::plan::Method::Proposed.planner().plan(&problem) else {
         return;
     };
     let path = dir.join(format!(
         "{}-{}-run{run}-seed{seed}.rrd",
-        s.world.name(),
+        world.name(),
         kind.name()
     ));
-    let Ok(rec) = crate::log::Recorder::create(&path, s.world, &problem, &plan, s.traj, &[]) else {
+    let Ok(rec) = crate::log::Recorder::create(&path, world, &problem, &plan, &set.traj, &[])
+    else {
         return;
     };
     let opts = MissionOptions {
         controller: kind,
         seed,
         keep_samples: false,
+        disturbed: true,
     };
-    if let Ok(mut m) = Mission::new(s.world, s.traj.clone(), s.formation.clone(), opts) {
+    if let Ok(mut m) = Mission::new(
+        world,
+        set.traj.clone().into_owned(),
+        set.formation.clone().into_owned(),
+        opts,
+    ) {
         m.set_log(Box::new(rec));
         let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| m.run()));
         drop(m.take_log());
@@ -297,6 +374,15 @@ fn record_failure(s: &Sweep<'_>, dir: &Path, run: u64, seed: u64, kind: Controll
 
 /// Run the sweep; returns every row of the CSV afterwards (old and new).
 pub fn run(s: &Sweep<'_>) -> Result<Vec<RunRow>, SweepError> {
+    run_with(s, fly_mission)
+}
+
+/// Run the sweep with `fly` in place of [`fly_mission`] (a panic or an `Err` from it
+/// becomes a failure row with its reason; the sweep goes on).
+pub fn run_with<F>(s: &Sweep<'_>, fly: F) -> Result<Vec<RunRow>, SweepError>
+where
+    F: Fn(&Sweep<'_>, u64, ControllerKind, u64) -> Result<MissionResult, String> + Sync,
+{
     let io = |e: std::io::Error| SweepError::Io {
         path: s.csv.display().to_string(),
         msg: e.to_string(),
@@ -346,7 +432,7 @@ pub fn run(s: &Sweep<'_>) -> Result<Vec<RunRow>, SweepError> {
     let written: Result<(), SweepError> = pool.install(|| {
         use rayon::prelude::*;
         todo.par_iter().try_for_each(|&(i, c)| {
-            let row = fly_one(s, i, c);
+            let row = fly_one(s, &fly, i, c);
             if !row.succeeded() {
                 let n = failures.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
                 bar.set_message(n.to_string());

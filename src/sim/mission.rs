@@ -4,6 +4,7 @@
 //! serves the CLI, tests, benches and Monte-Carlo.
 
 use super::control::{make_law, ControllerKind};
+use super::disturbance::{mass_factors, Wind};
 use super::physics::{self, Bodies, GROUP_GROUND};
 use super::quad::{quad_params, quad_state, QuadActuator};
 use super::sensors::PositionSensors;
@@ -20,10 +21,6 @@ use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
 use skyguide_controllers::ugv::{trilaterate, UgvGains, UgvGuidance};
 use skyguide_controllers::{FormationRef, V2};
 use std::sync::mpsc::{channel, Receiver};
-
-/// RGC gain k_v (1/s) and the weak heading gain used in missions.
-pub const RGC_K_V: f64 = 0.4;
-pub const RGC_K_HEADING: f64 = 1.0;
 
 /// Largest turn rate of the formation's reference heading (rad/s).
 pub const HEADING_RATE_MAX: f64 = 0.25;
@@ -78,6 +75,9 @@ pub struct MissionOptions {
     pub seed: u64,
     /// Keep every metrics sample (figures, tests) instead of only the sums.
     pub keep_samples: bool,
+    /// Apply the world's `montecarlo` disturbances (mass/inertia perturbation, wind),
+    /// drawn from `seed`.
+    pub disturbed: bool,
 }
 
 /// The scheduler's log stage: called after each physics step at the log rate.
@@ -97,6 +97,7 @@ pub struct Mission {
     flight: FlightController,
     law: Box<dyn FormationLaw + Send>,
     sensors: PositionSensors,
+    wind: Option<Wind>,
     ugv: UgvGuidance,
     ugv_estimate: V2,
     traj: Trajectory,
@@ -152,7 +153,15 @@ impl Mission {
                 ]
             })
             .collect();
-        let (pw, bodies) = physics::build(world, &start, r0.leader, r0.heading, dt);
+        let mc = world.spec.montecarlo.as_ref().filter(|_| opts.disturbed);
+        let factors = mc.map_or_else(
+            || vec![1.0; slots.len()],
+            |m| mass_factors(m.mass_perturbation, slots.len(), opts.seed),
+        );
+        let wind = mc
+            .and_then(|m| m.wind.as_ref())
+            .map(|w| Wind::new(w, opts.seed));
+        let (pw, bodies) = physics::build(world, &start, &factors, r0.leader, r0.heading, dt);
         let u = &s.vehicles.uav;
         let flight = FlightController::new(quad_params(world), FlightGains::default());
         let actuators = (0..slots.len())
@@ -169,8 +178,8 @@ impl Mission {
         let rgc = Rgc::new(
             world.formation.clone(),
             RgcGains {
-                k_v: RGC_K_V,
-                k_heading: RGC_K_HEADING,
+                k_v: s.control.rgc_k_v,
+                k_heading: s.control.rgc_k_heading,
                 u_max: 2.0 * s.planner.v_max,
             },
             RgcForm::Pseudoinverse,
@@ -179,6 +188,7 @@ impl Mission {
             world.formation.clone(),
             ApfGains {
                 u_max: 2.0 * s.planner.v_max,
+                k_att: s.control.apf_k_att,
                 ..ApfGains::default()
             },
         )?;
@@ -207,6 +217,7 @@ impl Mission {
             flight,
             law,
             sensors,
+            wind,
             ugv,
             ugv_estimate: r0.leader,
             headings: heading_table(&traj),
@@ -411,7 +422,10 @@ impl Mission {
             }
             self.record_metrics(t, &r, &truth, ugv_p);
         }
-        // actuate: flight controllers at the physics rate.
+        // actuate: flight controllers at the physics rate, then the wind.
+        if let Some(w) = &mut self.wind {
+            w.step(self.dt);
+        }
         for (k, (&h, act)) in self
             .bodies
             .uavs
@@ -432,6 +446,11 @@ impl Mission {
             };
             let thrusts = self.flight.rotor_thrusts(&st, &cmd);
             act.apply(body, thrusts, self.dt);
+            if let Some(w) = &self.wind {
+                let v = body.linvel();
+                let f = w.force([v.x as f64, v.y as f64]);
+                body.add_force(Vector::new(f[0] as f32, f[1] as f32, 0.0), false);
+            }
         }
         let q = self.pw.broad_phase.as_query_pipeline_mut(
             self.pw.narrow_phase.query_dispatcher(),

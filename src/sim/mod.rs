@@ -3,6 +3,7 @@
 //! mission scheduler (`mission`).
 
 pub mod control;
+pub mod disturbance;
 pub mod mission;
 pub mod physics;
 pub mod quad;
@@ -24,7 +25,8 @@ pub fn fly_single(
     seconds: f64,
 ) -> Vec<(f64, QuadState)> {
     let dt = 1.0 / world.spec.sim.physics_hz as f64;
-    let (mut pw, bodies) = physics::build(world, &[start], [start[0] + 5.0, start[1]], 0.0, dt);
+    let (mut pw, bodies) =
+        physics::build(world, &[start], &[1.0], [start[0] + 5.0, start[1]], 0.0, dt);
     let u = &world.spec.vehicles.uav;
     let fc = FlightController::new(quad::quad_params(world), FlightGains::default());
     let mut act = quad::QuadActuator::new(

@@ -23,10 +23,12 @@ pub struct Bodies {
 /// UGV chassis height above the ground at rest (m).
 pub const UGV_RIDE: f32 = 0.45;
 
-/// Build the physics world. `uav_start` are the initial UAV positions (x, y, z).
+/// Build the physics world. `uav_start` are the initial UAV positions (x, y, z);
+/// `mass_factor[i]` scales UAV i's mass and inertia (1 = nominal; missing = 1).
 pub fn build(
     world: &World,
     uav_start: &[[f64; 3]],
+    mass_factor: &[f64],
     ugv_start: [f64; 2],
     ugv_heading: f64,
     dt: f64,
@@ -84,13 +86,14 @@ pub fn build(
     let u = &world.spec.vehicles.uav;
     let mut uavs = Vec::with_capacity(uav_start.len());
     let mut uav_colliders = Vec::with_capacity(uav_start.len());
-    for p in uav_start {
+    for (i, p) in uav_start.iter().enumerate() {
+        let k = mass_factor.get(i).copied().unwrap_or(1.0) as f32;
         let rb = RigidBodyBuilder::dynamic()
             .translation(Vector::new(p[0] as f32, p[1] as f32, p[2] as f32))
             .additional_mass_properties(MassProperties::new(
                 Vector::ZERO,
-                u.mass as f32,
-                Vector::new(u.inertia.0 as f32, u.inertia.1 as f32, u.inertia.2 as f32),
+                k * u.mass as f32,
+                k * Vector::new(u.inertia.0 as f32, u.inertia.1 as f32, u.inertia.2 as f32),
             ))
             .can_sleep(false);
         let col = ColliderBuilder::ball(u.radius as f32)

@@ -23,6 +23,12 @@ pub struct WorldSpec {
     pub sensors: SensorSpec,
     #[serde(default)]
     pub sim: SimSpec,
+    /// Formation-law gains (RGC and the APF baseline).
+    #[serde(default)]
+    pub control: ControlSpec,
+    /// What a Monte-Carlo sweep randomises beyond sensor noise and the initial positions.
+    #[serde(default)]
+    pub montecarlo: Option<MonteCarloSpec>,
 }
 
 /// Extent of the rectangular map `[0, size.0] × [0, size.1]` and its raster cell size.
@@ -261,6 +267,76 @@ impl Default for SimSpec {
             time_limit: 600.0,
         }
     }
+}
+
+/// Gains of the formation laws used in missions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControlSpec {
+    /// RGC k_v of eq. (15) (1/s): distance errors decay as e^{−2k_v t}.
+    pub rgc_k_v: f64,
+    /// RGC weak heading gain (1/s) that fixes the rotation distances leave free.
+    pub rgc_k_heading: f64,
+    /// APF attraction gain k_att (1/s).
+    pub apf_k_att: f64,
+}
+
+impl Default for ControlSpec {
+    fn default() -> Self {
+        Self {
+            rgc_k_v: 0.4,
+            rgc_k_heading: 1.0,
+            apf_k_att: 1.0,
+        }
+    }
+}
+
+/// Per-run randomisation of a Monte-Carlo sweep (each run draws from its own seed).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MonteCarloSpec {
+    /// Redraw `obstacles.random` with the run's seed and plan again for every run.
+    pub regenerate_forest: bool,
+    /// Each UAV's mass and inertia are scaled by a factor drawn uniformly from
+    /// [1 − p, 1 + p]; the flight controller keeps the nominal values.
+    pub mass_perturbation: f64,
+    /// Wind acting on the UAVs as a horizontal drag force.
+    pub wind: Option<WindSpec>,
+}
+
+impl Default for MonteCarloSpec {
+    fn default() -> Self {
+        Self {
+            regenerate_forest: false,
+            mass_perturbation: 0.0,
+            wind: None,
+        }
+    }
+}
+
+/// Wind w(t) = mean + g(t), the gust g an Ornstein–Uhlenbeck process per axis (standard
+/// deviation `gust_std`, correlation time `gust_tau`); each UAV feels the force
+/// drag·(w − v) in the horizontal plane, v its velocity.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WindSpec {
+    /// Mean wind velocity (m/s).
+    pub mean: (f64, f64),
+    /// Gust standard deviation (m/s).
+    pub gust_std: f64,
+    /// Gust correlation time (s).
+    #[serde(default = "default_gust_tau")]
+    pub gust_tau: f64,
+    /// Horizontal drag coefficient of a UAV (N·s/m).
+    #[serde(default = "default_wind_drag")]
+    pub drag: f64,
+}
+
+fn default_gust_tau() -> f64 {
+    2.0
+}
+fn default_wind_drag() -> f64 {
+    0.3
 }
 
 fn one() -> f64 {

@@ -269,6 +269,32 @@ pub(super) fn validate(spec: WorldSpec, path: &Path, src: &str) -> Result<World,
     }
     ck.positive("sim.time_limit", sim.time_limit)?;
 
+    let c = &spec.control;
+    ck.positive("control.rgc_k_v", c.rgc_k_v)?;
+    ck.non_negative("control.rgc_k_heading", c.rgc_k_heading)?;
+    ck.positive("control.apf_k_att", c.apf_k_att)?;
+    if let Some(mc) = &spec.montecarlo {
+        ck.within(
+            "montecarlo.mass_perturbation",
+            mc.mass_perturbation,
+            0.0,
+            0.9,
+        )?;
+        if mc.regenerate_forest && spec.obstacles.random.is_none() {
+            return Err(ck.fail(
+                "montecarlo.regenerate_forest",
+                "needs an `obstacles.random` forest to redraw",
+            ));
+        }
+        if let Some(w) = &mc.wind {
+            ck.finite("montecarlo.wind.mean", w.mean.0)?;
+            ck.finite("montecarlo.wind.mean", w.mean.1)?;
+            ck.non_negative("montecarlo.wind.gust_std", w.gust_std)?;
+            ck.positive("montecarlo.wind.gust_tau", w.gust_tau)?;
+            ck.non_negative("montecarlo.wind.drag", w.drag)?;
+        }
+    }
+
     let mut obstacles = Vec::new();
     for (i, c) in spec.obstacles.cylinders.iter().enumerate() {
         let field = format!("obstacles.cylinders[{i}]");

@@ -19,6 +19,7 @@ fn recording_holds_the_scene_the_vehicles_and_the_scalars() {
             controller: ControllerKind::Rgc,
             seed: 1,
             keep_samples: false,
+            disturbed: false,
         },
     )
     .unwrap();

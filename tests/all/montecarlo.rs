@@ -1,7 +1,9 @@
 //! Monte-Carlo sweeps: determinism across thread counts, shards, resume, failure rows.
 
 use skyguide::metrics::MissionResult;
-use skyguide::montecarlo::{read_csv, run, summarise, wilson, RunRow, Sweep};
+use skyguide::montecarlo::{
+    fly_mission, read_csv, run, run_with, summarise, wilson, RunRow, Sweep,
+};
 use skyguide::plan::{Method, Problem};
 use skyguide::sim::ControllerKind;
 use skyguide::traj::MethodTrajectory;
@@ -150,6 +152,96 @@ fn failed_runs_are_rows_with_a_reason_and_the_sweep_goes_on() {
         (s[0].gmae_x.mean - 0.1).abs() < 1e-12,
         "the NaN run is not averaged in"
     );
+}
+
+#[test]
+fn a_run_that_panics_or_returns_nan_is_a_failure_row_and_the_sweep_goes_on() {
+    let (w, tr) = setup(None);
+    let csv = tmp("inject");
+    // Runs 1 and 3 are sabotaged; 0 and 2 fly the real mission.
+    let rows = run_with(
+        &sweep(&w, &tr, 4, 2, (0, 1), csv.clone(), false),
+        |s, run, kind, seed| match run {
+            1 => panic!("injected fault in run {run}"),
+            3 => fly_mission(s, run, kind, seed).map(|r| MissionResult {
+                gmae_y: f64::NAN,
+                ..r
+            }),
+            _ => fly_mission(s, run, kind, seed),
+        },
+    )
+    .unwrap();
+    assert_eq!(rows.len(), 4, "every run has its row: {rows:?}");
+    let by_run = |i: u64| rows.iter().find(|r| r.run == i).unwrap();
+    assert!(
+        by_run(1).failure.contains("panic: injected fault in run 1"),
+        "{:?}",
+        by_run(1)
+    );
+    assert_eq!(by_run(3).failure, "non-finite metric");
+    for i in [0, 2] {
+        assert!(by_run(i).succeeded(), "{:?}", by_run(i));
+        assert!(by_run(i).gmae_x > 0.0 && by_run(i).gmae_x < 1.0);
+    }
+    // The file holds the same four rows.
+    assert_eq!(sorted(read_csv(&csv).unwrap()), sorted(rows.clone()));
+    let s = summarise(&rows);
+    assert_eq!((s[0].runs, s[0].successes), (4, 2));
+}
+
+#[test]
+fn disturbances_change_the_run_and_are_reproducible() {
+    let base = std::fs::read_to_string(super::world_path("narrow_gap.ron")).unwrap();
+    let windy = base.replace(
+        "formation: (",
+        "montecarlo: Some((mass_perturbation: 0.2, wind: Some((mean: (2.0, 0.0), gust_std: 1.0)))),\n    formation: (",
+    );
+    let (w0, tr0) = setup(Some(&base));
+    let (w1, tr1) = setup(Some(&windy));
+    let calm = run(&sweep(&w0, &tr0, 2, 2, (0, 1), tmp("calm"), false)).unwrap();
+    let a = run(&sweep(&w1, &tr1, 2, 2, (0, 1), tmp("windy-a"), false)).unwrap();
+    let b = run(&sweep(&w1, &tr1, 2, 1, (0, 1), tmp("windy-b"), false)).unwrap();
+    assert_eq!(
+        sorted(a.clone()),
+        sorted(b),
+        "same seeds, same disturbed rows"
+    );
+    for (c, d) in calm.iter().zip(&a) {
+        assert!(c.succeeded() && d.succeeded(), "{c:?} {d:?}");
+        assert_ne!(c.gmae_x, d.gmae_x, "wind and mass change the flight");
+    }
+    // A steady 2 m/s crosswind on top of the noise costs accuracy on average.
+    let mean = |v: &[RunRow]| v.iter().map(|r| r.gmae_x + r.gmae_y).sum::<f64>() / v.len() as f64;
+    assert!(mean(&a) > mean(&calm), "{} vs {}", mean(&a), mean(&calm));
+}
+
+#[test]
+fn regenerated_forests_give_each_run_its_own_map() {
+    let base = std::fs::read_to_string(super::world_path("paper_random.ron")).unwrap();
+    let src = base.replace(
+        "formation: (",
+        "montecarlo: Some((regenerate_forest: true)),\n    formation: (",
+    );
+    let w = World::from_str(&src, Path::new("mc.ron")).unwrap();
+    let pb = Problem::from_world(&w);
+    let plan = Method::Proposed.planner().plan(&pb).unwrap();
+    let tr = skyguide::traj::fit_method(&pb, &w, &plan).unwrap();
+    let mut sw = sweep(&w, &tr, 2, 2, (0, 1), tmp("forest"), false);
+    sw.seed = 5;
+    // Each run's map is drawn from its seed: the planned duration differs between runs
+    // and from the file's own forest (the mission time follows it).
+    let times = std::sync::Mutex::new(Vec::new());
+    run_with(&sw, |s, run, kind, seed| {
+        let r = fly_mission(s, run, kind, seed);
+        if let Ok(r) = &r {
+            times.lock().unwrap().push(r.mission_time_s);
+        }
+        r
+    })
+    .unwrap();
+    let times = times.into_inner().unwrap();
+    assert_eq!(times.len(), 2);
+    assert_ne!(times[0], times[1]);
 }
 
 #[test]

@@ -19,6 +19,7 @@ fn fly(name: &str, controller: ControllerKind, seed: u64) -> MissionResult {
             controller,
             seed,
             keep_samples: false,
+            disturbed: false,
         },
     )
     .unwrap();
