@@ -66,6 +66,14 @@ pub struct Rgc {
     pos: Vec<V2>,
     /// Half-bandwidth of R_F R_Fᵀ in the internal edge order.
     band: usize,
+    /// For a graph built by Henneberg type-I steps in node order (node 1 tied to the
+    /// leader, every later node to exactly two earlier nodes, as the default graph is):
+    /// follower i's edges to earlier nodes, as (edge index, other node, σ = +1 when the
+    /// follower is the edge's first node, else −1). Enables the
+    /// sequential min-norm solve of [`Rgc::solve_sequential`].
+    henneberg: Option<Vec<[(usize, usize, f64); 2]>>,
+    /// Minimum-norm solution of R_F u = rhs in the sequential solve.
+    u: Vec<V2>,
 }
 
 impl Rgc {
@@ -122,9 +130,12 @@ impl Rgc {
                 coef[e * w + (e - f)] = coef_of(e, f);
             }
         }
+        let henneberg = henneberg_order(&formation.edges, n);
         Ok(Self {
             band,
             coef,
+            henneberg,
+            u: vec![[0.0; 2]; n],
             d_star: formation.distances(),
             pbar: vec![[0.0; 2]; l],
             rhs: vec![0.0; l],
@@ -134,6 +145,13 @@ impl Rgc {
             gains,
             form,
         })
+    }
+
+    /// Always use the general banded solve of R_F R_Fᵀ, never the sequential one (for
+    /// comparisons and tests; both give R_F⁺·rhs).
+    pub fn with_general_solver(mut self) -> Self {
+        self.henneberg = None;
+        self
     }
 
     /// Lyapunov function V = ¼ Σ z_ab² of eq. (11) for node positions `p` (leader first).
@@ -203,11 +221,12 @@ impl Rgc {
                 r.velocity[1] + omega * rel[0],
             ];
         }
-        if self.form == RgcForm::Pseudoinverse {
+        let solved = self.form == RgcForm::Pseudoinverse && self.solve_sequential(out);
+        if self.form == RgcForm::Pseudoinverse && !solved {
             self.solve_rrt();
         }
         // u_F += R_Fᵀ y (y = solved multipliers, or the right-hand side itself for (20)).
-        for (e, &(a, b)) in self.formation.edges.iter().enumerate() {
+        for (e, &(a, b)) in self.formation.edges.iter().enumerate().filter(|_| !solved) {
             let y = self.rhs[e];
             let d = self.pbar[e];
             if a > 0 {
@@ -230,27 +249,88 @@ impl Rgc {
 
     /// Least-squares rotation angle from the desired spoke directions to the actual ones.
     pub fn rotation_error(&self, r: &FormationRef) -> f64 {
-        // Sums in the template frame (cross and dot products are rotation invariant),
-        // then rotated by −ψ once: one sin/cos per call instead of one per slot.
-        let (mut sx, mut cx) = (0.0, 0.0);
+        // Angle φ of the actual spokes against the unrotated template (least squares);
+        // the template should be turned by ψ, so θ = φ − ψ wrapped to (−π, π]. One atan2
+        // per call, no sin/cos.
+        let (mut s, mut c) = (0.0, 0.0);
         for (slot, p) in self.formation.slots.iter().zip(&self.pos).skip(1) {
             let have = sub(*p, r.leader);
-            sx += slot[0] * have[1] - slot[1] * have[0];
-            cx += dot(*slot, have);
+            s += slot[0] * have[1] - slot[1] * have[0];
+            c += dot(*slot, have);
         }
-        // Σ want×have with want = Rot(ψ)·slot equals Σ slot×Rot(−ψ)·have.
-        let (sn, cs) = r.heading.sin_cos();
-        let s = cs * sx - sn * cx;
-        let c = cs * cx + sn * sx;
         if s == 0.0 && c == 0.0 {
-            0.0
-        } else {
-            s.atan2(c)
+            return 0.0;
         }
+        let mut theta = s.atan2(c) - r.heading;
+        if !(-std::f64::consts::PI..=std::f64::consts::PI).contains(&theta) {
+            theta -= (theta / std::f64::consts::TAU).round() * std::f64::consts::TAU;
+        }
+        theta
     }
 
-    /// Solve (R_F R_Fᵀ + εI) y = rhs in place (banded Cholesky in band storage; ε guards
-    /// near-singular frames).
+    /// u_F += R_F⁺·rhs without forming R_F R_Fᵀ, for Henneberg-ordered graphs: R_F is
+    /// block lower-triangular in node order (node 1 has one equation, every later node
+    /// two on its own velocity given the earlier ones), so a particular solution comes
+    /// by forward substitution with 2×2 solves; the null space of R_F (leader fixed) is
+    /// the rotation about the leader, n_a = J(p_a − p_L), and removing its component
+    /// gives the minimum-norm solution, i.e. R_F⁺·rhs. Linear in the number of UAVs with
+    /// a short dependency chain. Returns false (nothing written) when a step is
+    /// ill-conditioned, and the caller falls back to the regularised banded solve.
+    fn solve_sequential(&mut self, out: &mut [V2]) -> bool {
+        let Some(order) = self.henneberg.as_ref() else {
+            return false;
+        };
+        let nodes = self.pos.len();
+        if order.len() + 1 != nodes || self.u.len() != nodes || out.len() + 1 != nodes {
+            return false;
+        }
+        self.u[0] = [0.0, 0.0];
+        // Row of edge e for node b: g·u_b = σ·rhs_e + g·u_c with g = p̄_e, σ = ±1 by
+        // which end b is, and c the other (earlier) node.
+        let row = |(e, c, sigma): (usize, usize, f64), u: &[V2]| -> (V2, f64) {
+            let g = self.pbar[e];
+            (g, sigma * self.rhs[e] + dot(g, u[c]))
+        };
+        for (i, edges) in order.iter().enumerate() {
+            let b = i + 1;
+            let (g1, h1) = row(edges[0], &self.u);
+            let n1 = dot(g1, g1);
+            if i == 0 {
+                if !(n1 > 1e-12) {
+                    return false;
+                }
+                self.u[b] = [h1 * g1[0] / n1, h1 * g1[1] / n1];
+                continue;
+            }
+            let (g2, h2) = row(edges[1], &self.u);
+            let det = g1[0] * g2[1] - g1[1] * g2[0];
+            if !(det.abs() > 1e-6 * (n1 * dot(g2, g2)).sqrt()) {
+                return false;
+            }
+            let inv = 1.0 / det;
+            self.u[b] = [(h1 * g2[1] - h2 * g1[1]) * inv, (g1[0] * h2 - g2[0] * h1) * inv];
+        }
+        let (mut nu, mut nn) = (0.0, 0.0);
+        for (p, u) in self.pos.iter().zip(&self.u).skip(1) {
+            let n = [-(p[1] - self.pos[0][1]), p[0] - self.pos[0][0]];
+            nu += dot(n, *u);
+            nn += dot(n, n);
+        }
+        if !(nn > 1e-12) {
+            return false;
+        }
+        let alpha = nu / nn;
+        for ((p, u), o) in self.pos.iter().zip(&self.u).skip(1).zip(out.iter_mut()) {
+            let n = [-(p[1] - self.pos[0][1]), p[0] - self.pos[0][0]];
+            o[0] += u[0] - alpha * n[0];
+            o[1] += u[1] - alpha * n[1];
+        }
+        true
+    }
+
+    /// Solve (R_F R_Fᵀ + εI) y = rhs in place by a banded LDLᵀ factorisation in band
+    /// storage (no square roots, one division per row: the solve is latency-bound);
+    /// ε guards near-singular frames.
     fn solve_rrt(&mut self) {
         let l = self.rhs.len();
         let bw = self.band;
@@ -266,23 +346,24 @@ impl Rgc {
             trace += m[e * w];
         }
         let eps = 1e-10 * (trace / l as f64) + 1e-18;
-        // L(i, j) lives at m[i·w + (i − j)].
-        for j in 0..l {
-            let lo = j.saturating_sub(bw);
-            let mut d = m[j * w] + eps;
-            for k in lo..j {
-                let v = m[j * w + (j - k)];
-                d -= v * v;
-            }
-            let d = d.max(eps).sqrt();
-            m[j * w] = d;
-            for i in j + 1..(j + w).min(l) {
+        // Row i holds L(i, j) at m[i·w + (i − j)] for j < i, and 1/D_i at m[i·w].
+        for i in 0..l {
+            let lo = i.saturating_sub(bw);
+            for j in lo..i {
+                // L(i, j) = (A_ij − Σ_{k<j} L_ik·D_k·L_jk) / D_j
                 let mut s = m[i * w + (i - j)];
-                for k in i.saturating_sub(bw)..j {
-                    s -= m[i * w + (i - k)] * m[j * w + (j - k)];
+                for k in lo.max(j.saturating_sub(bw))..j {
+                    s -= m[i * w + (i - k)] * m[j * w + (j - k)] / m[k * w];
                 }
-                m[i * w + (i - j)] = s / d;
+                m[i * w + (i - j)] = s * m[j * w];
             }
+            // D_i = A_ii − Σ_{k<i} L_ik²·D_k
+            let mut d = m[i * w] + eps;
+            for k in lo..i {
+                let v = m[i * w + (i - k)];
+                d -= v * v / m[k * w];
+            }
+            m[i * w] = 1.0 / d.max(eps);
         }
         let y = &mut self.rhs[..l];
         for i in 0..l {
@@ -290,14 +371,43 @@ impl Rgc {
             for k in i.saturating_sub(bw)..i {
                 s -= m[i * w + (i - k)] * y[k];
             }
-            y[i] = s / m[i * w];
+            y[i] = s;
+        }
+        for (yi, row) in y.iter_mut().zip(m.chunks_exact(w)) {
+            *yi *= row[0];
         }
         for i in (0..l).rev() {
             let mut s = y[i];
             for k in i + 1..(i + w).min(l) {
                 s -= m[k * w + (k - i)] * y[k];
             }
-            y[i] = s / m[i * w];
+            y[i] = s;
         }
     }
+}
+
+/// Follower i's edges to earlier nodes, if the graph is a Henneberg type-I sequence in
+/// node order: node 1 has exactly one edge, to the leader; every later node exactly two,
+/// both to earlier nodes (counting the edge at its larger node).
+fn henneberg_order(
+    edges: &[(usize, usize)],
+    nodes: usize,
+) -> Option<Vec<[(usize, usize, f64); 2]>> {
+    let mut per: Vec<Vec<(usize, usize, f64)>> = vec![Vec::new(); nodes];
+    for (e, &(a, b)) in edges.iter().enumerate() {
+        let (lo, hi) = (a.min(b), a.max(b));
+        let sigma = if a == hi { 1.0 } else { -1.0 };
+        per.get_mut(hi)?.push((e, lo, sigma));
+    }
+    let mut out = Vec::with_capacity(nodes.saturating_sub(1));
+    for (b, list) in per.iter().enumerate().skip(1) {
+        match (b, list.as_slice()) {
+            (1, [x]) if x.1 == 0 => out.push([*x, *x]),
+            (1, _) => return None,
+            (_, [x, y]) => out.push([*x, *y]),
+            _ => return None,
+        }
+    }
+    per.first().filter(|l| l.is_empty())?;
+    Some(out)
 }

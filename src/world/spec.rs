@@ -269,7 +269,9 @@ impl Default for SimSpec {
     }
 }
 
-/// Gains of the formation laws used in missions.
+/// Gains of the formation laws used in missions. The defaults are each law's best on
+/// forest.ron over seeds 101-103 (a grid over k_v, k_heading and k_att; the reported
+/// seeds are others).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControlSpec {
@@ -284,8 +286,8 @@ pub struct ControlSpec {
 impl Default for ControlSpec {
     fn default() -> Self {
         Self {
-            rgc_k_v: 0.4,
-            rgc_k_heading: 1.0,
+            rgc_k_v: 0.5,
+            rgc_k_heading: 1.2,
             apf_k_att: 1.0,
         }
     }

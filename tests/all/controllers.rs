@@ -9,7 +9,7 @@ use skyguide_controllers::apf::{Apf, ApfGains};
 use skyguide_controllers::flight::{
     FlightCommand, FlightController, FlightGains, QuadParams, QuadState, GRAVITY,
 };
-use skyguide_controllers::graph::{default_edges, rigidity_rank, Formation};
+use skyguide_controllers::graph::{default_edges, rigidity_matrix, rigidity_rank, Formation};
 use skyguide_controllers::kinematic::{run, Scenario};
 use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
 use skyguide_controllers::ugv::{trilaterate, UgvGains, UgvGuidance};
@@ -125,6 +125,86 @@ fn rgc_converges_exponentially_at_the_proven_rate() {
         "rate {rate} vs 4k_v = {}",
         4.0 * k_v
     );
+}
+
+/// R_F⁺·b by nalgebra's SVD, R_F = the follower columns of R(p) (eq. 4).
+fn reference_pinv(p: &[V2], edges: &[(usize, usize)], b: &[f64]) -> Vec<V2> {
+    let full = rigidity_matrix(p, edges);
+    let cols = 2 * p.len();
+    let nf = p.len() - 1;
+    let rf = nalgebra::DMatrix::from_fn(edges.len(), 2 * nf, |e, c| full[e * cols + 2 + c]);
+    let x = rf.pseudo_inverse(1e-12).unwrap() * nalgebra::DVector::from_column_slice(b);
+    (0..nf).map(|i| [x[2 * i], x[2 * i + 1]]).collect()
+}
+
+#[test]
+fn rgc_solves_are_the_pseudoinverse_of_eq_15() {
+    // With v_0 = 0, ω = 0 and no heading term, (15) is u_F = R_F⁺(−k_v z + d_v). The
+    // default graph takes the O(n) Henneberg path, the forced general solver and a
+    // graph out of Henneberg node order take the banded R_F R_Fᵀ path; all must
+    // equal an SVD pseudoinverse.
+    let braced = Formation::new(
+        Formation::regular_polygon(4, 4.0).unwrap().slots,
+        vec![(0, 1), (0, 2), (1, 2), (2, 3), (1, 4), (3, 4), (0, 4)],
+    )
+    .unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    // (formation, force the general solver, relative tolerance: the banded solve adds
+    // a regularisation ε = 1e-10·trace/l, visible on ill-conditioned frames).
+    let mut cases: Vec<(Formation, bool, f64)> = [3usize, 4, 5, 7, 9]
+        .iter()
+        .flat_map(|&n| {
+            let f = Formation::regular_polygon(n, 4.0).unwrap();
+            [(f.clone(), false, 1e-8), (f, true, 1e-4)]
+        })
+        .collect();
+    cases.push((braced, false, 1e-4));
+    for (f, general, tol) in cases {
+        let n = f.followers();
+        for trial in 0..20 {
+            let p = perturbed_slots(&f, 1.5, 100 * n as u64 + trial);
+            let r = FormationRef {
+                leader: [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)],
+                velocity: [0.0, 0.0],
+                omega: 0.0,
+                heading: rng.random_range(-3.0..3.0),
+                scale: rng.random_range(0.5..1.0),
+                scale_rate: 0.05,
+            };
+            let gains = RgcGains {
+                k_v: 0.5,
+                k_heading: 0.0,
+                u_max: 1e9,
+            };
+            let mut rgc = Rgc::new(f.clone(), gains, RgcForm::Pseudoinverse).unwrap();
+            if general {
+                rgc = rgc.with_general_solver();
+            }
+            let mut got = vec![[0.0; 2]; n];
+            rgc.control(&p, &r, &mut got).unwrap();
+            let mut nodes = vec![r.leader];
+            nodes.extend_from_slice(&p);
+            let d_star = f.distances();
+            let b: Vec<f64> = f
+                .edges
+                .iter()
+                .zip(&d_star)
+                .map(|(&(a, c), &ds)| {
+                    let d = [nodes[a][0] - nodes[c][0], nodes[a][1] - nodes[c][1]];
+                    let de = ds * r.scale;
+                    -gains.k_v * (d[0] * d[0] + d[1] * d[1] - de * de) + de * ds * r.scale_rate
+                })
+                .collect();
+            let want = reference_pinv(&nodes, &f.edges, &b);
+            for (x, y) in got.iter().zip(&want) {
+                assert!(
+                    (x[0] - y[0]).abs() < tol * (1.0 + y[0].abs())
+                        && (x[1] - y[1]).abs() < tol * (1.0 + y[1].abs()),
+                    "n={n} general={general} trial={trial}: {got:?} vs {want:?}"
+                );
+            }
+        }
+    }
 }
 
 #[test]
