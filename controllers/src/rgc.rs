@@ -308,7 +308,10 @@ impl Rgc {
                 return false;
             }
             let inv = 1.0 / det;
-            self.u[b] = [(h1 * g2[1] - h2 * g1[1]) * inv, (g1[0] * h2 - g2[0] * h1) * inv];
+            self.u[b] = [
+                (h1 * g2[1] - h2 * g1[1]) * inv,
+                (g1[0] * h2 - g2[0] * h1) * inv,
+            ];
         }
         let (mut nu, mut nn) = (0.0, 0.0);
         for (p, u) in self.pos.iter().zip(&self.u).skip(1) {

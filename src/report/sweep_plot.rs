@@ -55,7 +55,7 @@ pub fn box_plots(path: &Path, rows: &[RunRow]) -> Result<(), ReportError> {
             (a.min(v), b.max(v))
         });
         let (lo, hi) = if lo.is_finite() && hi.is_finite() {
-            let pad = ((hi - lo) * 0.1).max(1e-3);
+            let pad = ((hi - lo) * 0.1).max(1e-2 * hi.abs().max(1.0));
             (lo - pad, hi + pad)
         } else {
             (0.0, 1.0)
