@@ -296,7 +296,7 @@ impl Rgc {
             let (g1, h1) = row(edges[0], &self.u);
             let n1 = dot(g1, g1);
             if i == 0 {
-                if !(n1 > 1e-12) {
+                if !above(n1, 1e-12) {
                     return false;
                 }
                 self.u[b] = [h1 * g1[0] / n1, h1 * g1[1] / n1];
@@ -304,7 +304,7 @@ impl Rgc {
             }
             let (g2, h2) = row(edges[1], &self.u);
             let det = g1[0] * g2[1] - g1[1] * g2[0];
-            if !(det.abs() > 1e-6 * (n1 * dot(g2, g2)).sqrt()) {
+            if !above(det.abs(), 1e-6 * (n1 * dot(g2, g2)).sqrt()) {
                 return false;
             }
             let inv = 1.0 / det;
@@ -319,7 +319,7 @@ impl Rgc {
             nu += dot(n, *u);
             nn += dot(n, n);
         }
-        if !(nn > 1e-12) {
+        if !above(nn, 1e-12) {
             return false;
         }
         let alpha = nu / nn;
@@ -413,4 +413,9 @@ fn henneberg_order(
     }
     per.first().filter(|l| l.is_empty())?;
     Some(out)
+}
+
+/// x > bound, false when either is NaN.
+fn above(x: f64, bound: f64) -> bool {
+    x.partial_cmp(&bound) == Some(std::cmp::Ordering::Greater)
 }
