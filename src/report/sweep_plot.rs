@@ -8,7 +8,10 @@ use plotters::prelude::*;
 use std::path::Path;
 
 /// The metrics drawn, with their panel titles.
-const METRICS: [(&str, fn(&RunRow) -> f64); 6] = [
+/// Reads one metric of a run.
+type Metric = fn(&RunRow) -> f64;
+
+const METRICS: [(&str, Metric); 6] = [
     ("GMAE x (m)", |r| r.gmae_x),
     ("GMAE y (m)", |r| r.gmae_y),
     ("FSE x (m)", |r| r.fse_x),

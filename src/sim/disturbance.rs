@@ -30,7 +30,7 @@ pub struct Wind {
 
 impl Wind {
     pub fn new(spec: &WindSpec, seed: u64) -> Self {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0077_696e_64);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0077_696e_6400);
         let mut draw = || -> f64 { StandardNormal.sample(&mut rng) };
         let gust = [spec.gust_std * draw(), spec.gust_std * draw()];
         Self {
