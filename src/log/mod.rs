@@ -4,6 +4,11 @@
 //! measurements, and scalar series (per-UAV errors, formation sizes, UGV clearance,
 //! speed) on the `sim_time` timeline, Z up. The file is complete once the recorder is
 //! dropped.
+//!
+//! Per-step data is buffered in plain arrays and sent column-wise (`send_columns`) every
+//! [`FLUSH_ROWS`] rows and when the recorder is dropped; what never changes (body sizes,
+//! colours, radii) is logged once as static data. Row-wise `log` calls, one per entity
+//! and step, cost more than the simulation itself.
 
 use crate::plan::{PlanOutput, Problem};
 use crate::sim::{Mission, MissionLog};
@@ -20,12 +25,39 @@ pub enum LogError {
     Write(String),
 }
 
+/// Rows buffered before they are sent as columns.
+pub const FLUSH_ROWS: usize = 512;
+
 /// A rerun recording written while a mission flies.
 pub struct Recorder {
     rec: rerun::RecordingStream,
     altitude: f32,
     arm: f32,
     errors: Option<String>,
+    buf: Columns,
+    /// Static per-UAV components are logged with the first step (the UAV count is
+    /// known then).
+    statics_done: bool,
+}
+
+/// Buffered per-step data, one entry (or one entry per UAV) per row.
+#[derive(Default)]
+struct Columns {
+    times: Vec<f64>,
+    n: usize,
+    uav_centers: Vec<[f32; 3]>,
+    uav_quats: Vec<rerun::components::RotationQuat>,
+    polygon: Vec<Vec<[f32; 3]>>,
+    ground: Vec<Vec<[f32; 3]>>,
+    slots: Vec<[f32; 3]>,
+    measured: Vec<[f32; 3]>,
+    ugv_pos: Vec<[f32; 3]>,
+    ugv_quat: Vec<rerun::components::RotationQuat>,
+    error_x: Vec<f64>,
+    error_y: Vec<f64>,
+    size: Vec<f64>,
+    clearance: Vec<f64>,
+    speed: Vec<f64>,
 }
 
 fn err(e: impl std::fmt::Display) -> LogError {
@@ -39,6 +71,38 @@ fn yaw_quat(yaw: f64) -> [f32; 4] {
 
 fn rot(q: [f32; 4]) -> rerun::components::RotationQuat {
     rerun::components::RotationQuat(rerun::Quaternion::from_xyzw(q))
+}
+
+/// The grid map on the ground as a textured quad (`world/map`): obstacles dark, free
+/// cells shaded by F_o from orange (at an obstacle) to white (at r_F and beyond). Texture
+/// row k is grid row k (y upwards), so no flip is needed.
+fn log_ground_map(rec: &rerun::RecordingStream, problem: &Problem) -> Result<(), LogError> {
+    let (nx, ny) = (problem.map.nx, problem.map.ny);
+    let f = &problem.f_o;
+    if nx == 0 || ny == 0 || f.values.len() != nx * ny || problem.map.occupied.len() != nx * ny {
+        return Ok(());
+    }
+    let clamp = f.clamp.max(1e-6);
+    let mut rgb = Vec::with_capacity(nx * ny * 3);
+    for (v, occ) in f.values.iter().zip(&problem.map.occupied) {
+        if *occ {
+            rgb.extend_from_slice(&[50, 50, 50]);
+        } else {
+            let t = (v / clamp).clamp(0.0, 1.0);
+            let mix = |a: f32, b: f32| (a + (b - a) * t) as u8;
+            rgb.extend_from_slice(&[mix(255.0, 245.0), mix(140.0, 245.0), mix(60.0, 245.0)]);
+        }
+    }
+    let (w, h) = ((nx as f64 * problem.map.cell) as f32, (ny as f64 * problem.map.cell) as f32);
+    let image = rerun::Image::from_rgb24(rgb, [nx as u32, ny as u32]);
+    rec.log_static(
+        "world/map",
+        &rerun::Mesh3D::new([[0.0, 0.0, 0.01], [w, 0.0, 0.01], [w, h, 0.01], [0.0, h, 0.01]])
+            .with_triangle_indices([[0u32, 1, 2], [0, 2, 3]])
+            .with_vertex_texcoords([[0.0f32, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+            .with_albedo_texture_image(image),
+    )
+    .map_err(err)
 }
 
 impl Recorder {
@@ -66,6 +130,7 @@ impl Recorder {
         let altitude = world.spec.mission.altitude as f32;
         rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())
             .map_err(err)?;
+        log_ground_map(&rec, problem)?;
         let (mut cc, mut cl, mut cr) = (Vec::new(), Vec::new(), Vec::new());
         let (mut bc, mut bh, mut bq) = (Vec::new(), Vec::new(), Vec::new());
         for o in &world.obstacles {
@@ -196,6 +261,8 @@ impl Recorder {
             altitude,
             arm,
             errors: None,
+            buf: Columns::default(),
+            statics_done: false,
         })
     }
 
@@ -204,108 +271,211 @@ impl Recorder {
         self.errors.as_deref()
     }
 
-    fn log_step(&mut self, m: &Mission) -> Result<(), LogError> {
+    /// Log what never changes for the per-step entities (once, with the first step).
+    fn log_statics(&self, n: usize) -> Result<(), LogError> {
         let rec = &self.rec;
-        let t = m.time();
-        rec.set_duration_secs("sim_time", t);
-        let r = m.reference(t);
-        let poses = m.uav_poses();
-        // All UAV bodies in one entity: one log call per step instead of one per UAV.
-        let centers: Vec<[f32; 3]> = poses.iter().map(|(p, _)| *p).collect();
-        let quats: Vec<rerun::components::RotationQuat> =
-            poses.iter().map(|(_, q)| rot(*q)).collect();
-        rec.log(
+        rec.log_static(
             "world/uavs",
-            &rerun::Boxes3D::from_centers_and_half_sizes(
-                centers.clone(),
-                vec![[self.arm, self.arm, 0.05]; centers.len()],
-            )
-            .with_quaternions(quats)
-            .with_colors([rerun::Color::from_rgb(40, 40, 200)]),
+            &rerun::Boxes3D::update_fields()
+                .with_half_sizes(vec![[self.arm, self.arm, 0.05]; n])
+                .with_colors([rerun::Color::from_rgb(40, 40, 200)]),
         )
         .map_err(err)?;
-        let mut ring = centers.clone();
-        if let Some(first) = ring.first().copied() {
-            ring.push(first);
-        }
-        let ground: Vec<[f32; 3]> = ring.iter().map(|p| [p[0], p[1], 0.05]).collect();
-        rec.log("world/formation/polygon", &rerun::LineStrips3D::new([ring]))
-            .map_err(err)?;
-        rec.log(
+        rec.log_static(
             "world/formation/ground",
-            &rerun::LineStrips3D::new([ground]).with_colors([rerun::Color::from_rgb(200, 200, 40)]),
+            &rerun::LineStrips3D::update_fields()
+                .with_colors([rerun::Color::from_rgb(200, 200, 40)]),
         )
         .map_err(err)?;
-        let slots: Vec<[f32; 3]> = m
-            .slots()
-            .iter()
-            .map(|c| {
-                let s = r.slot(*c);
-                [s[0] as f32, s[1] as f32, self.altitude]
-            })
-            .collect();
-        rec.log(
+        rec.log_static(
             "world/formation/slots",
-            &rerun::Points3D::new(slots.clone())
+            &rerun::Points3D::update_fields()
                 .with_radii([0.2])
                 .with_colors([rerun::Color::from_rgb(0, 200, 0)]),
         )
         .map_err(err)?;
-        let meas: Vec<[f32; 3]> = m
-            .measured()
-            .iter()
-            .map(|p| [p[0] as f32, p[1] as f32, self.altitude])
-            .collect();
-        rec.log(
+        rec.log_static(
             "world/formation/measured",
-            &rerun::Points3D::new(meas)
+            &rerun::Points3D::update_fields()
                 .with_radii([0.12])
                 .with_colors([rerun::Color::from_rgb(220, 0, 0)]),
         )
         .map_err(err)?;
-        let (up, uq) = m.ugv_pose3();
-        rec.log(
-            "world/ugv",
-            &rerun::Transform3D::from_translation_rotation(up, rot(uq)),
-        )
-        .map_err(err)?;
-        // One entity per scalar family, one series per UAV.
-        let ex: Vec<f64> = centers
-            .iter()
-            .zip(&slots)
-            .map(|(p, s)| (p[0] - s[0]) as f64)
-            .collect();
-        let ey: Vec<f64> = centers
-            .iter()
-            .zip(&slots)
-            .map(|(p, s)| (p[1] - s[1]) as f64)
-            .collect();
-        rec.log("metrics/error_x", &rerun::Scalars::new(ex))
-            .map_err(err)?;
-        rec.log("metrics/error_y", &rerun::Scalars::new(ey))
-            .map_err(err)?;
-        let n = centers.len().max(1) as f64;
-        let actual = centers
-            .iter()
-            .map(|p| (p[0] as f64 - r.leader[0]).hypot(p[1] as f64 - r.leader[1]))
-            .sum::<f64>()
-            / n;
-        rec.log(
-            "metrics/size",
-            &rerun::Scalars::new([r.scale * m.r_max(), actual]),
-        )
-        .map_err(err)?;
-        rec.log(
-            "metrics/ugv_clearance",
-            &rerun::Scalars::new([m.ugv_clearance()]),
-        )
-        .map_err(err)?;
-        rec.log(
-            "metrics/speed",
-            &rerun::Scalars::new([r.velocity[0].hypot(r.velocity[1])]),
-        )
-        .map_err(err)?;
         Ok(())
+    }
+
+    /// Buffer one step; send the columns when [`FLUSH_ROWS`] rows are waiting.
+    fn log_step(&mut self, m: &Mission) -> Result<(), LogError> {
+        let t = m.time();
+        let r = m.reference(t);
+        let poses = m.uav_poses();
+        let n = poses.len();
+        if !self.statics_done {
+            self.log_statics(n)?;
+            self.statics_done = true;
+        }
+        if self.buf.n != n && !self.buf.times.is_empty() {
+            self.flush()?;
+        }
+        let b = &mut self.buf;
+        b.n = n;
+        b.times.push(t);
+        let first = b.uav_centers.len();
+        for (p, q) in &poses {
+            b.uav_centers.push(*p);
+            b.uav_quats.push(rot(*q));
+        }
+        let centers = &b.uav_centers[first..];
+        let mut ring = centers.to_vec();
+        if let Some(f) = ring.first().copied() {
+            ring.push(f);
+        }
+        b.ground
+            .push(ring.iter().map(|p| [p[0], p[1], 0.05]).collect());
+        b.polygon.push(ring);
+        let (mut sum_r, mut k) = (0.0, 0);
+        for (c, p) in m.slots().iter().zip(centers) {
+            let s = r.slot(*c);
+            let s = [s[0] as f32, s[1] as f32, self.altitude];
+            b.slots.push(s);
+            b.error_x.push((p[0] - s[0]) as f64);
+            b.error_y.push((p[1] - s[1]) as f64);
+            sum_r += (p[0] as f64 - r.leader[0]).hypot(p[1] as f64 - r.leader[1]);
+            k += 1;
+        }
+        // Keep every row the same width even if the slot list were shorter.
+        for _ in k..n {
+            b.slots.push([f32::NAN; 3]);
+            b.error_x.push(f64::NAN);
+            b.error_y.push(f64::NAN);
+        }
+        for p in m.measured().iter().take(n) {
+            b.measured.push([p[0] as f32, p[1] as f32, self.altitude]);
+        }
+        for _ in m.measured().len().min(n)..n {
+            b.measured.push([f32::NAN; 3]);
+        }
+        let (up, uq) = m.ugv_pose3();
+        b.ugv_pos.push(up);
+        b.ugv_quat.push(rot(uq));
+        b.size.push(r.scale * m.r_max());
+        b.size.push(sum_r / k.max(1) as f64);
+        b.clearance.push(m.ugv_clearance());
+        b.speed.push(r.velocity[0].hypot(r.velocity[1]));
+        if b.times.len() >= FLUSH_ROWS {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Send the buffered rows as columns on `sim_time` and clear the buffer.
+    fn flush(&mut self) -> Result<(), LogError> {
+        let b = std::mem::take(&mut self.buf);
+        let rows = b.times.len();
+        if rows == 0 {
+            return Ok(());
+        }
+        let rec = &self.rec;
+        let time = || [rerun::TimeColumn::new_duration_secs("sim_time", b.times.iter().copied())];
+        let per_uav = || std::iter::repeat_n(b.n, rows);
+        let ones = || std::iter::repeat_n(1usize, rows);
+        let send = |path: &str,
+                    cols: Result<
+            Vec<rerun::SerializedComponentColumn>,
+            rerun::SerializationError,
+        >|
+         -> Result<(), LogError> {
+            rec.send_columns(path, time(), cols.map_err(err)?)
+                .map_err(err)
+        };
+        send(
+            "world/uavs",
+            rerun::Boxes3D::update_fields()
+                .with_centers(b.uav_centers)
+                .with_quaternions(b.uav_quats)
+                .columns(per_uav())
+                .map(Iterator::collect),
+        )?;
+        send(
+            "world/formation/polygon",
+            rerun::LineStrips3D::update_fields()
+                .with_strips(b.polygon)
+                .columns(ones())
+                .map(Iterator::collect),
+        )?;
+        send(
+            "world/formation/ground",
+            rerun::LineStrips3D::update_fields()
+                .with_strips(b.ground)
+                .columns(ones())
+                .map(Iterator::collect),
+        )?;
+        send(
+            "world/formation/slots",
+            rerun::Points3D::update_fields()
+                .with_positions(b.slots)
+                .columns(per_uav())
+                .map(Iterator::collect),
+        )?;
+        send(
+            "world/formation/measured",
+            rerun::Points3D::update_fields()
+                .with_positions(b.measured)
+                .columns(per_uav())
+                .map(Iterator::collect),
+        )?;
+        send(
+            "world/ugv",
+            rerun::Transform3D::update_fields()
+                .with_many_translation(b.ugv_pos)
+                .with_many_quaternion(b.ugv_quat)
+                .columns(ones())
+                .map(Iterator::collect),
+        )?;
+        // One entity per scalar family, one series per UAV.
+        send(
+            "metrics/error_x",
+            rerun::Scalars::new(b.error_x)
+                .columns(per_uav())
+                .map(Iterator::collect),
+        )?;
+        send(
+            "metrics/error_y",
+            rerun::Scalars::new(b.error_y)
+                .columns(per_uav())
+                .map(Iterator::collect),
+        )?;
+        send(
+            "metrics/size",
+            rerun::Scalars::new(b.size)
+                .columns(std::iter::repeat_n(2usize, rows))
+                .map(Iterator::collect),
+        )?;
+        send(
+            "metrics/ugv_clearance",
+            rerun::Scalars::new(b.clearance)
+                .columns(ones())
+                .map(Iterator::collect),
+        )?;
+        send(
+            "metrics/speed",
+            rerun::Scalars::new(b.speed)
+                .columns(ones())
+                .map(Iterator::collect),
+        )?;
+        Ok(())
+    }
+}
+
+impl Drop for Recorder {
+    /// Send what is still buffered; the stream itself finishes the file when dropped
+    /// right after.
+    fn drop(&mut self) {
+        if self.errors.is_none() {
+            if let Err(e) = self.flush() {
+                self.errors = Some(e.to_string());
+            }
+        }
     }
 }
 

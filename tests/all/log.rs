@@ -34,6 +34,7 @@ fn recording_holds_the_scene_the_vehicles_and_the_scalars() {
     let (entities, rows) = skyguide::log::recorded_entities(&path).unwrap();
     let _ = std::fs::remove_file(&path);
     for want in [
+        "/world/map",
         "/world/uavs",
         "/world/ugv",
         "/world/obstacles/boxes",
