@@ -13,17 +13,9 @@ use std::time::Instant;
 
 const STEPS: usize = 5000;
 const DT: f64 = 0.02;
-/// Paper, Table II (ms): [scenario][n index] for RGC and for [30].
-const PAPER_RGC: [[f64; 3]; 3] = [
-    [213.0, 322.0, 458.0],
-    [210.0, 330.0, 494.0],
-    [214.0, 343.0, 499.0],
-];
-const PAPER_APF: [[f64; 3]; 3] = [
-    [211.0, 326.0, 469.0],
-    [210.0, 348.0, 522.0],
-    [211.0, 357.0, 524.0],
-];
+use skyguide::report::reproduce::{
+    PAPER_TABLE_II_APF as PAPER_APF, PAPER_TABLE_II_RGC as PAPER_RGC,
+};
 
 fn init(f: &Formation) -> Vec<V2> {
     // Chaotic start: each slot pushed by a fixed pseudo-random offset.

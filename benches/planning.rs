@@ -6,46 +6,13 @@
 
 use criterion::{criterion_group, BenchmarkId, Criterion};
 use skyguide::plan::{Method, Problem};
-use skyguide::world::World;
-use std::path::Path;
 use std::time::Instant;
 
-const SIZES: [(f64, f64); 5] = [
-    (400.0, 200.0),
-    (500.0, 250.0),
-    (600.0, 300.0),
-    (700.0, 350.0),
-    (800.0, 400.0),
-];
-/// Table I of the paper (seconds): proposed, A*, Theta*.
-const PAPER: [[f64; 3]; 5] = [
-    [1.009, 0.987, 1.256],
-    [1.071, 1.043, 1.468],
-    [1.136, 1.097, 1.715],
-    [1.305, 1.112, 1.935],
-    [1.428, 1.235, 2.172],
-];
+use skyguide::report::reproduce::{table_i_world, PAPER_TABLE_I as PAPER, TABLE_I_SIZES as SIZES};
 
 /// The paper_random setting scaled to a map size (same obstacle density).
 pub fn random_map(w: f64, h: f64) -> Problem {
-    let src = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/paper_random.ron"),
-    )
-    .expect("worlds/paper_random.ron");
-    let count = (140.0 * w * h / 80_000.0).round() as usize;
-    let src = src
-        .replace("size: (400.0, 200.0)", &format!("size: ({w:.1}, {h:.1})"))
-        .replace("count: 140", &format!("count: {count}"))
-        .replace(
-            "start: (1.0, 50.0)",
-            &format!("start: (1.0, {:.1})", h / 4.0),
-        )
-        .replace(
-            "goal: (400.0, 150.0)",
-            &format!("goal: ({w:.1}, {:.1})", 3.0 * h / 4.0),
-        );
-    let world = World::from_str(&src, Path::new("bench.ron")).expect("valid bench world");
-    Problem::from_world(&world)
+    Problem::from_world(&table_i_world(w, h).expect("valid bench world"))
 }
 
 fn planning(c: &mut Criterion) {

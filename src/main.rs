@@ -73,6 +73,16 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Run the paper's experiments (Tables I and II, Sections IV-A and IV-B) and write a
+    /// Markdown report with our numbers beside the paper's, and the figures.
+    Reproduce {
+        /// Output folder (report.md and the figures).
+        #[arg(long, default_value = "out/reproduce")]
+        out: PathBuf,
+        /// Repetitions per timed cell (medians are reported).
+        #[arg(long, default_value_t = 7)]
+        repeats: usize,
+    },
     /// Plan and fly a whole mission in the rapier simulation.
     World {
         /// World file, or a bare name looked up in worlds/.
@@ -104,6 +114,9 @@ enum Command {
 /// How a failure maps to an exit status: 2 for bad input, 1 for a mission that failed.
 fn exit_code(err: &anyhow::Error) -> u8 {
     if err.downcast_ref::<WorldError>().is_some() || err.downcast_ref::<BadInput>().is_some() {
+        return 2;
+    }
+    if let Some(skyguide::report::reproduce::ReproduceError::World(_)) = err.downcast_ref() {
         return 2;
     }
     match err.downcast_ref::<PlanError>() {
@@ -151,6 +164,18 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             json,
         ),
         Command::Merge { dirs, json } => merge(&dirs, json),
+        Command::Reproduce { out, repeats } => {
+            let md = skyguide::report::reproduce::reproduce(
+                &skyguide::report::reproduce::ReproduceOptions {
+                    out: out.clone(),
+                    repeats,
+                    progress: true,
+                },
+            )?;
+            emit(&md)?;
+            eprintln!("report: {}", out.join("report.md").display());
+            Ok(ExitCode::SUCCESS)
+        }
         Command::World {
             world,
             controller,

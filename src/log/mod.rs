@@ -93,14 +93,22 @@ fn log_ground_map(rec: &rerun::RecordingStream, problem: &Problem) -> Result<(),
             rgb.extend_from_slice(&[mix(255.0, 245.0), mix(140.0, 245.0), mix(60.0, 245.0)]);
         }
     }
-    let (w, h) = ((nx as f64 * problem.map.cell) as f32, (ny as f64 * problem.map.cell) as f32);
+    let (w, h) = (
+        (nx as f64 * problem.map.cell) as f32,
+        (ny as f64 * problem.map.cell) as f32,
+    );
     let image = rerun::Image::from_rgb24(rgb, [nx as u32, ny as u32]);
     rec.log_static(
         "world/map",
-        &rerun::Mesh3D::new([[0.0, 0.0, 0.01], [w, 0.0, 0.01], [w, h, 0.01], [0.0, h, 0.01]])
-            .with_triangle_indices([[0u32, 1, 2], [0, 2, 3]])
-            .with_vertex_texcoords([[0.0f32, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
-            .with_albedo_texture_image(image),
+        &rerun::Mesh3D::new([
+            [0.0, 0.0, 0.01],
+            [w, 0.0, 0.01],
+            [w, h, 0.01],
+            [0.0, h, 0.01],
+        ])
+        .with_triangle_indices([[0u32, 1, 2], [0, 2, 3]])
+        .with_vertex_texcoords([[0.0f32, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+        .with_albedo_texture_image(image),
     )
     .map_err(err)
 }
@@ -376,18 +384,21 @@ impl Recorder {
             return Ok(());
         }
         let rec = &self.rec;
-        let time = || [rerun::TimeColumn::new_duration_secs("sim_time", b.times.iter().copied())];
+        let time = || {
+            [rerun::TimeColumn::new_duration_secs(
+                "sim_time",
+                b.times.iter().copied(),
+            )]
+        };
         let per_uav = || std::iter::repeat_n(b.n, rows);
         let ones = || std::iter::repeat_n(1usize, rows);
-        let send = |path: &str,
-                    cols: Result<
-            Vec<rerun::SerializedComponentColumn>,
-            rerun::SerializationError,
-        >|
-         -> Result<(), LogError> {
-            rec.send_columns(path, time(), cols.map_err(err)?)
-                .map_err(err)
-        };
+        let send =
+            |path: &str,
+             cols: Result<Vec<rerun::SerializedComponentColumn>, rerun::SerializationError>|
+             -> Result<(), LogError> {
+                rec.send_columns(path, time(), cols.map_err(err)?)
+                    .map_err(err)
+            };
         send(
             "world/uavs",
             rerun::Boxes3D::update_fields()

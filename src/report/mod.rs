@@ -5,6 +5,7 @@ pub mod mission_report;
 pub mod npy;
 pub mod plan_report;
 pub mod plot;
+pub mod reproduce;
 pub mod sweep_plot;
 
 /// Failure to write a report file.

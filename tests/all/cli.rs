@@ -167,3 +167,50 @@ fn world_json_reports_the_mission() {
     let out = skyguide(&["world", "forest.ron", "--controller", "pid"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn reproduce_writes_the_report_with_every_table_and_the_figures() {
+    let dir = std::env::temp_dir().join(format!("skyguide-repro-{}", std::process::id()));
+    let out = skyguide(&[
+        "reproduce",
+        "--out",
+        dir.to_str().unwrap(),
+        "--repeats",
+        "1",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert_eq!(
+        md,
+        String::from_utf8_lossy(&out.stdout),
+        "stdout is the report"
+    );
+    for heading in [
+        "## Table I",
+        "## Table II",
+        "## Section IV-A",
+        "## Section IV-B",
+    ] {
+        assert!(md.contains(heading), "{heading} missing");
+    }
+    // Five map sizes, nine controller cells, six plan rows, two missions: each a table
+    // row holding measured numbers beside the paper's.
+    let rows = |prefix: &str| md.lines().filter(|l| l.starts_with(prefix)).count();
+    assert_eq!(rows("| 400×200 |") + rows("| 800×400 |"), 2);
+    assert_eq!(rows("| FM |") + rows("| DF |") + rows("| DFM |"), 9);
+    assert_eq!(rows("| forest |") + rows("| paper_random |"), 6);
+    assert_eq!(rows("| rgc | true |") + rows("| apf | true |"), 2, "{md}");
+    assert!(!md.contains("NaN"), "{md}");
+    for f in [
+        "iv_a_forest/plan.png",
+        "iv_b_rgc/fig7_trajectories.png",
+        "iv_b_apf/mission.csv",
+    ] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
