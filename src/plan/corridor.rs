@@ -32,6 +32,8 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
     let (nx, ny) = (f_o.nx, f_o.ny);
     let n = nx * ny;
     let mut layer = vec![u16::MAX; n];
+    // Zeroed allocations: only the pages the corridor touches are ever written.
+    let mut mask = vec![false; n];
     let mut frontier = Vec::new();
     let push0 = |c: (usize, usize), layer: &mut Vec<u16>, frontier: &mut Vec<usize>| {
         let i = c.1 * nx + c.0;
@@ -58,47 +60,76 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
     let layers = layers.min(u16::MAX as usize - 1);
     let mut next = Vec::new();
     let mut members = frontier.clone();
+    for &i in &members {
+        mask[i] = true;
+    }
+    // Boundary: a corridor cell with an in-map 8-neighbour outside R_s. A cell the BFS
+    // expands learns it there: a neighbour it cannot add (F_o < d_min, not in layer 0)
+    // is never added later, so it stays outside. Only the cells never expanded (the last
+    // layer) need their own check afterwards.
+    let mut is_boundary = vec![false; n];
+    let mut expanded_all = false;
     for k in 1..=layers {
         next.clear();
         for &i in &frontier {
-            let (x, y) = ((i % nx) as isize, (i / nx) as isize);
-            for dy in -1..=1isize {
-                for dx in -1..=1isize {
-                    let (cx, cy) = (x + dx, y + dy);
-                    if cx < 0 || cy < 0 || cx >= nx as isize || cy >= ny as isize {
-                        continue;
-                    }
-                    let j = cy as usize * nx + cx as usize;
-                    if layer[j] == u16::MAX && f_o.values[j] >= d_min {
-                        layer[j] = k as u16;
-                        next.push(j);
+            let (x, y) = (i % nx, i / nx);
+            let (xa, xb) = (x.saturating_sub(1), (x + 1).min(nx - 1));
+            let (ya, yb) = (y.saturating_sub(1), (y + 1).min(ny - 1));
+            let mut edge = false;
+            for cy in ya..=yb {
+                for cx in xa..=xb {
+                    let j = cy * nx + cx;
+                    if layer[j] == u16::MAX {
+                        if f_o.values[j] >= d_min {
+                            layer[j] = k as u16;
+                            mask[j] = true;
+                            next.push(j);
+                        } else {
+                            edge = true;
+                        }
                     }
                 }
             }
+            is_boundary[i] = edge;
         }
         if next.is_empty() {
+            expanded_all = true;
             break;
         }
         members.extend_from_slice(&next);
         std::mem::swap(&mut frontier, &mut next);
     }
-    let mask: Vec<bool> = layer.iter().map(|&l| l != u16::MAX).collect();
-    // Beyond the map edge is open ground, not a boundary: only in-map cells outside R_s
-    // bound the corridor.
-    let inside = |x: isize, y: isize| {
-        x < 0 || y < 0 || x >= nx as isize || y >= ny as isize || mask[y as usize * nx + x as usize]
-    };
+    if !expanded_all {
+        for &i in &frontier {
+            let (x, y) = (i % nx, i / nx);
+            let (xa, xb) = (x.saturating_sub(1), (x + 1).min(nx - 1));
+            let (ya, yb) = (y.saturating_sub(1), (y + 1).min(ny - 1));
+            is_boundary[i] = (ya..=yb).any(|cy| (xa..=xb).any(|cx| !mask[cy * nx + cx]));
+        }
+    }
     let mut boundary = Vec::new();
     let (mut bx0, mut by0, mut bx1, mut by1) = (nx, ny, 0usize, 0usize);
+    // Per column, the rows spanned by corridor cells that are not boundary (the cells
+    // F_u is computed for).
+    let mut span = vec![(usize::MAX, 0usize); nx];
+    let mut rspan = vec![(usize::MAX, 0usize); ny];
     for &i in &members {
-        let (x, y) = ((i % nx) as isize, (i / nx) as isize);
-        bx0 = bx0.min(x as usize);
-        by0 = by0.min(y as usize);
-        bx1 = bx1.max(x as usize);
-        by1 = by1.max(y as usize);
-        let edge = (-1..=1).any(|dy| (-1..=1).any(|dx| !inside(x + dx, y + dy)));
-        if edge {
+        let (x, y) = (i % nx, i / nx);
+        bx0 = bx0.min(x);
+        by0 = by0.min(y);
+        bx1 = bx1.max(x);
+        by1 = by1.max(y);
+        if is_boundary[i] {
             boundary.push(i);
+        } else {
+            if let Some(s) = span.get_mut(x) {
+                s.0 = s.0.min(y);
+                s.1 = s.1.max(y);
+            }
+            if let Some(s) = rspan.get_mut(y) {
+                s.0 = s.0.min(x);
+                s.1 = s.1.max(x);
+            }
         }
     }
     boundary.sort_unstable();
@@ -107,10 +138,10 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
         vec![0.0f32; n]
     } else {
         // Seeds: the boundary and every cell outside R_s.
-        let mut is_seed: Vec<bool> = mask.iter().map(|&m| !m).collect();
-        for &b in &boundary {
-            is_seed[b] = true;
-        }
+        let seed = Seeds {
+            mask: &mask,
+            boundary: &is_boundary,
+        };
         // One cell of margin (clamped to the map: beyond the edge is not a boundary).
         let bbox = [
             bx0.saturating_sub(1),
@@ -118,7 +149,7 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
             (bx1 + 1).min(nx - 1),
             (by1 + 1).min(ny - 1),
         ];
-        boundary_distance(nx, &is_seed, bbox, f_o.cell, clamp)
+        boundary_distance(nx, &seed, [&span, &rspan], bbox, f_o.cell, clamp)
     };
     let f_u = DistanceField {
         nx,
@@ -133,6 +164,19 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
         boundary,
         f_u,
         cells: members.len(),
+    }
+}
+
+/// The seeds of F_u: every cell outside R_s and every boundary cell.
+struct Seeds<'a> {
+    mask: &'a [bool],
+    boundary: &'a [bool],
+}
+
+impl Seeds<'_> {
+    #[inline]
+    fn get(&self, i: usize) -> bool {
+        !self.mask.get(i).copied().unwrap_or(false) || self.boundary.get(i).copied().unwrap_or(true)
     }
 }
 
@@ -188,52 +232,68 @@ pub fn prune_in_corridor(path: &[usize], corridor: &Corridor) -> Vec<usize> {
 
 /// Exact Euclidean distance (m) from each non-seed cell of the box `[x0, y0, x1, y1]`
 /// to the nearest seed inside the box (0 on seeds and outside the box). Works run by run:
-/// a column's squared distance is the distance to the nearest seed above or below; a
-/// row's lower envelope only needs the cells between two seeds of that row, since a cell
-/// beyond a seed is farther than the seed itself. Cost: cheap integer scans of the box
-/// plus the envelope over the corridor cells only.
+/// a column's squared distance is the distance to the nearest seed above or below, and
+/// column x only needs scanning over `span[x]` (its non-seed cells) plus one cell each
+/// side, since every cell beyond is a seed or the box edge (rows likewise over
+/// `rspan[y]`); a row's lower envelope only
+/// needs the cells between two seeds of that row, since a cell beyond a seed is farther
+/// than the seed itself. Cost: proportional to the corridor, not to the box.
 fn boundary_distance(
     nx: usize,
-    seed: &[bool],
+    seed: &Seeds<'_>,
+    [span, rspan]: [&[(usize, usize)]; 2],
     bbox: [usize; 4],
     cell: f64,
     clamp: f64,
 ) -> Vec<f32> {
     const FAR: f64 = 1e30;
     let [x0, y0, x1, y1] = bbox;
-    let mut col = vec![0.0f64; seed.len()];
+    let n = seed.mask.len();
+    let mut col = vec![0.0f64; n];
     for x in x0..=x1 {
+        let Some(&(lo, hi)) = span.get(x).filter(|s| s.0 <= s.1) else {
+            continue;
+        };
+        let (ya, yb) = (lo.saturating_sub(1).max(y0), (hi + 1).min(y1));
         let mut last: Option<usize> = None;
-        for y in y0..=y1 {
+        for y in ya..=yb {
             let i = y * nx + x;
-            if seed[i] {
+            if seed.get(i) {
                 last = Some(y);
             } else {
-                col[i] = last.map_or(FAR, |l| ((y - l) as f64).powi(2));
+                col[i] = last.map_or(FAR, |l| {
+                    let d = (y - l) as f64;
+                    d * d
+                });
             }
         }
         let mut next: Option<usize> = None;
-        for y in (y0..=y1).rev() {
+        for y in (ya..=yb).rev() {
             let i = y * nx + x;
-            if seed[i] {
+            if seed.get(i) {
                 next = Some(y);
             } else if let Some(nb) = next {
-                col[i] = col[i].min(((nb - y) as f64).powi(2));
+                let d = (nb - y) as f64;
+                col[i] = col[i].min(d * d);
             }
         }
     }
-    let mut out = vec![0.0f32; seed.len()];
+    let mut out = vec![0.0f32; n];
     let (mut f, mut d, mut v, mut z) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for y in y0..=y1 {
+        let Some(&(lo, hi)) = rspan.get(y).filter(|s| s.0 <= s.1) else {
+            continue;
+        };
+        let (xa, xb) = (lo.saturating_sub(1).max(x0), (hi + 1).min(x1));
         let row = y * nx;
-        let mut x = x0;
-        while x <= x1 {
-            if seed[row + x] {
+        let mut x = xa;
+        while x <= xb {
+            if seed.get(row + x) {
                 x += 1;
                 continue;
             }
             let a = x;
-            while x <= x1 && !seed[row + x] {
+            while x <= xb && !seed.get(row + x) {
                 x += 1;
             }
             let b = x - 1;

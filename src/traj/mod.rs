@@ -161,7 +161,7 @@ pub fn fit_method(
                     path: &centres,
                     node_s: &nodes.s,
                 }),
-                max_rounds: 24,
+                max_rounds: 64,
             };
             let fit = fit(&nodes.points, &opts)?;
             let formation = gen_formation(&fit.traj, &d.corridor, &formation_params(world))?;
