@@ -17,6 +17,8 @@ pub struct Corridor {
     pub f_u: DistanceField,
     /// Number of corridor cells.
     pub cells: usize,
+    /// Bounding box of R_s in cells, `[x0, y0, x1, y1]` inclusive (`None` when empty).
+    pub bbox: Option<[usize; 4]>,
 }
 
 impl Corridor {
@@ -164,6 +166,7 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
         boundary,
         f_u,
         cells: members.len(),
+        bbox: (!members.is_empty()).then_some([bx0, by0, bx1, by1]),
     }
 }
 

@@ -150,6 +150,48 @@ impl Problem {
         }
     }
 
+    /// A* from `s` to `goal` inside R_s with F_u in the heuristic (W_fin), run on the
+    /// corridor's bounding box only: the search's per-cell arrays then cover the box,
+    /// not the map. The same search as on the whole map (distances are translation
+    /// invariant, neighbour order is unchanged); the path is in map cell indices.
+    fn search_in_corridor(&self, c: &Corridor, s: usize, goal: usize) -> Option<Vec<usize>> {
+        let nx = self.map.nx;
+        let [x0, y0, x1, y1] = c.bbox?;
+        let (bw, bh) = (x1 - x0 + 1, y1 - y0 + 1);
+        let local = |i: usize| -> Option<usize> {
+            let (x, y) = (i % nx, i / nx);
+            (x >= x0 && x <= x1 && y >= y0 && y <= y1).then(|| (y - y0) * bw + (x - x0))
+        };
+        let (ls, lg) = (local(s)?, local(goal)?);
+        let mut passable = Vec::with_capacity(bw * bh);
+        let mut field = Vec::with_capacity(bw * bh);
+        for y in y0..=y1 {
+            let row = y * nx;
+            passable.extend_from_slice(c.mask.get(row + x0..=row + x1)?);
+            field.extend_from_slice(c.f_u.values.get(row + x0..=row + x1)?);
+        }
+        let grid = SearchGrid {
+            nx: bw,
+            ny: bh,
+            cell: self.map.cell,
+            passable: &passable,
+        };
+        let h = FieldHeuristic {
+            field: &field,
+            k: self.params.k,
+            q: self.params.q,
+            r_f: c.f_u.clamp as f64,
+        };
+        let found = grid.astar(ls, lg, h)?;
+        Some(
+            found
+                .path
+                .iter()
+                .map(|&i| (i / bw + y0) * nx + (i % bw + x0))
+                .collect(),
+        )
+    }
+
     fn heuristic<'a>(&self, field: &'a DistanceField, r_f: f64) -> FieldHeuristic<'a> {
         FieldHeuristic {
             field: &field.values,
@@ -370,14 +412,13 @@ impl Planner for Proposed {
         lap("gen_corridor", &mut stages);
         // W_fin: A* inside R_s with F_u in the heuristic.
         let fin = pb
-            .grid(&corridor.mask)
-            .astar(s, g, pb.heuristic(&corridor.f_u, corridor.f_u.clamp as f64))
+            .search_in_corridor(&corridor, s, g)
             .ok_or(PlanError::NoPath {
                 method: "proposed",
                 clearance: p.d_min,
                 explored: first.explored_count,
             })?;
-        let sparse = prune_in_corridor(&fin.path, &corridor);
+        let sparse = prune_in_corridor(&fin, &corridor);
         let cells = densify(pb.map.nx, &sparse);
         lap("w_fin", &mut stages);
         Ok(PlanOutput {
@@ -390,7 +431,7 @@ impl Planner for Proposed {
             detail: Some(ProposedDetail {
                 w_ini,
                 w_opt,
-                w_fin_raw: fin.path,
+                w_fin_raw: fin,
                 corridor,
             }),
         })

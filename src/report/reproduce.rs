@@ -170,15 +170,20 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
         bar.set_message(format!("Table I: {w}x{h} m"));
         let world = table_i_world(*w, *h)?;
         let pb = Problem::from_world(&world);
-        let mut ms = [0.0; 3];
-        for (k, m) in Method::ALL.iter().enumerate() {
-            let mut v = Vec::with_capacity(reps);
-            for _ in 0..reps {
+        // Methods interleaved within each repetition, after one untimed warm-up round,
+        // so that none of them pays for cold caches and fresh pages alone.
+        let mut times: [Vec<f64>; 3] = Default::default();
+        for rep in 0..=reps {
+            for (k, m) in Method::ALL.iter().enumerate() {
                 let out = m.planner().plan(&pb)?;
-                v.push(out.total_time().as_secs_f64() * 1e3);
+                if rep > 0 {
+                    if let Some(v) = times.get_mut(k) {
+                        v.push(out.total_time().as_secs_f64() * 1e3);
+                    }
+                }
             }
-            ms[k] = median(v);
         }
+        let ms = times.map(median);
         ratios.push(ms[0] / ms[1]);
         per_cell.push(ms[0] / (w * h));
         let _ = writeln!(
