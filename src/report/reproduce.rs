@@ -417,13 +417,16 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
             md,
             "\nWhere we differ: the paper finds RGC 36–42 % below [30] on all four; here RGC is \
              below APF on {better} of 4 (GMAE x {:+.0} %, y {:+.0} %, FSE x {:+.0} %, y {:+.0} %). \
-             The paper does not define [30]; our APF attracts each UAV to its slot around the \
-             exact virtual leader, so a UAV's sensor noise stays its own, whereas in RGC the \
-             follower-to-follower edges a minimally rigid graph must have pass the neighbours' \
-             noise into each command. Both laws run at their best gains on other seeds. Our \
-             errors are larger than the paper's, most likely because the noise model (σ_s = 0.2 m plus an \
-             AR(1) drift of variance σ_ε²/(1 − β²) ≈ 0.16 m²) enters a 3D rigid-body \
-             simulation with rotor dynamics rather than single integrators.\n",
+             The paper does not define [30]. Our APF attracts each UAV to its slot around the \
+             exact virtual leader using only its own measurement; RGC acts on distances, so \
+             every follower-to-follower edge mixes two noisy measurements, and the rotation \
+             is held only by the weak heading term. Scaling k_v on those edges by 0.25–2 made \
+             RGC worse on other seeds, so the gap is not a matter of that weighting; we have \
+             not found its cause. Both laws run at their best gains from a grid search on \
+             other seeds. Our errors are larger than the paper's, most likely because the \
+             noise model (σ_s = 0.2 m plus an AR(1) drift of variance σ_ε²/(1 − β²) ≈ \
+             0.16 m²) enters a 3D rigid-body simulation with rotor dynamics rather than \
+             single integrators.\n",
             rel(0),
             rel(1),
             rel(2),
