@@ -3,51 +3,14 @@
 //! the paper's milliseconds.
 
 use criterion::{criterion_group, BenchmarkId, Criterion};
+use skyguide::report::reproduce::{
+    table_ii_controller_ms, table_ii_start, PAPER_TABLE_II_APF as PAPER_APF,
+    PAPER_TABLE_II_RGC as PAPER_RGC, TABLE_II_DT as DT, TABLE_II_STEPS as STEPS,
+};
 use skyguide_controllers::apf::{Apf, ApfGains};
 use skyguide_controllers::graph::Formation;
-use skyguide_controllers::kinematic::{run, FormationLaw, Scenario};
+use skyguide_controllers::kinematic::{run, Scenario};
 use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
-use skyguide_controllers::V2;
-use std::hint::black_box;
-use std::time::Instant;
-
-const STEPS: usize = 5000;
-const DT: f64 = 0.02;
-use skyguide::report::reproduce::{
-    PAPER_TABLE_II_APF as PAPER_APF, PAPER_TABLE_II_RGC as PAPER_RGC,
-};
-
-fn init(f: &Formation) -> Vec<V2> {
-    // Chaotic start: each slot pushed by a fixed pseudo-random offset.
-    f.slots[1..]
-        .iter()
-        .enumerate()
-        .map(|(i, s)| {
-            [
-                s[0] + 0.3 * ((i as f64) * 1.7).sin(),
-                s[1] + 0.3 * ((i as f64) * 2.3).cos(),
-            ]
-        })
-        .collect()
-}
-
-/// Time only the controller calls over the whole scenario.
-fn controller_time<L: FormationLaw>(law: &mut L, f: &Formation, sc: Scenario) -> f64 {
-    let mut p = init(f);
-    let mut u = vec![[0.0; 2]; p.len()];
-    let mut total = 0.0;
-    for k in 0..STEPS {
-        let r = sc.reference(k as f64 * DT);
-        let t = Instant::now();
-        law.step(black_box(&p), &r, &mut u).expect("control");
-        total += t.elapsed().as_secs_f64();
-        for (pi, ui) in p.iter_mut().zip(&u) {
-            pi[0] += ui[0] * DT;
-            pi[1] += ui[1] * DT;
-        }
-    }
-    total * 1e3
-}
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("table_ii");
@@ -63,8 +26,16 @@ fn bench(c: &mut Criterion) {
                         let mut rgc =
                             Rgc::new(f.clone(), RgcGains::default(), RgcForm::Pseudoinverse)
                                 .expect("rgc");
-                        run(&mut rgc, f, &init(f), |t| sc.reference(t), DT, STEPS, false)
-                            .expect("run")
+                        run(
+                            &mut rgc,
+                            f,
+                            &table_ii_start(f),
+                            |t| sc.reference(t),
+                            DT,
+                            STEPS,
+                            false,
+                        )
+                        .expect("run")
                     })
                 },
             );
@@ -74,8 +45,16 @@ fn bench(c: &mut Criterion) {
                 |b, f| {
                     b.iter(|| {
                         let mut apf = Apf::new(f.clone(), ApfGains::default()).expect("apf");
-                        run(&mut apf, f, &init(f), |t| sc.reference(t), DT, STEPS, false)
-                            .expect("run")
+                        run(
+                            &mut apf,
+                            f,
+                            &table_ii_start(f),
+                            |t| sc.reference(t),
+                            DT,
+                            STEPS,
+                            false,
+                        )
+                        .expect("run")
                     })
                 },
             );
@@ -104,7 +83,7 @@ fn table() {
                         let mut l =
                             Rgc::new(f.clone(), RgcGains::default(), RgcForm::Pseudoinverse)
                                 .expect("rgc");
-                        controller_time(&mut l, &f, *sc)
+                        table_ii_controller_ms(&mut l, &f, *sc).expect("control")
                     })
                     .collect(),
             );
@@ -112,7 +91,7 @@ fn table() {
                 (0..21)
                     .map(|_| {
                         let mut l = Apf::new(f.clone(), ApfGains::default()).expect("apf");
-                        controller_time(&mut l, &f, *sc)
+                        table_ii_controller_ms(&mut l, &f, *sc).expect("control")
                     })
                     .collect(),
             );

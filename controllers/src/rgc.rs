@@ -60,6 +60,8 @@ pub struct Rgc {
     /// Band of R_F R_Fᵀ and then of its Cholesky factor: row e holds columns
     /// e−band..=e at `m[e·(band+1) + (e − f)]`.
     m: Vec<f64>,
+    /// 1/D_i of the LDLᵀ factorisation (D_i itself is kept on the band's diagonal).
+    dinv: Vec<f64>,
     /// Structure of the band: (R_F R_Fᵀ)_ef = coef_ef · p̄_e·p̄_f, where coef_ef sums the
     /// sign products s_e(n)·s_f(n) over the follower nodes the two edges share.
     coef: Vec<f64>,
@@ -140,6 +142,7 @@ impl Rgc {
             pbar: vec![[0.0; 2]; l],
             rhs: vec![0.0; l],
             m: vec![0.0; l * w],
+            dinv: vec![0.0; l],
             pos: vec![[0.0; 2]; n],
             formation,
             gains,
@@ -222,20 +225,22 @@ impl Rgc {
             ];
         }
         let solved = self.form == RgcForm::Pseudoinverse && self.solve_sequential(out);
-        if self.form == RgcForm::Pseudoinverse && !solved {
-            self.solve_rrt();
-        }
-        // u_F += R_Fᵀ y (y = solved multipliers, or the right-hand side itself for (20)).
-        for (e, &(a, b)) in self.formation.edges.iter().enumerate().filter(|_| !solved) {
-            let y = self.rhs[e];
-            let d = self.pbar[e];
-            if a > 0 {
-                out[a - 1][0] += y * d[0];
-                out[a - 1][1] += y * d[1];
+        if !solved {
+            if self.form == RgcForm::Pseudoinverse {
+                self.solve_rrt();
             }
-            if b > 0 {
-                out[b - 1][0] -= y * d[0];
-                out[b - 1][1] -= y * d[1];
+            // u_F += R_Fᵀ y (y = solved multipliers, or the right-hand side itself for (20)).
+            for (e, &(a, b)) in self.formation.edges.iter().enumerate() {
+                let y = self.rhs[e];
+                let d = self.pbar[e];
+                if a > 0 {
+                    out[a - 1][0] += y * d[0];
+                    out[a - 1][1] += y * d[1];
+                }
+                if b > 0 {
+                    out[b - 1][0] -= y * d[0];
+                    out[b - 1][1] -= y * d[1];
+                }
             }
         }
         for o in out.iter_mut() {
@@ -339,6 +344,7 @@ impl Rgc {
         let bw = self.band;
         let w = bw + 1;
         let m = &mut self.m[..l * w];
+        let dinv = &mut self.dinv[..l];
         let coef = &self.coef[..l * w];
         let pbar = &self.pbar[..l];
         let mut trace = 0.0;
@@ -349,24 +355,26 @@ impl Rgc {
             trace += m[e * w];
         }
         let eps = 1e-10 * (trace / l as f64) + 1e-18;
-        // Row i holds L(i, j) at m[i·w + (i − j)] for j < i, and 1/D_i at m[i·w].
+        // Row i holds L(i, j) at m[i·w + (i − j)] for j < i, and D_i at m[i·w].
         for i in 0..l {
             let lo = i.saturating_sub(bw);
             for j in lo..i {
                 // L(i, j) = (A_ij − Σ_{k<j} L_ik·D_k·L_jk) / D_j
                 let mut s = m[i * w + (i - j)];
                 for k in lo.max(j.saturating_sub(bw))..j {
-                    s -= m[i * w + (i - k)] * m[j * w + (j - k)] / m[k * w];
+                    s -= m[i * w + (i - k)] * m[j * w + (j - k)] * m[k * w];
                 }
-                m[i * w + (i - j)] = s * m[j * w];
+                m[i * w + (i - j)] = s * dinv[j];
             }
             // D_i = A_ii − Σ_{k<i} L_ik²·D_k
             let mut d = m[i * w] + eps;
             for k in lo..i {
                 let v = m[i * w + (i - k)];
-                d -= v * v / m[k * w];
+                d -= v * v * m[k * w];
             }
-            m[i * w] = 1.0 / d.max(eps);
+            let d = d.max(eps);
+            m[i * w] = d;
+            dinv[i] = 1.0 / d;
         }
         let y = &mut self.rhs[..l];
         for i in 0..l {
@@ -376,8 +384,8 @@ impl Rgc {
             }
             y[i] = s;
         }
-        for (yi, row) in y.iter_mut().zip(m.chunks_exact(w)) {
-            *yi *= row[0];
+        for (yi, di) in y.iter_mut().zip(dinv.iter()) {
+            *yi *= di;
         }
         for i in (0..l).rev() {
             let mut s = y[i];

@@ -25,6 +25,21 @@ pub enum LogError {
     Write(String),
 }
 
+/// Send one entity's buffered rows (what an archetype's `columns(..)` returned) on the
+/// given time column.
+fn send_columns<I>(
+    rec: &rerun::RecordingStream,
+    time: [rerun::TimeColumn; 1],
+    path: &str,
+    cols: Result<I, rerun::SerializationError>,
+) -> Result<(), LogError>
+where
+    I: IntoIterator<Item = rerun::SerializedComponentColumn>,
+{
+    rec.send_columns(path, time, cols.map_err(err)?)
+        .map_err(err)
+}
+
 /// Rows buffered before they are sent as columns.
 pub const FLUSH_ROWS: usize = 512;
 
@@ -392,87 +407,86 @@ impl Recorder {
         };
         let per_uav = || std::iter::repeat_n(b.n, rows);
         let ones = || std::iter::repeat_n(1usize, rows);
-        let send =
-            |path: &str,
-             cols: Result<Vec<rerun::SerializedComponentColumn>, rerun::SerializationError>|
-             -> Result<(), LogError> {
-                rec.send_columns(path, time(), cols.map_err(err)?)
-                    .map_err(err)
-            };
-        send(
+        send_columns(
+            rec,
+            time(),
             "world/uavs",
             rerun::Boxes3D::update_fields()
                 .with_centers(b.uav_centers)
                 .with_quaternions(b.uav_quats)
-                .columns(per_uav())
-                .map(Iterator::collect),
+                .columns(per_uav()),
         )?;
-        send(
+        send_columns(
+            rec,
+            time(),
             "world/formation/polygon",
             rerun::LineStrips3D::update_fields()
                 .with_strips(b.polygon)
-                .columns(ones())
-                .map(Iterator::collect),
+                .columns(ones()),
         )?;
-        send(
+        send_columns(
+            rec,
+            time(),
             "world/formation/ground",
             rerun::LineStrips3D::update_fields()
                 .with_strips(b.ground)
-                .columns(ones())
-                .map(Iterator::collect),
+                .columns(ones()),
         )?;
-        send(
+        send_columns(
+            rec,
+            time(),
             "world/formation/slots",
             rerun::Points3D::update_fields()
                 .with_positions(b.slots)
-                .columns(per_uav())
-                .map(Iterator::collect),
+                .columns(per_uav()),
         )?;
-        send(
+        send_columns(
+            rec,
+            time(),
             "world/formation/measured",
             rerun::Points3D::update_fields()
                 .with_positions(b.measured)
-                .columns(per_uav())
-                .map(Iterator::collect),
+                .columns(per_uav()),
         )?;
-        send(
+        send_columns(
+            rec,
+            time(),
             "world/ugv",
             rerun::Transform3D::update_fields()
                 .with_many_translation(b.ugv_pos)
                 .with_many_quaternion(b.ugv_quat)
-                .columns(ones())
-                .map(Iterator::collect),
+                .columns(ones()),
         )?;
         // One entity per scalar family, one series per UAV.
-        send(
+        send_columns(
+            rec,
+            time(),
             "metrics/error_x",
-            rerun::Scalars::new(b.error_x)
-                .columns(per_uav())
-                .map(Iterator::collect),
+            rerun::Scalars::new(b.error_x).columns(per_uav()),
         )?;
-        send(
+        send_columns(
+            rec,
+            time(),
             "metrics/error_y",
-            rerun::Scalars::new(b.error_y)
-                .columns(per_uav())
-                .map(Iterator::collect),
+            rerun::Scalars::new(b.error_y).columns(per_uav()),
         )?;
-        send(
+        send_columns(
+            rec,
+            time(),
             "metrics/size",
-            rerun::Scalars::new(b.size)
-                .columns(std::iter::repeat_n(2usize, rows))
-                .map(Iterator::collect),
+            rerun::Scalars::new(b.size).columns(std::iter::repeat_n(2usize, rows)),
         )?;
-        send(
+        send_columns(
+            rec,
+            time(),
             "metrics/ugv_clearance",
-            rerun::Scalars::new(b.clearance)
-                .columns(ones())
-                .map(Iterator::collect),
+            rerun::Scalars::new(b.clearance).columns(ones()),
         )?;
-        send(
+        send_columns(
+            rec,
+            time(),
             "metrics/speed",
-            rerun::Scalars::new(b.speed)
-                .columns(ones())
-                .map(Iterator::collect),
+            rerun::Scalars::new(b.speed).columns(ones()),
         )?;
         Ok(())
     }

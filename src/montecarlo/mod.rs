@@ -282,27 +282,30 @@ fn setup<'a>(s: &'a Sweep<'_>, seed: u64) -> Result<RunSetup<'a>, String> {
     })
 }
 
+/// How every sweep mission flies: sums only, the world's disturbances on.
+fn sweep_options(controller: ControllerKind, seed: u64) -> MissionOptions {
+    MissionOptions {
+        controller,
+        seed,
+        keep_samples: false,
+        disturbed: true,
+    }
+}
+
 /// Fly run `run` with controller `kind` and seed `seed`: the mission as the sweep
 /// describes it. [`run_with`] takes any function of this shape.
 pub fn fly_mission(
     s: &Sweep<'_>,
-    run: u64,
+    _run: u64,
     kind: ControllerKind,
     seed: u64,
 ) -> Result<MissionResult, String> {
-    let _ = run;
     let set = setup(s, seed)?;
-    let opts = MissionOptions {
-        controller: kind,
-        seed,
-        keep_samples: false,
-        disturbed: true,
-    };
     let mut m = Mission::new(
         &set.world,
         set.traj.into_owned(),
         set.formation.into_owned(),
-        opts,
+        sweep_options(kind, seed),
     )
     .map_err(|e| format!("set-up: {e}"))?;
     Ok(m.run())
@@ -354,17 +357,11 @@ fn record_failure(s: &Sweep<'_>, dir: &Path, run: u64, seed: u64, kind: Controll
     else {
         return;
     };
-    let opts = MissionOptions {
-        controller: kind,
-        seed,
-        keep_samples: false,
-        disturbed: true,
-    };
     if let Ok(mut m) = Mission::new(
         world,
         set.traj.clone().into_owned(),
         set.formation.clone().into_owned(),
-        opts,
+        sweep_options(kind, seed),
     ) {
         m.set_log(Box::new(rec));
         let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| m.run()));

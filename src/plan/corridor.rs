@@ -74,9 +74,7 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
     for k in 1..=layers {
         next.clear();
         for &i in &frontier {
-            let (x, y) = (i % nx, i / nx);
-            let (xa, xb) = (x.saturating_sub(1), (x + 1).min(nx - 1));
-            let (ya, yb) = (y.saturating_sub(1), (y + 1).min(ny - 1));
+            let ([xa, xb], [ya, yb]) = window(i, nx, ny);
             let mut edge = false;
             for cy in ya..=yb {
                 for cx in xa..=xb {
@@ -103,9 +101,7 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
     }
     if !expanded_all {
         for &i in &frontier {
-            let (x, y) = (i % nx, i / nx);
-            let (xa, xb) = (x.saturating_sub(1), (x + 1).min(nx - 1));
-            let (ya, yb) = (y.saturating_sub(1), (y + 1).min(ny - 1));
+            let ([xa, xb], [ya, yb]) = window(i, nx, ny);
             is_boundary[i] = (ya..=yb).any(|cy| (xa..=xb).any(|cx| !mask[cy * nx + cx]));
         }
     }
@@ -168,6 +164,17 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
         cells: members.len(),
         bbox: (!members.is_empty()).then_some([bx0, by0, bx1, by1]),
     }
+}
+
+/// The 3×3 neighbourhood of cell `i`, clamped to the map: inclusive column and row ranges.
+/// (Beyond the map edge is open ground, not a corridor boundary.)
+#[inline]
+fn window(i: usize, nx: usize, ny: usize) -> ([usize; 2], [usize; 2]) {
+    let (x, y) = (i % nx, i / nx);
+    (
+        [x.saturating_sub(1), (x + 1).min(nx - 1)],
+        [y.saturating_sub(1), (y + 1).min(ny - 1)],
+    )
 }
 
 /// The seeds of F_u: every cell outside R_s and every boundary cell.

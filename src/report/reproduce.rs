@@ -102,16 +102,13 @@ fn median(mut v: Vec<f64>) -> f64 {
     v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
-/// Total time (ms) of the law's calls over a Table II scenario: D = 100 s, Δt = 0.02 s.
-fn controller_ms<L: FormationLaw>(
-    law: &mut L,
-    f: &Formation,
-    sc: Scenario,
-) -> Result<f64, ControlError> {
-    const STEPS: usize = 5000;
-    const DT: f64 = 0.02;
-    let mut p: Vec<V2> = f
-        .slots
+/// Steps and step of a Table II scenario: D = 100 s at Δt = 0.02 s.
+pub const TABLE_II_STEPS: usize = 5000;
+pub const TABLE_II_DT: f64 = 0.02;
+
+/// Table II's chaotic start: each follower slot pushed by a fixed pseudo-random offset.
+pub fn table_ii_start(f: &Formation) -> Vec<V2> {
+    f.slots
         .iter()
         .skip(1)
         .enumerate()
@@ -121,7 +118,19 @@ fn controller_ms<L: FormationLaw>(
                 s[1] + 0.3 * (i as f64 * 2.3).cos(),
             ]
         })
-        .collect();
+        .collect()
+}
+
+/// Total time (ms) of the law's calls alone over a Table II scenario, the followers
+/// moved as single integrators by the commands.
+pub fn table_ii_controller_ms<L: FormationLaw>(
+    law: &mut L,
+    f: &Formation,
+    sc: Scenario,
+) -> Result<f64, ControlError> {
+    const STEPS: usize = TABLE_II_STEPS;
+    const DT: f64 = TABLE_II_DT;
+    let mut p = table_ii_start(f);
     let mut u = vec![[0.0; 2]; p.len()];
     let mut total = 0.0;
     for k in 0..STEPS {
@@ -232,9 +241,9 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
             let mut av = Vec::with_capacity(reps);
             for _ in 0..reps {
                 let mut rgc = Rgc::new(f.clone(), RgcGains::default(), RgcForm::Pseudoinverse)?;
-                rv.push(controller_ms(&mut rgc, &f, *sc)?);
+                rv.push(table_ii_controller_ms(&mut rgc, &f, *sc)?);
                 let mut apf = Apf::new(f.clone(), ApfGains::default())?;
-                av.push(controller_ms(&mut apf, &f, *sc)?);
+                av.push(table_ii_controller_ms(&mut apf, &f, *sc)?);
             }
             let (r, a) = (median(rv), median(av));
             paper_over_ours.push(

@@ -198,15 +198,24 @@ fn disturbances_change_the_run_and_are_reproducible() {
     );
     let (w0, tr0) = setup(Some(&base));
     let (w1, tr1) = setup(Some(&windy));
-    let calm = run(&sweep(&w0, &tr0, 2, 2, (0, 1), tmp("calm"), false)).unwrap();
-    let a = run(&sweep(&w1, &tr1, 2, 2, (0, 1), tmp("windy-a"), false)).unwrap();
-    let b = run(&sweep(&w1, &tr1, 2, 1, (0, 1), tmp("windy-b"), false)).unwrap();
+    let by_run = |mut v: Vec<RunRow>| {
+        v.sort_by_key(|r| r.run);
+        v
+    };
+    let calm = by_run(run(&sweep(&w0, &tr0, 2, 2, (0, 1), tmp("calm"), false)).unwrap());
+    let a = by_run(run(&sweep(&w1, &tr1, 2, 2, (0, 1), tmp("windy-a"), false)).unwrap());
+    let b = by_run(run(&sweep(&w1, &tr1, 2, 1, (0, 1), tmp("windy-b"), false)).unwrap());
     assert_eq!(
         sorted(a.clone()),
         sorted(b),
         "same seeds, same disturbed rows"
     );
     for (c, d) in calm.iter().zip(&a) {
+        assert_eq!(
+            (c.run, c.seed),
+            (d.run, d.seed),
+            "the same run, calm and disturbed"
+        );
         assert!(c.succeeded() && d.succeeded(), "{c:?} {d:?}");
         assert_ne!(c.gmae_x, d.gmae_x, "wind and mass change the flight");
     }
@@ -228,8 +237,9 @@ fn regenerated_forests_give_each_run_its_own_map() {
     let tr = skyguide::traj::fit_method(&pb, &w, &plan).unwrap();
     let mut sw = sweep(&w, &tr, 2, 2, (0, 1), tmp("forest"), false);
     sw.seed = 5;
-    // Each run's map is drawn from its seed: the planned duration differs between runs
-    // and from the file's own forest (the mission time follows it).
+    // Each run's map is drawn from its seed, so the planned trajectory, and with it the
+    // mission time, differs between the two runs (without the redraw both fly the same
+    // plan and end at the same tick).
     let times = std::sync::Mutex::new(Vec::new());
     run_with(&sw, |s, run, kind, seed| {
         let r = fly_mission(s, run, kind, seed);
