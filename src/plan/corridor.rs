@@ -1,7 +1,7 @@
 //! genCorridor: the layered safe corridor R_s of eq. (6) around W_opt, its boundary and
 //! the boundary distance field F_u (Section III-B, steps 5–6).
 
-use super::grid_search::{bresenham, supercover};
+use super::grid_search::{bresenham, supercover, Layout};
 use crate::map::DistanceField;
 
 /// The safe corridor on the map grid.
@@ -166,6 +166,129 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
     }
 }
 
+/// R_s as a compact search layout for W_fin: row y of the corridor's bounding box keeps
+/// only columns `lo..lo + len` (its first to last corridor cell), stored one row after
+/// another, so the search's per-cell arrays cover about the corridor, not its box.
+/// Neighbour order and costs are those of the full grid, so the search finds the same
+/// path.
+pub struct CorridorGrid {
+    cell: f64,
+    /// First row of the box.
+    y0: usize,
+    /// Per box row: first column, number of cells, index of its first cell.
+    rows: Vec<(usize, usize, usize)>,
+    /// Box row of each compact cell.
+    row_of: Vec<u32>,
+    /// In R_s, per compact cell.
+    pub passable: Vec<bool>,
+    /// F_u per compact cell.
+    pub f_u: Vec<f32>,
+}
+
+impl CorridorGrid {
+    /// The layout of `c` (`None` for an empty corridor).
+    pub fn new(c: &Corridor) -> Option<Self> {
+        let [x0, y0, x1, y1] = c.bbox?;
+        let nx = c.f_u.nx;
+        let mut rows = Vec::with_capacity(y1 - y0 + 1);
+        let (mut passable, mut f_u, mut row_of) = (Vec::new(), Vec::new(), Vec::new());
+        for y in y0..=y1 {
+            let row = c.mask.get(y * nx + x0..=y * nx + x1)?;
+            let first = row.iter().position(|&m| m);
+            let last = row.iter().rposition(|&m| m);
+            let (lo, len) = match (first, last) {
+                (Some(a), Some(b)) => (x0 + a, b - a + 1),
+                _ => (x0, 0),
+            };
+            rows.push((lo, len, passable.len()));
+            let span = y * nx + lo..y * nx + lo + len;
+            passable.extend_from_slice(c.mask.get(span.clone())?);
+            f_u.extend_from_slice(c.f_u.values.get(span)?);
+            row_of.resize(passable.len(), (y - y0) as u32);
+        }
+        Some(Self {
+            cell: c.f_u.cell,
+            y0,
+            rows,
+            row_of,
+            passable,
+            f_u,
+        })
+    }
+
+    /// Compact index of map cell (x, y), if it lies in a stored row span.
+    #[inline]
+    pub fn index(&self, x: usize, y: usize) -> Option<usize> {
+        let &(lo, len, base) = self.rows.get(y.checked_sub(self.y0)?)?;
+        (x >= lo && x < lo + len).then(|| base + x - lo)
+    }
+}
+
+impl Layout for CorridorGrid {
+    #[inline]
+    fn cells(&self) -> usize {
+        self.passable.len()
+    }
+    #[inline]
+    fn enterable(&self, i: usize) -> bool {
+        self.passable.get(i).copied().unwrap_or(false)
+    }
+    #[inline]
+    fn coords(&self, i: usize) -> (usize, usize) {
+        let r = self.row_of.get(i).copied().unwrap_or(0) as usize;
+        let (lo, _, base) = self.rows.get(r).copied().unwrap_or((0, 0, 0));
+        (lo + i - base, self.y0 + r)
+    }
+    #[inline]
+    fn cell_size(&self) -> f64 {
+        self.cell
+    }
+    /// As `SearchGrid::for_neighbours`: E, W, N, S, then the diagonals NE, NW, SE, SW,
+    /// a diagonal only when both side cells are enterable.
+    #[inline]
+    fn for_neighbours(&self, i: usize, mut f: impl FnMut(usize, f64)) {
+        let Some(&r) = self.row_of.get(i) else {
+            return;
+        };
+        let r = r as usize;
+        let Some(&(lo, _, base)) = self.rows.get(r) else {
+            return;
+        };
+        let x = lo + i - base;
+        let here = self.rows.get(r);
+        let up = self.rows.get(r + 1);
+        let down = r.checked_sub(1).and_then(|r| self.rows.get(r));
+        // Enterable compact cell at column xx of a stored row.
+        let at = |row: Option<&(usize, usize, usize)>, xx: Option<usize>| -> Option<usize> {
+            let (&(lo, len, base), xx) = (row?, xx?);
+            let k = base + xx.checked_sub(lo).filter(|&o| o < len)?;
+            self.passable.get(k).copied().unwrap_or(false).then_some(k)
+        };
+        let (xe, xw) = (Some(x + 1), x.checked_sub(1));
+        let diag = self.cell * std::f64::consts::SQRT_2;
+        let e = at(here, xe);
+        let w = at(here, xw);
+        let n = at(up, Some(x));
+        let s = at(down, Some(x));
+        for k in [e, w, n, s].into_iter().flatten() {
+            f(k, self.cell);
+        }
+        let pairs = [
+            (n, e, up, xe),
+            (n, w, up, xw),
+            (s, e, down, xe),
+            (s, w, down, xw),
+        ];
+        for (a, b, row, xx) in pairs {
+            if a.is_some() && b.is_some() {
+                if let Some(k) = at(row, xx) {
+                    f(k, diag);
+                }
+            }
+        }
+    }
+}
+
 /// The 3×3 neighbourhood of cell `i`, clamped to the map: inclusive column and row ranges.
 /// (Beyond the map edge is open ground, not a corridor boundary.)
 #[inline]
@@ -256,10 +379,13 @@ fn boundary_distance(
     cell: f64,
     clamp: f64,
 ) -> Vec<f32> {
-    const FAR: f64 = 1e30;
+    const FAR: f32 = 1e30;
     let [x0, y0, x1, y1] = bbox;
     let n = seed.mask.len();
-    let mut col = vec![0.0f64; n];
+    // Squared column distances (whole cells, exact in f32) on the box only.
+    let bw = x1 + 1 - x0;
+    let at = |i: usize| (i / nx - y0) * bw + (i % nx - x0);
+    let mut col = vec![0.0f32; bw * (y1 + 1 - y0)];
     for x in x0..=x1 {
         let Some(&(lo, hi)) = span.get(x).filter(|s| s.0 <= s.1) else {
             continue;
@@ -271,8 +397,8 @@ fn boundary_distance(
             if seed.get(i) {
                 last = Some(y);
             } else {
-                col[i] = last.map_or(FAR, |l| {
-                    let d = (y - l) as f64;
+                col[at(i)] = last.map_or(FAR, |l| {
+                    let d = (y - l) as f32;
                     d * d
                 });
             }
@@ -283,8 +409,9 @@ fn boundary_distance(
             if seed.get(i) {
                 next = Some(y);
             } else if let Some(nb) = next {
-                let d = (nb - y) as f64;
-                col[i] = col[i].min(d * d);
+                let d = (nb - y) as f32;
+                let k = at(i);
+                col[k] = col[k].min(d * d);
             }
         }
     }
@@ -311,7 +438,8 @@ fn boundary_distance(
             let lo = if a > x0 { a - 1 } else { a };
             let hi = if b < x1 { b + 1 } else { b };
             f.clear();
-            f.extend((lo..=hi).map(|k| col[row + k]));
+            let crow = (y - y0) * bw;
+            f.extend((lo..=hi).map(|k| col[crow + k - x0] as f64));
             d.resize(f.len(), 0.0);
             v.resize(f.len(), 0);
             z.resize(f.len() + 1, 0.0);

@@ -182,80 +182,7 @@ impl SearchGrid<'_> {
     /// A* from `start` to `goal` with the distance-field heuristic. `None` when the goal
     /// cannot be reached (the open list runs dry: the search always terminates).
     pub fn astar(&self, start: usize, goal: usize, h: FieldHeuristic<'_>) -> Option<SearchResult> {
-        let n = self.nx * self.ny;
-        if start >= n || goal >= n || !self.passable[start] || !self.passable[goal] {
-            return None;
-        }
-        // One record per cell keeps g, h, parent and state in one cache line; h is
-        // computed once per cell, on first use (powf and sqrt dominate otherwise).
-        let mut node = vec![
-            Node {
-                g: f32::INFINITY,
-                h: f32::NAN,
-                parent: u32::MAX,
-                state: UNSEEN
-            };
-            n
-        ];
-        let (gx, gy) = ((goal % self.nx) as f64, (goal / self.nx) as f64);
-        let heur = |i: usize| -> f32 {
-            let f = h.field.get(i).copied().unwrap_or(0.0) as f64;
-            let gap = (h.r_f - f.clamp(0.0, h.r_f)).max(0.0);
-            let pen = if h.k == 0.0 || gap == 0.0 {
-                0.0
-            } else {
-                h.k * gap.powf(h.q)
-            };
-            let (dx, dy) = ((i % self.nx) as f64 - gx, (i / self.nx) as f64 - gy);
-            ((dx * dx + dy * dy).sqrt() * self.cell + pen) as f32
-        };
-        let mut heap = BinaryHeap::with_capacity(4096);
-        node[start].g = 0.0;
-        node[start].state = OPEN;
-        node[start].h = heur(start);
-        heap.push(Open::new(node[start].h, 0.0, start));
-        let mut explored_count = 1usize;
-        while let Some(Open { idx, .. }) = heap.pop() {
-            let cur = idx as usize;
-            if node[cur].state == CLOSED {
-                continue;
-            }
-            node[cur].state = CLOSED;
-            if cur == goal {
-                let mut path = vec![goal];
-                let mut c = goal;
-                while c != start {
-                    c = node[c].parent as usize;
-                    path.push(c);
-                }
-                path.reverse();
-                let explored = node.iter().map(|s| s.state != UNSEEN).collect();
-                return Some(SearchResult {
-                    path,
-                    explored,
-                    explored_count,
-                });
-            }
-            let gc = node[cur].g;
-            self.for_neighbours(cur, |nb, cost| {
-                let rec = &mut node[nb];
-                if rec.state == CLOSED {
-                    return;
-                }
-                let ng = gc + cost as f32;
-                if ng < rec.g {
-                    if rec.state == UNSEEN {
-                        explored_count += 1;
-                        rec.state = OPEN;
-                        rec.h = heur(nb);
-                    }
-                    rec.g = ng;
-                    rec.parent = cur as u32;
-                    heap.push(Open::new(ng + rec.h, ng, nb));
-                }
-            });
-        }
-        None
+        astar_on(self, start, goal, h)
     }
 
     /// Theta* (Nash et al.): A* whose nodes take their grandparent as parent whenever it
@@ -332,6 +259,127 @@ impl SearchGrid<'_> {
             },
         )
     }
+}
+
+/// What A* needs of the cells it searches: how many there are, which may be entered,
+/// their grid coordinates (for the heuristic's distance term), and their neighbours in
+/// a fixed order with step costs.
+pub(crate) trait Layout {
+    fn cells(&self) -> usize;
+    fn enterable(&self, i: usize) -> bool;
+    fn coords(&self, i: usize) -> (usize, usize);
+    fn cell_size(&self) -> f64;
+    fn for_neighbours(&self, i: usize, f: impl FnMut(usize, f64));
+}
+
+impl Layout for SearchGrid<'_> {
+    #[inline]
+    fn cells(&self) -> usize {
+        self.nx * self.ny
+    }
+    #[inline]
+    fn enterable(&self, i: usize) -> bool {
+        self.passable.get(i).copied().unwrap_or(false)
+    }
+    #[inline]
+    fn coords(&self, i: usize) -> (usize, usize) {
+        (i % self.nx, i / self.nx)
+    }
+    #[inline]
+    fn cell_size(&self) -> f64 {
+        self.cell
+    }
+    #[inline]
+    fn for_neighbours(&self, i: usize, f: impl FnMut(usize, f64)) {
+        SearchGrid::for_neighbours(self, i, f)
+    }
+}
+
+/// The distance-field A* of Section III-B on any [`Layout`]; `h.field` is indexed like
+/// the layout's cells.
+pub(crate) fn astar_on<L: Layout>(
+    grid: &L,
+    start: usize,
+    goal: usize,
+    h: FieldHeuristic<'_>,
+) -> Option<SearchResult> {
+    let n = grid.cells();
+    if start >= n || goal >= n || !grid.enterable(start) || !grid.enterable(goal) {
+        return None;
+    }
+    // One record per cell keeps g, h, parent and state in one cache line; h is
+    // computed once per cell, on first use (powf and sqrt dominate otherwise).
+    let mut node = vec![
+        Node {
+            g: f32::INFINITY,
+            h: f32::NAN,
+            parent: u32::MAX,
+            state: UNSEEN
+        };
+        n
+    ];
+    let (gx, gy) = grid.coords(goal);
+    let (gx, gy) = (gx as f64, gy as f64);
+    let cell = grid.cell_size();
+    let heur = |i: usize| -> f32 {
+        let f = h.field.get(i).copied().unwrap_or(0.0) as f64;
+        let gap = (h.r_f - f.clamp(0.0, h.r_f)).max(0.0);
+        let pen = if h.k == 0.0 || gap == 0.0 {
+            0.0
+        } else {
+            h.k * gap.powf(h.q)
+        };
+        let (x, y) = grid.coords(i);
+        let (dx, dy) = (x as f64 - gx, y as f64 - gy);
+        ((dx * dx + dy * dy).sqrt() * cell + pen) as f32
+    };
+    let mut heap = BinaryHeap::with_capacity(4096);
+    node[start].g = 0.0;
+    node[start].state = OPEN;
+    node[start].h = heur(start);
+    heap.push(Open::new(node[start].h, 0.0, start));
+    let mut explored_count = 1usize;
+    while let Some(Open { idx, .. }) = heap.pop() {
+        let cur = idx as usize;
+        if node[cur].state == CLOSED {
+            continue;
+        }
+        node[cur].state = CLOSED;
+        if cur == goal {
+            let mut path = vec![goal];
+            let mut c = goal;
+            while c != start {
+                c = node[c].parent as usize;
+                path.push(c);
+            }
+            path.reverse();
+            let explored = node.iter().map(|s| s.state != UNSEEN).collect();
+            return Some(SearchResult {
+                path,
+                explored,
+                explored_count,
+            });
+        }
+        let gc = node[cur].g;
+        grid.for_neighbours(cur, |nb, cost| {
+            let rec = &mut node[nb];
+            if rec.state == CLOSED {
+                return;
+            }
+            let ng = gc + cost as f32;
+            if ng < rec.g {
+                if rec.state == UNSEEN {
+                    explored_count += 1;
+                    rec.state = OPEN;
+                    rec.h = heur(nb);
+                }
+                rec.g = ng;
+                rec.parent = cur as u32;
+                heap.push(Open::new(ng + rec.h, ng, nb));
+            }
+        });
+    }
+    None
 }
 
 /// Visit the Bresenham cells of the segment a→b (both ends included) in order, stopping

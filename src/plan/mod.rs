@@ -6,13 +6,14 @@ mod grid_search;
 mod recon;
 mod stats;
 
-pub use corridor::{gen_corridor, prune_in_corridor, Corridor};
+pub use corridor::{gen_corridor, prune_in_corridor, Corridor, CorridorGrid};
 pub use grid_search::{bresenham, supercover, FieldHeuristic, SearchGrid, SearchResult};
 pub use recon::{explored_ratio, opt_recon, turning_points, ReconParams};
 pub use stats::{path_stats, PathStats};
 
 use crate::map::{DistanceField, GridMap};
 use crate::world::{PlannerSpec, World};
+use grid_search::Layout;
 use std::time::{Duration, Instant};
 
 /// The three methods compared in Section IV-A.
@@ -151,43 +152,32 @@ impl Problem {
     }
 
     /// A* from `s` to `goal` inside R_s with F_u in the heuristic (W_fin), run on the
-    /// corridor's bounding box only: the search's per-cell arrays then cover the box,
-    /// not the map. The same search as on the whole map (distances are translation
-    /// invariant, neighbour order is unchanged); the path is in map cell indices.
+    /// corridor's compact layout ([`CorridorGrid`]): the search's per-cell arrays then
+    /// cover the corridor's row spans, not the map. The same search as on the whole map
+    /// (distances are translation invariant, neighbour order is unchanged); the path is
+    /// in map cell indices.
     fn search_in_corridor(&self, c: &Corridor, s: usize, goal: usize) -> Option<Vec<usize>> {
         let nx = self.map.nx;
-        let [x0, y0, x1, y1] = c.bbox?;
-        let (bw, bh) = (x1 - x0 + 1, y1 - y0 + 1);
-        let local = |i: usize| -> Option<usize> {
-            let (x, y) = (i % nx, i / nx);
-            (x >= x0 && x <= x1 && y >= y0 && y <= y1).then(|| (y - y0) * bw + (x - x0))
-        };
-        let (ls, lg) = (local(s)?, local(goal)?);
-        let mut passable = Vec::with_capacity(bw * bh);
-        let mut field = Vec::with_capacity(bw * bh);
-        for y in y0..=y1 {
-            let row = y * nx;
-            passable.extend_from_slice(c.mask.get(row + x0..=row + x1)?);
-            field.extend_from_slice(c.f_u.values.get(row + x0..=row + x1)?);
-        }
-        let grid = SearchGrid {
-            nx: bw,
-            ny: bh,
-            cell: self.map.cell,
-            passable: &passable,
-        };
+        let grid = CorridorGrid::new(c)?;
+        let (ls, lg) = (
+            grid.index(s % nx, s / nx)?,
+            grid.index(goal % nx, goal / nx)?,
+        );
         let h = FieldHeuristic {
-            field: &field,
+            field: &grid.f_u,
             k: self.params.k,
             q: self.params.q,
             r_f: c.f_u.clamp as f64,
         };
-        let found = grid.astar(ls, lg, h)?;
+        let found = grid_search::astar_on(&grid, ls, lg, h)?;
         Some(
             found
                 .path
                 .iter()
-                .map(|&i| (i / bw + y0) * nx + (i % bw + x0))
+                .map(|&i| {
+                    let (x, y) = grid.coords(i);
+                    y * nx + x
+                })
                 .collect(),
         )
     }

@@ -3,7 +3,9 @@
 
 use proptest::prelude::*;
 use skyguide::map::DistanceField;
-use skyguide::plan::{bresenham, path_stats, Method, PlanError, PlanOutput, Problem};
+use skyguide::plan::{
+    bresenham, path_stats, FieldHeuristic, Method, PlanError, PlanOutput, Problem, SearchGrid,
+};
 use skyguide::world::World;
 use std::path::Path;
 
@@ -229,8 +231,60 @@ pub(crate) fn random_world(seed: u64, count: usize, wall: bool) -> World {
     World::from_str(&src, Path::new("prop.ron")).unwrap()
 }
 
+/// W_fin as searched on the corridor's compact layout is the A* on the whole map
+/// restricted to R_s with F_u (same path, cell for cell).
+fn w_fin_matches_full_grid_search(pb: &Problem, out: &PlanOutput) -> Result<(), String> {
+    let d = out.detail.as_ref().ok_or("no detail")?;
+    let c = &d.corridor;
+    let (&s, &g) = (
+        d.w_fin_raw.first().ok_or("empty")?,
+        d.w_fin_raw.last().ok_or("empty")?,
+    );
+    let grid = SearchGrid {
+        nx: pb.map.nx,
+        ny: pb.map.ny,
+        cell: pb.map.cell,
+        passable: &c.mask,
+    };
+    let h = FieldHeuristic {
+        field: &c.f_u.values,
+        k: pb.params.k,
+        q: pb.params.q,
+        r_f: c.f_u.clamp as f64,
+    };
+    let full = grid
+        .astar(s, g, h)
+        .ok_or("full-grid search found no path")?;
+    if full.path != d.w_fin_raw {
+        return Err(format!(
+            "paths differ: {} cells on the compact layout, {} on the map",
+            d.w_fin_raw.len(),
+            full.path.len()
+        ));
+    }
+    Ok(())
+}
+
+#[test]
+fn w_fin_on_the_compact_corridor_is_the_full_grid_search() {
+    for name in ["forest.ron", "paper_random.ron", "narrow_gap.ron"] {
+        let pb = Problem::from_world(&World::load(name).unwrap());
+        let out = Method::Proposed.planner().plan(&pb).unwrap();
+        assert_eq!(w_fin_matches_full_grid_search(&pb, &out), Ok(()), "{name}");
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
+    #[test]
+    fn random_maps_w_fin_is_the_full_grid_search(seed in 0u64..1_000_000, count in 5usize..60) {
+        let pb = Problem::from_world(&random_world(seed, count, false));
+        if let Ok(out) = Method::Proposed.planner().plan(&pb) {
+            let same = w_fin_matches_full_grid_search(&pb, &out);
+            prop_assert!(same.is_ok(), "{:?}", same);
+        }
+    }
+
     #[test]
     fn random_maps_give_safe_paths_or_no_path(seed in 0u64..1_000_000, count in 5usize..60) {
         let w = random_world(seed, count, false);
