@@ -12,8 +12,13 @@
 //!
 //! Distances fix neither rotation nor reflection. An optional weak heading term adds a
 //! rotation about the leader, ω_h = −k_heading·θ, θ the least-squares angle between the
-//! actual and desired spoke directions; a rigid rotation is in the null space of R, so it
-//! leaves V̇ unchanged.
+//! actual and desired spoke directions, applied to the desired offsets F_r·Rot(ψ)·c_a
+//! (u_a += ω_h × F_r·Rot(ψ)·c_a). At the formation this is the rigid rotation, which is in
+//! the null space of R and leaves V̇ unchanged. The desired offset, not the measured one,
+//! because θ carries each UAV's own measurement noise: with the measured lever arm the
+//! product of the two has a positive mean along the spoke and pushes the formation
+//! outward (on forest.ron under the paper's noise: mean radial error 0.065 m vs 0.054 m,
+//! GMAE 2 % higher).
 
 use crate::graph::Formation;
 use crate::{clamp_norm, dot, rotate, sub, ControlError, FormationRef, V2};
@@ -213,15 +218,24 @@ impl Rgc {
             let z = dot(d, d) - de * de;
             self.rhs[e] = -g.k_v * z + de * self.d_star[e] * r.scale_rate;
         }
-        let mut omega = r.omega;
-        if g.k_heading > 0.0 {
-            omega -= g.k_heading * self.rotation_error(r);
-        }
+        // Rigid-motion velocity (16) about the measured positions; the heading term turns
+        // the desired offsets F_r·Rot(ψ)·c_a instead (see the module doc).
+        let omega_h = if g.k_heading > 0.0 {
+            -g.k_heading * self.rotation_error(r)
+        } else {
+            0.0
+        };
+        let (sin_h, cos_h) = r.heading.sin_cos();
         for (i, o) in out.iter_mut().enumerate() {
             let rel = sub(self.pos[i + 1], r.leader);
+            let c = self.formation.slots.get(i + 1).copied().unwrap_or([0.0; 2]);
+            let want = [
+                r.scale * (cos_h * c[0] - sin_h * c[1]),
+                r.scale * (sin_h * c[0] + cos_h * c[1]),
+            ];
             *o = [
-                r.velocity[0] - omega * rel[1],
-                r.velocity[1] + omega * rel[0],
+                r.velocity[0] - r.omega * rel[1] - omega_h * want[1],
+                r.velocity[1] + r.omega * rel[0] + omega_h * want[0],
             ];
         }
         let solved = self.form == RgcForm::Pseudoinverse && self.solve_sequential(out);
