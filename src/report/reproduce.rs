@@ -428,11 +428,12 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
              below APF on {better} of 4 (GMAE x {:+.0} %, y {:+.0} %, FSE x {:+.0} %, y {:+.0} %). \
              The paper does not define [30]. Our APF attracts each UAV to its slot around the \
              exact virtual leader using only its own measurement; RGC acts on distances, so \
-             every follower-to-follower edge mixes two noisy measurements, and the rotation \
-             is held only by the weak heading term. Scaling k_v on those edges by 0.25–2 made \
-             RGC worse on other seeds, so the gap is not a matter of that weighting; we have \
-             not found its cause. Both laws run at their best gains from a grid search on \
-             other seeds. Our errors are larger than the paper's, most likely because the \
+             every follower-to-follower edge mixes two noisy measurements. Without sensor \
+             noise the two are equal (GMAE 0.072/0.072 vs 0.072/0.070); with it RGC's law \
+             turns noise into a systematic distortion (the formation sits about 5 cm outside \
+             its slots, APF 2 cm, and the open ring spreads), and that bias explains part of \
+             the gap (ARCHITECTURE.md, \"RGC vs APF under noise\"). Both laws run at their \
+             best gains from a grid search on other seeds. Our errors are larger than the paper's, most likely because the \
              noise model (σ_s = 0.2 m plus an AR(1) drift of variance σ_ε²/(1 − β²) ≈ \
              0.16 m²) enters a 3D rigid-body simulation with rotor dynamics rather than \
              single integrators.\n",
