@@ -17,8 +17,8 @@
 //! the null space of R and leaves V̇ unchanged. The desired offset, not the measured one,
 //! because θ carries each UAV's own measurement noise: with the measured lever arm the
 //! product of the two has a positive mean along the spoke and pushes the formation
-//! outward (on forest.ron under the paper's noise: mean radial error 0.065 m vs 0.054 m,
-//! GMAE 2 % higher).
+//! outward (on forest.ron under the paper's noise, k_v 0.5, no acceleration feed-forward:
+//! mean radial error 0.065 m vs 0.054 m, GMAE 2 % higher).
 
 use crate::graph::Formation;
 use crate::{clamp_norm, dot, rotate, sub, ControlError, FormationRef, V2};

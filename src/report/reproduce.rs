@@ -421,6 +421,11 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
     }
     if let [rgc, apf] = metrics.as_slice() {
         let better = rgc.iter().zip(apf).filter(|(r, a)| r < a).count();
+        let below = |ours: &[f64; 4], paper: &[f64; 4]| {
+            ours.iter().zip(paper).filter(|(o, p)| o < p).count()
+        };
+        let (rgc_low, apf_low) = (below(rgc, &PAPER_IV_B_RGC), below(apf, &PAPER_IV_B_APF));
+        let lower = rgc_low + apf_low;
         let rel = |k: usize| 100.0 * (rgc[k] - apf[k]) / apf[k];
         let _ = writeln!(
             md,
@@ -429,14 +434,14 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
              The paper does not define [30]. Our APF attracts each UAV to its slot around the \
              exact virtual leader using only its own measurement; RGC acts on distances, so \
              every follower-to-follower edge mixes two noisy measurements. Without sensor \
-             noise the two are equal (GMAE 0.072/0.072 vs 0.072/0.070); with it RGC's law \
-             turns noise into a systematic distortion (the formation sits about 5 cm outside \
-             its slots, APF 2 cm, and the open ring spreads), and that bias explains part of \
-             the gap (ARCHITECTURE.md, \"RGC vs APF under noise\"). Both laws run at their \
-             best gains from a grid search on other seeds. Our errors are larger than the paper's, most likely because the \
-             noise model (σ_s = 0.2 m plus an AR(1) drift of variance σ_ε²/(1 − β²) ≈ \
-             0.16 m²) enters a 3D rigid-body simulation with rotor dynamics rather than \
-             single integrators.\n",
+             noise RGC is the more accurate (GMAE 0.029/0.029 vs APF 0.037/0.036); with it \
+             RGC's law turns noise into a systematic distortion (the formation sits about \
+             5 cm outside its slots, APF under 1 cm, and the open ring spreads), which is \
+             most of the gap (ARCHITECTURE.md, \"RGC vs APF under noise\"). Both laws run at their \
+             best gains from a grid search on other seeds, with the slot's reference \
+             acceleration as feed-forward to the flight controllers. Of the paper's eight \
+             numbers, ours are lower in {lower} (RGC {rgc_low} of 4, APF against [30] \
+             {apf_low} of 4).\n",
             rel(0),
             rel(1),
             rel(2),

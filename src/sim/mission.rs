@@ -112,6 +112,10 @@ pub struct Mission {
     obstacles: Vec<crate::world::Obstacle>,
     measured: Vec<V2>,
     commands: Vec<V2>,
+    /// Reference acceleration of each UAV's slot, held between control steps (zero when
+    /// `control.acceleration_feedforward` is off).
+    feedforward: Vec<V2>,
+    feedforward_on: bool,
     events: Receiver<CollisionEvent>,
     collector: ChannelEventCollector,
     pub metrics: Metrics,
@@ -232,6 +236,8 @@ impl Mission {
             obstacles: world.obstacles.clone(),
             measured: vec![[0.0; 2]; n],
             commands: vec![[0.0; 2]; n],
+            feedforward: vec![[0.0; 2]; n],
+            feedforward_on: world.spec.control.acceleration_feedforward,
             events: rx,
             collector: ChannelEventCollector::new(tx, ftx, ttx),
             metrics: Metrics::new(opts.keep_samples),
@@ -333,6 +339,23 @@ impl Mission {
         }
     }
 
+    /// Reference acceleration of every slot at time t, into `self.feedforward`: the
+    /// central difference (±0.05 s) of the slot velocity v_0 + ω × F_r·Rot(ψ)·c + Ḟ_r·Rot(ψ)·c,
+    /// which smooths the steps of the piecewise-linear heading table. Plan data only: no
+    /// measurement enters it, so it is the same for every law.
+    fn slot_accelerations(&mut self, t: f64) {
+        const H: f64 = 0.05;
+        let (t0, t1) = ((t - H).max(0.0), t + H);
+        let (r0, r1) = (self.reference(t0), self.reference(t1));
+        for (a, &c) in self.feedforward.iter_mut().zip(&self.slots) {
+            let (v0, v1) = (r0.slot_velocity(c), r1.slot_velocity(c));
+            *a = [(v1[0] - v0[0]) / (t1 - t0), (v1[1] - v0[1]) / (t1 - t0)];
+            if !(a[0].is_finite() && a[1].is_finite()) {
+                *a = [0.0; 2];
+            }
+        }
+    }
+
     /// True horizontal UAV positions.
     pub fn uav_positions(&self) -> Vec<V2> {
         self.bodies
@@ -389,6 +412,9 @@ impl Mission {
             if let Err(e) = self.law.step(&self.measured, &r, &mut self.commands) {
                 return Some(Stop::Controller(e.to_string()));
             }
+            if self.feedforward_on {
+                self.slot_accelerations(t);
+            }
             let cdt = self.control_every as f64 * self.dt;
             let (ugv_p, ugv_heading) = self.ugv_pose();
             let ranges: Vec<f64> = truth
@@ -440,7 +466,7 @@ impl Mission {
             }
             let cmd = FlightCommand {
                 velocity: self.commands[k],
-                acceleration: [0.0; 2],
+                acceleration: self.feedforward.get(k).copied().unwrap_or([0.0; 2]),
                 altitude: self.altitude,
                 yaw: 0.0,
             };

@@ -270,8 +270,8 @@ impl Default for SimSpec {
 }
 
 /// Gains of the formation laws used in missions. The defaults are each law's best on
-/// forest.ron over seeds 101-103 (a grid over k_v, k_heading and k_att; the reported
-/// seeds are others).
+/// forest.ron, with the acceleration feed-forward on, over seeds 101-102 (a grid over
+/// k_v 0.1-0.8, k_heading 0.5-3 and k_att 0.2-1.5; the reported seed is another).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControlSpec {
@@ -281,14 +281,19 @@ pub struct ControlSpec {
     pub rgc_k_heading: f64,
     /// APF attraction gain k_att (1/s).
     pub apf_k_att: f64,
+    /// Give each flight controller its slot's reference acceleration as feed-forward
+    /// (the same for either law). Off: the flight controllers track the commanded
+    /// velocity alone, as the paper's velocity-level laws assume.
+    pub acceleration_feedforward: bool,
 }
 
 impl Default for ControlSpec {
     fn default() -> Self {
         Self {
-            rgc_k_v: 0.5,
+            rgc_k_v: 0.2,
             rgc_k_heading: 1.2,
-            apf_k_att: 1.0,
+            apf_k_att: 0.4,
+            acceleration_feedforward: true,
         }
     }
 }

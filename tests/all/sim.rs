@@ -7,7 +7,11 @@ use skyguide::world::World;
 use skyguide_controllers::flight::FlightCommand;
 
 fn fly(name: &str, controller: ControllerKind, seed: u64) -> MissionResult {
-    let w = World::load(name).unwrap();
+    fly_world(&World::load(name).unwrap(), controller, seed)
+}
+
+fn fly_world(w: &World, controller: ControllerKind, seed: u64) -> MissionResult {
+    let w = w.clone();
     let pb = Problem::from_world(&w);
     let plan = Method::Proposed.planner().plan(&pb).unwrap();
     let tr = skyguide::traj::fit_method(&pb, &w, &plan).unwrap();
@@ -118,5 +122,30 @@ fn one_seed_gives_the_same_mission_bit_for_bit() {
         a.gmae_x.to_bits(),
         c.gmae_x.to_bits(),
         "another seed gives other noise"
+    );
+}
+
+#[test]
+fn acceleration_feedforward_removes_most_of_the_tracking_lag() {
+    // Without sensor noise the error left is tracking: the velocity loop lags the slot's
+    // acceleration unless it is fed forward.
+    let mut w = World::load("narrow_gap.ron").unwrap();
+    w.spec.sensors.sigma_s = 0.0;
+    w.spec.sensors.sigma_eps2 = 0.0;
+    let mut err = [0.0; 2];
+    for (k, on) in [false, true].into_iter().enumerate() {
+        w.spec.control.acceleration_feedforward = on;
+        let r = fly_world(&w, ControllerKind::Rgc, 1);
+        assert!(
+            r.reached_goal && r.collisions == 0,
+            "feed-forward {on}: {r:?}"
+        );
+        err[k] = 0.5 * (r.gmae_x + r.gmae_y);
+    }
+    assert!(
+        err[1] < 0.6 * err[0],
+        "GMAE with feed-forward {:.4} m vs without {:.4} m",
+        err[1],
+        err[0]
     );
 }
