@@ -49,6 +49,9 @@ fn heading_table(traj: &Trajectory) -> Vec<f64> {
 }
 
 /// Formation acquisition time before the leader starts along T_r (s).
+/// UGV speed loop gain (1/s) and drive acceleration limit (m/s²).
+const UGV_SPEED_GAIN: f64 = 4.0;
+const UGV_ACCEL_MAX: f64 = 6.0;
 pub const ACQUISITION_S: f64 = 10.0;
 
 /// What can stop a mission from being set up.
@@ -436,7 +439,10 @@ impl Mission {
             let fwd = b.position().rotation * Vector::X;
             let speed = b.linvel().dot(fwd) as f64;
             let mass = b.mass() as f64;
-            let force = (20.0 * mass * (cmd.speed - speed)).clamp(-20.0 * mass, 20.0 * mass);
+            // Speed loop with the drive's acceleration limit: a sharper loop or a higher
+            // limit lifts the chassis' nose (the drive force acts below its centre of mass).
+            let force = (UGV_SPEED_GAIN * mass * (cmd.speed - speed))
+                .clamp(-UGV_ACCEL_MAX * mass, UGV_ACCEL_MAX * mass);
             for (i, w) in self.bodies.vehicle.wheels_mut().iter_mut().enumerate() {
                 w.engine_force = (force / 4.0) as f32;
                 w.steering = if i < 2 { cmd.steer as f32 } else { 0.0 };

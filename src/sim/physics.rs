@@ -120,10 +120,11 @@ pub fn build(
         .can_sleep(false);
     let col = ColliderBuilder::cuboid(hx, hy, hz)
         .mass(g.mass as f32)
-        // The chassis touches only obstacles: the wheels (ray casts) carry it on the ground.
+        // The wheels (ray casts) carry the chassis on the ground; the chassis itself still
+        // collides with the ground, so a wheel losing contact cannot drop it through.
         .collision_groups(InteractionGroups::new(
             GROUP_UGV,
-            GROUP_OBSTACLE,
+            GROUP_OBSTACLE | GROUP_GROUND,
             InteractionTestMode::And,
         ))
         .active_events(ActiveEvents::COLLISION_EVENTS);

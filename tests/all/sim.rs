@@ -149,3 +149,40 @@ fn acceleration_feedforward_removes_most_of_the_tracking_lag() {
         err[0]
     );
 }
+
+#[test]
+fn the_ugv_stays_on_its_wheels_under_the_formation() {
+    // This seed once flipped the UGV 20 s in (too hard a drive force lifted its nose)
+    // and dropped it through the ground (the chassis did not collide with it).
+    let w = World::load("forest.ron").unwrap();
+    let pb = Problem::from_world(&w);
+    let plan = Method::Proposed.planner().plan(&pb).unwrap();
+    let tr = skyguide::traj::fit_method(&pb, &w, &plan).unwrap();
+    let mut m = Mission::new(
+        &w,
+        tr.fit.traj.clone(),
+        tr.formation.clone().unwrap(),
+        MissionOptions {
+            controller: ControllerKind::Rgc,
+            seed: 11982725943593893689,
+            keep_samples: false,
+            disturbed: false,
+        },
+    )
+    .unwrap();
+    while m.time() < 40.0 {
+        assert!(m.step().is_none(), "mission stopped at {:.1} s", m.time());
+        let ([_, _, z], [qx, qy, _, _]) = m.ugv_pose3();
+        // Body z axis in the world: its vertical component is 1 − 2(qx² + qy²).
+        let up = 1.0 - 2.0 * (qx * qx + qy * qy);
+        assert!(
+            (0.3..0.8).contains(&z) && up > 0.9,
+            "at {:.2} s the UGV is at z = {z:.2} m, up = {up:.2}",
+            m.time()
+        );
+    }
+    let (p, _) = m.ugv_pose();
+    let c = m.reference(m.time()).leader;
+    let off = (p[0] - c[0]).hypot(p[1] - c[1]);
+    assert!(off < m.r_max(), "UGV {off:.1} m from the formation centre");
+}
