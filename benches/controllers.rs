@@ -9,8 +9,22 @@ use skyguide::report::reproduce::{
 };
 use skyguide_controllers::apf::{Apf, ApfGains};
 use skyguide_controllers::graph::Formation;
-use skyguide_controllers::kinematic::{run, Scenario};
+use skyguide_controllers::kinematic::{run, FormationLaw, Scenario, Trace};
 use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
+
+/// The whole Table II scenario with `law` from the fixed chaotic start.
+fn fly<L: FormationLaw>(law: &mut L, f: &Formation, sc: Scenario) -> Trace {
+    run(
+        law,
+        f,
+        &table_ii_start(f),
+        |t| sc.reference(t),
+        DT,
+        STEPS,
+        false,
+    )
+    .expect("run")
+}
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("table_ii");
@@ -26,16 +40,7 @@ fn bench(c: &mut Criterion) {
                         let mut rgc =
                             Rgc::new(f.clone(), RgcGains::default(), RgcForm::Pseudoinverse)
                                 .expect("rgc");
-                        run(
-                            &mut rgc,
-                            f,
-                            &table_ii_start(f),
-                            |t| sc.reference(t),
-                            DT,
-                            STEPS,
-                            false,
-                        )
-                        .expect("run")
+                        fly(&mut rgc, f, sc)
                     })
                 },
             );
@@ -45,16 +50,7 @@ fn bench(c: &mut Criterion) {
                 |b, f| {
                     b.iter(|| {
                         let mut apf = Apf::new(f.clone(), ApfGains::default()).expect("apf");
-                        run(
-                            &mut apf,
-                            f,
-                            &table_ii_start(f),
-                            |t| sc.reference(t),
-                            DT,
-                            STEPS,
-                            false,
-                        )
-                        .expect("run")
+                        fly(&mut apf, f, sc)
                     })
                 },
             );

@@ -126,7 +126,12 @@ pub(crate) fn norm(a: V2) -> f64 {
 /// Rotate by angle `psi`.
 #[inline]
 pub fn rotate(v: V2, psi: f64) -> V2 {
-    let (s, c) = psi.sin_cos();
+    rotate_sc(v, psi.sin_cos())
+}
+/// Rotate a 2D vector by the angle whose (sin, cos) is given (for one angle applied to
+/// many vectors).
+#[inline]
+pub fn rotate_sc(v: V2, (s, c): (f64, f64)) -> V2 {
     [c * v[0] - s * v[1], s * v[0] + c * v[1]]
 }
 /// Clamp a vector's length to `max`.

@@ -21,7 +21,7 @@
 //! mean radial error 0.065 m vs 0.054 m, GMAE 2 % higher).
 
 use crate::graph::Formation;
-use crate::{clamp_norm, dot, rotate, sub, ControlError, FormationRef, V2};
+use crate::{clamp_norm, dot, rotate, rotate_sc, sub, ControlError, FormationRef, V2};
 
 /// Which form of the law to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -225,14 +225,13 @@ impl Rgc {
         } else {
             0.0
         };
-        let (sin_h, cos_h) = r.heading.sin_cos();
+        let heading = r.heading.sin_cos();
         for (i, o) in out.iter_mut().enumerate() {
             let rel = sub(self.pos[i + 1], r.leader);
             let c = self.formation.slots.get(i + 1).copied().unwrap_or([0.0; 2]);
-            let want = [
-                r.scale * (cos_h * c[0] - sin_h * c[1]),
-                r.scale * (sin_h * c[0] + cos_h * c[1]),
-            ];
+            // Desired offset F_r·Rot(ψ)·c_a.
+            let rot = rotate_sc(c, heading);
+            let want = [r.scale * rot[0], r.scale * rot[1]];
             *o = [
                 r.velocity[0] - r.omega * rel[1] - omega_h * want[1],
                 r.velocity[1] + r.omega * rel[0] + omega_h * want[0],

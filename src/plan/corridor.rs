@@ -251,11 +251,11 @@ impl Layout for CorridorGrid {
             return;
         };
         let r = r as usize;
-        let Some(&(lo, _, base)) = self.rows.get(r) else {
+        let here = self.rows.get(r);
+        let Some(&(lo, _, base)) = here else {
             return;
         };
         let x = lo + i - base;
-        let here = self.rows.get(r);
         let up = self.rows.get(r + 1);
         let down = r.checked_sub(1).and_then(|r| self.rows.get(r));
         // Enterable compact cell at column xx of a stored row.

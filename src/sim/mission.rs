@@ -49,10 +49,12 @@ fn heading_table(traj: &Trajectory) -> Vec<f64> {
 }
 
 /// Formation acquisition time before the leader starts along T_r (s).
-/// UGV speed loop gain (1/s) and drive acceleration limit (m/s²).
-const UGV_SPEED_GAIN: f64 = 4.0;
-const UGV_ACCEL_MAX: f64 = 6.0;
 pub const ACQUISITION_S: f64 = 10.0;
+
+/// UGV speed loop gain (1/s).
+const UGV_SPEED_GAIN: f64 = 4.0;
+/// UGV drive acceleration limit (m/s²).
+const UGV_ACCEL_MAX: f64 = 6.0;
 
 /// What can stop a mission from being set up.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

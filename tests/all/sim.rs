@@ -11,12 +11,16 @@ fn fly(name: &str, controller: ControllerKind, seed: u64) -> MissionResult {
 }
 
 fn fly_world(w: &World, controller: ControllerKind, seed: u64) -> MissionResult {
-    let w = w.clone();
-    let pb = Problem::from_world(&w);
+    mission(w, controller, seed).run()
+}
+
+/// The world's mission as `skyguide world` flies it (proposed plan, fitted T_r and F_r).
+fn mission(w: &World, controller: ControllerKind, seed: u64) -> Mission {
+    let pb = Problem::from_world(w);
     let plan = Method::Proposed.planner().plan(&pb).unwrap();
-    let tr = skyguide::traj::fit_method(&pb, &w, &plan).unwrap();
-    let mut m = Mission::new(
-        &w,
+    let tr = skyguide::traj::fit_method(&pb, w, &plan).unwrap();
+    Mission::new(
+        w,
         tr.fit.traj.clone(),
         tr.formation.clone().unwrap(),
         MissionOptions {
@@ -26,8 +30,7 @@ fn fly_world(w: &World, controller: ControllerKind, seed: u64) -> MissionResult 
             disturbed: false,
         },
     )
-    .unwrap();
-    m.run()
+    .unwrap()
 }
 
 #[test]
@@ -155,21 +158,7 @@ fn the_ugv_stays_on_its_wheels_under_the_formation() {
     // This seed once flipped the UGV 20 s in (too hard a drive force lifted its nose)
     // and dropped it through the ground (the chassis did not collide with it).
     let w = World::load("forest.ron").unwrap();
-    let pb = Problem::from_world(&w);
-    let plan = Method::Proposed.planner().plan(&pb).unwrap();
-    let tr = skyguide::traj::fit_method(&pb, &w, &plan).unwrap();
-    let mut m = Mission::new(
-        &w,
-        tr.fit.traj.clone(),
-        tr.formation.clone().unwrap(),
-        MissionOptions {
-            controller: ControllerKind::Rgc,
-            seed: 11982725943593893689,
-            keep_samples: false,
-            disturbed: false,
-        },
-    )
-    .unwrap();
+    let mut m = mission(&w, ControllerKind::Rgc, 11982725943593893689);
     while m.time() < 40.0 {
         assert!(m.step().is_none(), "mission stopped at {:.1} s", m.time());
         let ([_, _, z], [qx, qy, _, _]) = m.ugv_pose3();
