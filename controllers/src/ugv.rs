@@ -44,6 +44,8 @@ pub struct UgvGains {
     pub max_steer: f64,
     /// Anti-windup limit of the integral (m·s).
     pub i_max: f64,
+    /// Largest reversing speed (m/s).
+    pub max_reverse: f64,
 }
 
 impl Default for UgvGains {
@@ -56,11 +58,19 @@ impl Default for UgvGains {
             max_speed: 5.0,
             max_steer: 0.6,
             i_max: 5.0,
+            max_reverse: 1.5,
         }
     }
 }
 
-/// Speed and steering angle for the vehicle.
+/// Bearing of the target off the nose (rad) beyond which the UGV backs up, and below
+/// which it drives forward again. Driving forward cannot reach a target beside the
+/// vehicle inside its turning circle (the forward speed ∝ cos(bearing) vanishes there);
+/// backing up with opposite lock turns the nose towards it and opens the distance.
+pub const REVERSE_ENTER: f64 = 80.0 * std::f64::consts::PI / 180.0;
+pub const REVERSE_EXIT: f64 = 30.0 * std::f64::consts::PI / 180.0;
+
+/// Speed (negative: reversing) and steering angle for the vehicle.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct UgvCommand {
     pub speed: f64,
@@ -73,6 +83,7 @@ pub struct UgvGuidance {
     pub gains: UgvGains,
     integral: V2,
     prev_error: Option<V2>,
+    reversing: bool,
 }
 
 impl UgvGuidance {
@@ -81,6 +92,7 @@ impl UgvGuidance {
             gains,
             integral: [0.0; 2],
             prev_error: None,
+            reversing: false,
         }
     }
 
@@ -116,16 +128,38 @@ impl UgvGuidance {
         if speed_des < 1e-3 {
             return UgvCommand::default();
         }
-        let mut err = v[1].atan2(v[0]) - heading;
-        while err > std::f64::consts::PI {
-            err -= 2.0 * std::f64::consts::PI;
-        }
-        while err < -std::f64::consts::PI {
-            err += 2.0 * std::f64::consts::PI;
+        let err = wrap_angle(v[1].atan2(v[0]) - heading);
+        self.reversing = if self.reversing {
+            err.abs() > REVERSE_EXIT
+        } else {
+            err.abs() > REVERSE_ENTER
+        };
+        if self.reversing {
+            // Opposite lock while backing turns the nose towards the target.
+            return UgvCommand {
+                speed: -speed_des.min(g.max_reverse),
+                steer: -g.max_steer * err.signum(),
+            };
         }
         UgvCommand {
             speed: (speed_des * err.cos()).clamp(0.0, g.max_speed),
             steer: (g.k_steer * err).clamp(-g.max_steer, g.max_steer),
         }
+    }
+
+    /// Whether the last command was a reversing one.
+    pub fn reversing(&self) -> bool {
+        self.reversing
+    }
+}
+
+/// An angle wrapped into (−π, π].
+fn wrap_angle(a: f64) -> f64 {
+    let tau = std::f64::consts::TAU;
+    let w = a - (a / tau).round() * tau;
+    if w <= -std::f64::consts::PI {
+        w + tau
+    } else {
+        w
     }
 }

@@ -433,11 +433,11 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
              below APF on {better} of 4 (GMAE x {:+.0} %, y {:+.0} %, FSE x {:+.0} %, y {:+.0} %). \
              The paper does not define [30]. Our APF attracts each UAV to its slot around the \
              exact virtual leader using only its own measurement; RGC acts on distances, so \
-             every follower-to-follower edge mixes two noisy measurements. Without sensor \
-             noise RGC is the more accurate (GMAE 0.029/0.029 vs APF 0.037/0.036); with it \
-             RGC's law turns noise into a systematic distortion (the formation sits about \
-             5 cm outside its slots, APF under 1 cm, and the open ring spreads), which is \
-             most of the gap (ARCHITECTURE.md, \"RGC vs APF under noise\"). Both laws run at their \
+             every follower-to-follower edge mixes two noisy measurements, and RGC's law turns \
+             noise into a systematic distortion (the formation sits about 5 cm outside its \
+             slots, APF under 1 cm, and the open ring spreads). Without noise, or through \
+             the velocity-aided filter, the two tie once each law is retuned \
+             (ARCHITECTURE.md, \"RGC vs APF under noise\"). Both laws run at their \
              best gains from a grid search on other seeds, with the slot's reference \
              acceleration as feed-forward to the flight controllers. Of the paper's eight \
              numbers, ours are lower in {lower} (RGC {rgc_low} of 4, APF against [30] \

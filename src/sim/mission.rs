@@ -7,7 +7,7 @@ use super::control::{make_law, ControllerKind};
 use super::disturbance::{mass_factors, Wind};
 use super::physics::{self, Bodies, GROUP_GROUND};
 use super::quad::{quad_params, quad_state, QuadActuator};
-use super::sensors::PositionSensors;
+use super::sensors::{PositionFilter, PositionSensors};
 use crate::metrics::{Metrics, MissionResult, Sample};
 use crate::traj::{FormationPlan, Trajectory};
 use crate::world::World;
@@ -102,6 +102,7 @@ pub struct Mission {
     flight: FlightController,
     law: Box<dyn FormationLaw + Send>,
     sensors: PositionSensors,
+    filter: PositionFilter,
     wind: Option<Wind>,
     ugv: UgvGuidance,
     ugv_estimate: V2,
@@ -226,6 +227,7 @@ impl Mission {
             flight,
             law,
             sensors,
+            filter: PositionFilter::new(n, sn.filter_tau_s),
             wind,
             ugv,
             ugv_estimate: r0.leader,
@@ -302,17 +304,25 @@ impl Mission {
         self.r_max
     }
 
+    /// Duration of T_r (s); the leader starts along it at ACQUISITION_S.
+    pub fn trajectory_duration(&self) -> f64 {
+        self.traj.duration()
+    }
+
     /// Simulated time (s) from the integer tick counter.
     pub fn time(&self) -> f64 {
         self.tick as f64 * self.dt
     }
 
-    /// The reference at simulated time t: held at T_r(0) during acquisition. Heading
+    /// The reference at simulated time t: held at T_r(0) during acquisition and at the
+    /// trajectory's end point after it. Heading
     /// and turn rate come from the rate-limited heading table (ω is its slope), the
     /// same for every controller and for the metrics.
     pub fn reference(&self, t: f64) -> FormationRef {
         let tr = (t - ACQUISITION_S).max(0.0);
-        let moving = t > ACQUISITION_S;
+        // The leader moves along T_r between acquisition and the trajectory's end; before
+        // and after it the reference is at rest (no turn or size rate either).
+        let moving = t > ACQUISITION_S && tr < self.traj.duration();
         let v = if moving {
             self.traj.velocity(tr)
         } else {
@@ -373,6 +383,18 @@ impl Mission {
             .collect()
     }
 
+    /// True horizontal velocities of the UAVs (what the flight controllers also use).
+    pub fn uav_velocities(&self) -> Vec<V2> {
+        self.bodies
+            .uavs
+            .iter()
+            .map(|&h| {
+                let v = self.pw.bodies[h].linvel();
+                [v.x as f64, v.y as f64]
+            })
+            .collect()
+    }
+
     /// Flight state of UAV `i` (true).
     pub fn uav_state(&self, i: usize) -> Option<skyguide_controllers::flight::QuadState> {
         self.bodies
@@ -411,6 +433,9 @@ impl Mission {
         // sense
         if self.tick.is_multiple_of(self.sensor_every) {
             self.sensors.measure(&truth, &mut self.measured);
+            let velocities = self.uav_velocities();
+            let sdt = self.sensor_every as f64 * self.dt;
+            self.filter.update(&mut self.measured, &velocities, sdt);
         }
         // control (formation law on measurements, UGV guidance)
         if self.tick.is_multiple_of(self.control_every) {
@@ -448,7 +473,7 @@ impl Mission {
             for (i, w) in self.bodies.vehicle.wheels_mut().iter_mut().enumerate() {
                 w.engine_force = (force / 4.0) as f32;
                 w.steering = if i < 2 { cmd.steer as f32 } else { 0.0 };
-                w.brake = if cmd.speed < 0.05 && speed.abs() < 0.2 {
+                w.brake = if cmd.speed.abs() < 0.05 && speed.abs() < 0.2 {
                     5.0
                 } else {
                     0.0

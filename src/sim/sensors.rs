@@ -1,5 +1,6 @@
 //! Position sensor interference (Section IV-B): p_M = p_0 + N(0, σ_s²) + R(t),
-//! R(t) = β·R(t−1) + ε_t, ε_t ~ N(0, σ_ε²), per UAV and axis, from a seeded RNG.
+//! R(t) = β·R(t−1) + ε_t, ε_t ~ N(0, σ_ε²), per UAV and axis, from a seeded RNG; and the
+//! optional velocity-aided position filter between the sensor and the formation law.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -40,5 +41,45 @@ impl PositionSensors {
                 o[k] = t[k] + w + r[k];
             }
         }
+    }
+}
+
+/// Velocity-aided position filter: x̂ ← x̂ + v·Δt + (Δt/τ)·(p_M − x̂ − v·Δt), a first-order
+/// complementary filter that trusts the (exact) velocity the flight controller also uses at
+/// high frequency and the noisy position at low frequency. τ = 0 passes measurements through.
+#[derive(Debug, Clone)]
+pub struct PositionFilter {
+    tau: f64,
+    estimate: Vec<[f64; 2]>,
+    started: bool,
+}
+
+impl PositionFilter {
+    pub fn new(n: usize, tau: f64) -> Self {
+        Self {
+            tau,
+            estimate: vec![[0.0; 2]; n],
+            started: false,
+        }
+    }
+
+    /// Fuse one reading (`measured`, in place) with the velocities over `dt` since the last.
+    pub fn update(&mut self, measured: &mut [[f64; 2]], velocity: &[[f64; 2]], dt: f64) {
+        if self.tau <= 0.0 {
+            return;
+        }
+        let gain = (dt / self.tau).min(1.0);
+        for ((m, e), v) in measured.iter_mut().zip(&mut self.estimate).zip(velocity) {
+            for k in 0..2 {
+                e[k] = if self.started {
+                    let predicted = e[k] + v[k] * dt;
+                    predicted + gain * (m[k] - predicted)
+                } else {
+                    m[k]
+                };
+                m[k] = e[k];
+            }
+        }
+        self.started = true;
     }
 }

@@ -232,6 +232,8 @@ pub struct SensorSpec {
     /// Variance σ_ε² of the perturbation innovation ε_t.
     pub sigma_eps2: f64,
     pub beta: f64,
+    /// Time constant τ (s) of the velocity-aided position filter; 0 = raw measurements.
+    pub filter_tau_s: f64,
 }
 
 impl Default for SensorSpec {
@@ -240,6 +242,7 @@ impl Default for SensorSpec {
             sigma_s: 0.2,
             sigma_eps2: 0.1,
             beta: 0.6,
+            filter_tau_s: 0.0,
         }
     }
 }

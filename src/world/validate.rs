@@ -244,6 +244,7 @@ pub(super) fn validate(spec: WorldSpec, path: &Path, src: &str) -> Result<World,
     ck.non_negative("sensors.sigma_s", s.sigma_s)?;
     ck.non_negative("sensors.sigma_eps2", s.sigma_eps2)?;
     ck.within("sensors.beta", s.beta, 0.0, 0.999_999)?;
+    ck.non_negative("sensors.filter_tau_s", s.filter_tau_s)?;
 
     let sim = &spec.sim;
     if sim.physics_hz < 100 || sim.physics_hz > 20_000 {

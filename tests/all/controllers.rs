@@ -505,3 +505,28 @@ fn ugv_pid_drives_a_unicycle_onto_a_moving_target() {
         "UGV within 0.5 m of the target after 60 s: {err}"
     );
 }
+
+#[test]
+fn ugv_backs_up_to_reach_a_target_beside_it() {
+    // A car cannot drive forward onto a point beside it inside its turning circle (here
+    // 2 m to the left, the circle's radius is 2.9 m); the guidance backs up with
+    // opposite lock until the point is ahead. The same for a point behind it.
+    let wheelbase = 2.0;
+    for target in [[0.0, 2.0], [0.0, -2.0], [-3.0, 0.5]] {
+        let mut g = UgvGuidance::new(UgvGains::default());
+        let (mut x, mut y, mut th) = (0.0f64, 0.0f64, 0.0f64);
+        let dt = 0.02;
+        let mut reversed = false;
+        for _ in 0..1500 {
+            let cmd = g.step([x, y], th, target, [0.0, 0.0], dt);
+            reversed |= cmd.speed < 0.0;
+            x += cmd.speed * th.cos() * dt;
+            y += cmd.speed * th.sin() * dt;
+            th += cmd.speed / wheelbase * cmd.steer.tan() * dt;
+        }
+        let err = (target[0] - x).hypot(target[1] - y);
+        assert!(reversed, "target {target:?}: never backed up");
+        // Without backing up it stays where it started (2-3 m off).
+        assert!(err < 0.5, "target {target:?}: {err:.2} m off after 30 s");
+    }
+}

@@ -175,3 +175,60 @@ fn the_ugv_stays_on_its_wheels_under_the_formation() {
     let off = (p[0] - c[0]).hypot(p[1] - c[1]);
     assert!(off < m.r_max(), "UGV {off:.1} m from the formation centre");
 }
+
+#[test]
+fn the_reference_rests_at_the_end_of_the_trajectory() {
+    // After T_r ends the slots are held; a turn rate left over from the heading table's
+    // last step once kept the formation turning away from its held slots.
+    let w = World::load("narrow_gap.ron").unwrap();
+    let m = mission(&w, ControllerKind::Rgc, 1);
+    let end = skyguide::sim::ACQUISITION_S + m.trajectory_duration();
+    let moving = m.reference(end - 5.0);
+    assert!(moving.velocity[0].hypot(moving.velocity[1]) > 0.0);
+    for dt in [0.0, 0.5, 30.0] {
+        let r = m.reference(end + dt);
+        assert_eq!(
+            (r.velocity, r.omega, r.scale_rate),
+            ([0.0; 2], 0.0, 0.0),
+            "{dt} s after the end"
+        );
+        let at_end = m.reference(end);
+        assert_eq!(r.leader, at_end.leader);
+        assert!((r.heading - at_end.heading).abs() < 1e-4);
+    }
+}
+
+#[test]
+fn the_velocity_aided_filter_takes_out_most_of_the_sensor_noise() {
+    use skyguide::sim::sensors::{PositionFilter, PositionSensors};
+    // The paper's interference on a UAV flying a curve at 3.5 m/s, read at 50 Hz.
+    let dt = 0.02;
+    let rms = |tau: f64| {
+        let mut sensors = PositionSensors::new(1, 0.2, 0.1, 0.6, 7);
+        let mut filter = PositionFilter::new(1, tau);
+        let (mut sum, mut n) = (0.0, 0.0);
+        for k in 0..15_000 {
+            let t = k as f64 * dt;
+            let (p, v) = (
+                [3.5 * t, 20.0 * (0.1 * t).sin()],
+                [3.5, 2.0 * (0.1 * t).cos()],
+            );
+            let mut m = [[0.0; 2]];
+            sensors.measure(&[p], &mut m);
+            filter.update(&mut m, &[v], dt);
+            if t > 10.0 {
+                sum += (m[0][0] - p[0]).powi(2) + (m[0][1] - p[1]).powi(2);
+                n += 2.0;
+            }
+        }
+        (sum / n).sqrt()
+    };
+    let (raw, filtered) = (rms(0.0), rms(3.0));
+    // Stationary per-axis deviation of the raw reading: sqrt(0.04 + 0.1 / 0.64) = 0.44 m;
+    // the filter passes about dt/(2τ) of the noise power (≈ 0.05 m here).
+    assert!((raw - 0.443).abs() < 0.02, "raw per-axis RMS {raw:.3} m");
+    assert!(
+        filtered < 0.2 * raw,
+        "filtered {filtered:.3} m vs raw {raw:.3} m"
+    );
+}
