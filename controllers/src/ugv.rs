@@ -67,8 +67,12 @@ impl Default for UgvGains {
 /// which it drives forward again. Driving forward cannot reach a target beside the
 /// vehicle inside its turning circle (the forward speed ∝ cos(bearing) vanishes there);
 /// backing up with opposite lock turns the nose towards it and opens the distance.
+/// Only while the target is at rest (the formation holding at the goal): a moving
+/// target the UGV has overtaken is waited for, not backed into.
 pub const REVERSE_ENTER: f64 = 80.0 * std::f64::consts::PI / 180.0;
 pub const REVERSE_EXIT: f64 = 30.0 * std::f64::consts::PI / 180.0;
+/// Target speed (m/s) below which the target counts as at rest.
+pub const REVERSE_TARGET_AT_REST: f64 = 0.05;
 
 /// Speed (negative: reversing) and steering angle for the vehicle.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -129,11 +133,13 @@ impl UgvGuidance {
             return UgvCommand::default();
         }
         let err = wrap_angle(v[1].atan2(v[0]) - heading);
-        self.reversing = if self.reversing {
-            err.abs() > REVERSE_EXIT
-        } else {
-            err.abs() > REVERSE_ENTER
-        };
+        let at_rest = norm(target_vel) < REVERSE_TARGET_AT_REST;
+        self.reversing = at_rest
+            && if self.reversing {
+                err.abs() > REVERSE_EXIT
+            } else {
+                err.abs() > REVERSE_ENTER
+            };
         if self.reversing {
             // Opposite lock while backing turns the nose towards the target.
             return UgvCommand {
