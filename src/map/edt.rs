@@ -58,30 +58,28 @@ impl DistanceField {
 
 /// Squared Euclidean distance, in cells², from each cell to the nearest seed.
 /// Cells with no seed anywhere get `f32::MAX`. Linear time: one 1D lower-envelope pass
-/// over the columns, then one over the rows.
+/// over the columns, then one over the rows, in exact integer arithmetic.
 pub fn distance_transform(nx: usize, ny: usize, seed: &[bool]) -> Vec<f32> {
-    const INF: f64 = 1e30;
     let n = nx * ny;
-    let mut grid: Vec<f64> = (0..n)
+    let mut grid: Vec<u64> = (0..n)
         .map(|i| {
             if seed.get(i).copied().unwrap_or(false) {
-                0.0
+                0
             } else {
-                INF
+                FAR
             }
         })
         .collect();
     let len = nx.max(ny);
-    let mut f = vec![0.0f64; len];
-    let mut d = vec![0.0f64; len];
-    let mut v = vec![0usize; len];
-    let mut z = vec![0.0f64; len + 1];
+    let mut f = vec![0u64; len];
+    let mut d = vec![0u64; len];
+    let mut env = Envelope::with_capacity(len);
     // Columns.
     for x in 0..nx {
         for y in 0..ny {
             f[y] = grid[y * nx + x];
         }
-        transform_1d(&f[..ny], &mut d[..ny], &mut v, &mut z);
+        transform_1d(&f[..ny], &mut d[..ny], &mut env);
         for y in 0..ny {
             grid[y * nx + x] = d[y];
         }
@@ -90,60 +88,87 @@ pub fn distance_transform(nx: usize, ny: usize, seed: &[bool]) -> Vec<f32> {
     for y in 0..ny {
         let row = &mut grid[y * nx..(y + 1) * nx];
         f[..nx].copy_from_slice(row);
-        transform_1d(&f[..nx], &mut d[..nx], &mut v, &mut z);
+        transform_1d(&f[..nx], &mut d[..nx], &mut env);
         row.copy_from_slice(&d[..nx]);
     }
     grid.into_iter()
-        .map(|g| if g >= INF * 0.5 { f32::MAX } else { g as f32 })
+        .map(|g| if g == FAR { f32::MAX } else { g as f32 })
         .collect()
 }
 
-/// 1D squared distance transform of sampled function `f` (lower envelope of parabolas).
-/// Work buffers: `v` of `f.len()`, `z` of `f.len() + 1`.
-pub fn transform_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
-    let n = f.len();
-    if n == 0 {
-        return;
+/// "No seed": a sample that never forms the lower envelope, and the result where none does.
+pub const FAR: u64 = u64::MAX;
+
+/// Work buffers of [`transform_1d`]: the envelope's parabola roots v and the left ends of
+/// their intervals z as fractions num/den (den > 0), so no division is needed.
+#[derive(Debug, Default, Clone)]
+pub struct Envelope {
+    v: Vec<usize>,
+    z: Vec<(i64, i64)>,
+}
+
+impl Envelope {
+    pub fn with_capacity(n: usize) -> Self {
+        Self {
+            v: Vec::with_capacity(n),
+            z: Vec::with_capacity(n),
+        }
     }
-    // Skip infinite samples as parabola roots: they never form the envelope.
-    let mut k: isize = -1;
+}
+
+/// 1D squared distance transform of the sampled function `f` (integer squared distances,
+/// [`FAR`] for none): d(q) = min_p (q − p)² + f(p), the lower envelope of parabolas
+/// (Felzenszwalb & Huttenlocher). The intersection of the parabolas of p < q lies at
+/// s = ((f(q) + q²) − (f(p) + p²)) / (2(q − p)); comparisons of such s against each
+/// other and against q are made cross-multiplied, exactly in integers.
+pub fn transform_1d(f: &[u64], d: &mut [u64], env: &mut Envelope) {
+    let n = f.len().min(d.len());
+    env.v.resize(n, 0);
+    env.z.resize(n, (0, 1));
+    let (v, z) = (&mut env.v[..n], &mut env.z[..n]);
+    // k + 1 parabolas are on the envelope; parabola p is lifted to f(p) + p².
+    let mut k: usize = 0;
+    let mut any = false;
     for q in 0..n {
-        if f[q] >= 1e29 {
+        if f[q] == FAR {
             continue;
         }
-        let fq = f[q] + (q * q) as f64;
+        let hq = f[q] as i64 + (q * q) as i64;
+        if !any {
+            any = true;
+            v[0] = q;
+            z[0] = (i64::MIN, 1);
+            continue;
+        }
+        // Pop the parabolas the new one hides; z[k] is the left end of parabola k's
+        // interval (z[0] = −∞ is never passed).
+        let mut s;
         loop {
-            if k < 0 {
-                k = 0;
-                v[0] = q;
-                z[0] = f64::NEG_INFINITY;
-                z[1] = f64::INFINITY;
+            let p = v[k];
+            let hp = f[p] as i64 + (p * p) as i64;
+            s = (hq - hp, 2 * (q - p) as i64);
+            let (zn, zd) = z[k];
+            if k > 0 && s.0 * zd <= zn * s.1 {
+                k -= 1;
+            } else {
                 break;
             }
-            let p = v[k as usize];
-            let s = (fq - (f[p] + (p * p) as f64)) / (2.0 * (q as f64 - p as f64));
-            if s <= z[k as usize] {
-                k -= 1;
-                continue;
-            }
-            k += 1;
-            v[k as usize] = q;
-            z[k as usize] = s;
-            z[k as usize + 1] = f64::INFINITY;
-            break;
         }
+        k += 1;
+        v[k] = q;
+        z[k] = s;
     }
-    if k < 0 {
-        d.iter_mut().for_each(|x| *x = 1e30);
+    if !any {
+        d[..n].iter_mut().for_each(|x| *x = FAR);
         return;
     }
     let mut j = 0usize;
-    for (q, dq) in d.iter_mut().enumerate() {
-        while z[j + 1] < q as f64 {
+    for (q, dq) in d[..n].iter_mut().enumerate() {
+        while j < k && z[j + 1].0 < q as i64 * z[j + 1].1 {
             j += 1;
         }
         let p = v[j];
-        let dx = q as f64 - p as f64;
+        let dx = q.abs_diff(p) as u64;
         *dq = dx * dx + f[p];
     }
 }

@@ -4,5 +4,5 @@
 mod edt;
 mod grid;
 
-pub use edt::{distance_transform, transform_1d, DistanceField};
+pub use edt::{distance_transform, transform_1d, DistanceField, Envelope, FAR};
 pub use grid::{Cell, GridMap};

@@ -1,8 +1,10 @@
 //! genCorridor: the layered safe corridor R_s of eq. (6) around W_opt, its boundary and
 //! the boundary distance field F_u (Section III-B, steps 5–6).
 
+use super::bitrows::BitRows;
 use super::grid_search::{bresenham, supercover, Layout};
-use crate::map::DistanceField;
+use super::layers::{FreeCells, Growth};
+use crate::map::{transform_1d, DistanceField, Envelope, FAR};
 
 /// The safe corridor on the map grid.
 #[derive(Debug, Clone)]
@@ -30,116 +32,102 @@ impl Corridor {
 
 /// Build R_s from the polyline W_opt (cell indices): B_0 = its Bresenham cells,
 /// B_k = 8-neighbours of B_{k−1} not in earlier layers and with F_o ≥ d_min, n layers.
+/// The layers are grown on row bitsets (one dilation per layer, over the words the
+/// previous layer touches); the boundary is R_s minus its 8-neighbour erosion.
 pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: usize) -> Corridor {
     let (nx, ny) = (f_o.nx, f_o.ny);
     let n = nx * ny;
     let mut layer = vec![u16::MAX; n];
-    // Zeroed allocations: only the pages the corridor touches are ever written.
-    let mut mask = vec![false; n];
-    let mut frontier = Vec::new();
-    let push0 = |c: (usize, usize), layer: &mut Vec<u16>, frontier: &mut Vec<usize>| {
-        let i = c.1 * nx + c.0;
-        if i < n && layer[i] == u16::MAX {
-            layer[i] = 0;
-            frontier.push(i);
-        }
-        true
-    };
+    let mut grown = Growth::new(nx, ny);
     match w_opt {
         [] => {}
-        [only] => {
-            push0((only % nx, only / nx), &mut layer, &mut frontier);
-        }
+        [only] => grown.seed(only % nx, only / nx, &mut layer),
         _ => {
             for w in w_opt.windows(2) {
                 bresenham((w[0] % nx, w[0] / nx), (w[1] % nx, w[1] / nx), |c| {
-                    push0(c, &mut layer, &mut frontier)
+                    grown.seed(c.0, c.1, &mut layer);
+                    true
                 });
             }
         }
     }
-    let d_min = d_min as f32;
+    let free = FreeCells::new(f_o, d_min as f32);
     let layers = layers.min(u16::MAX as usize - 1);
-    let mut next = Vec::new();
-    let mut members = frontier.clone();
-    for &i in &members {
-        mask[i] = true;
-    }
-    // Boundary: a corridor cell with an in-map 8-neighbour outside R_s. A cell the BFS
-    // expands learns it there: a neighbour it cannot add (F_o < d_min, not in layer 0)
-    // is never added later, so it stays outside. Only the cells never expanded (the last
-    // layer) need their own check afterwards.
-    let mut is_boundary = vec![false; n];
-    let mut expanded_all = false;
     for k in 1..=layers {
-        next.clear();
-        for &i in &frontier {
-            let ([xa, xb], [ya, yb]) = window(i, nx, ny);
-            let mut edge = false;
-            for cy in ya..=yb {
-                for cx in xa..=xb {
-                    let j = cy * nx + cx;
-                    if layer[j] == u16::MAX {
-                        if f_o.values[j] >= d_min {
-                            layer[j] = k as u16;
-                            mask[j] = true;
-                            next.push(j);
-                        } else {
-                            edge = true;
-                        }
-                    }
-                }
-            }
-            is_boundary[i] = edge;
-        }
-        if next.is_empty() {
-            expanded_all = true;
+        if !grown.next_layer(&free, k as u16, &mut layer) {
             break;
         }
-        members.extend_from_slice(&next);
-        std::mem::swap(&mut frontier, &mut next);
     }
-    if !expanded_all {
-        for &i in &frontier {
-            let ([xa, xb], [ya, yb]) = window(i, nx, ny);
-            is_boundary[i] = (ya..=yb).any(|cy| (xa..=xb).any(|cx| !mask[cy * nx + cx]));
-        }
-    }
+    let r_s = &grown.visited;
+    // Zeroed allocation: only the pages the corridor touches are ever written.
+    let mut mask = vec![false; n];
+    let mut core = BitRows::new(nx, ny);
     let mut boundary = Vec::new();
     let (mut bx0, mut by0, mut bx1, mut by1) = (nx, ny, 0usize, 0usize);
-    // Per column, the rows spanned by corridor cells that are not boundary (the cells
-    // F_u is computed for).
+    let mut cells = 0usize;
+    // Per column and per row, the span of corridor cells that are not boundary (the
+    // cells F_u is computed for).
     let mut span = vec![(usize::MAX, 0usize); nx];
     let mut rspan = vec![(usize::MAX, 0usize); ny];
-    for &i in &members {
-        let (x, y) = (i % nx, i / nx);
-        bx0 = bx0.min(x);
-        by0 = by0.min(y);
-        bx1 = bx1.max(x);
-        by1 = by1.max(y);
-        if is_boundary[i] {
-            boundary.push(i);
-        } else {
-            if let Some(s) = span.get_mut(x) {
-                s.0 = s.0.min(y);
-                s.1 = s.1.max(y);
+    for (y, s) in grown.seen.iter().enumerate() {
+        let Some([w0, w1]) = *s else {
+            continue;
+        };
+        for w in w0..=w1 {
+            let v = r_s.word(y, w);
+            if v == 0 {
+                continue;
             }
-            if let Some(s) = rspan.get_mut(y) {
-                s.0 = s.0.min(x);
-                s.1 = s.1.max(x);
+            // Boundary: a corridor cell with an in-map 8-neighbour outside R_s.
+            let inner = r_s.narrow(y.checked_sub(1), w)
+                & r_s.narrow(Some(y), w)
+                & r_s.narrow(Some(y + 1), w);
+            let (edge, inside) = (v & !inner, v & inner);
+            if let Some(c) = core.word_mut(y, w) {
+                *c = inside;
+            }
+            cells += v.count_ones() as usize;
+            let (lo, hi) = (
+                w * 64 + v.trailing_zeros() as usize,
+                w * 64 + 63 - v.leading_zeros() as usize,
+            );
+            bx0 = bx0.min(lo);
+            bx1 = bx1.max(hi);
+            by0 = by0.min(y);
+            by1 = by1.max(y);
+            let row = y * nx;
+            let mut b = v;
+            while b != 0 {
+                let x = w * 64 + b.trailing_zeros() as usize;
+                if let Some(m) = mask.get_mut(row + x) {
+                    *m = true;
+                }
+                b &= b - 1;
+            }
+            let mut b = edge;
+            while b != 0 {
+                boundary.push(row + w * 64 + b.trailing_zeros() as usize);
+                b &= b - 1;
+            }
+            let mut b = inside;
+            while b != 0 {
+                let x = w * 64 + b.trailing_zeros() as usize;
+                if let Some(s) = span.get_mut(x) {
+                    s.0 = s.0.min(y);
+                    s.1 = s.1.max(y);
+                }
+                if let Some(s) = rspan.get_mut(y) {
+                    s.0 = s.0.min(x);
+                    s.1 = s.1.max(x);
+                }
+                b &= b - 1;
             }
         }
     }
-    boundary.sort_unstable();
     let clamp = (layers as f64 + 1.0) * f_o.cell;
-    let values = if members.is_empty() {
+    let values = if cells == 0 {
         vec![0.0f32; n]
     } else {
-        // Seeds: the boundary and every cell outside R_s.
-        let seed = Seeds {
-            mask: &mask,
-            boundary: &is_boundary,
-        };
         // One cell of margin (clamped to the map: beyond the edge is not a boundary).
         let bbox = [
             bx0.saturating_sub(1),
@@ -147,7 +135,7 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
             (bx1 + 1).min(nx - 1),
             (by1 + 1).min(ny - 1),
         ];
-        boundary_distance(nx, &seed, [&span, &rspan], bbox, f_o.cell, clamp)
+        boundary_distance(&core, [&span, &rspan], bbox, f_o.cell, clamp)
     };
     let f_u = DistanceField {
         nx,
@@ -161,8 +149,8 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
         layer,
         boundary,
         f_u,
-        cells: members.len(),
-        bbox: (!members.is_empty()).then_some([bx0, by0, bx1, by1]),
+        cells,
+        bbox: (cells > 0).then_some([bx0, by0, bx1, by1]),
     }
 }
 
@@ -289,30 +277,6 @@ impl Layout for CorridorGrid {
     }
 }
 
-/// The 3×3 neighbourhood of cell `i`, clamped to the map: inclusive column and row ranges.
-/// (Beyond the map edge is open ground, not a corridor boundary.)
-#[inline]
-fn window(i: usize, nx: usize, ny: usize) -> ([usize; 2], [usize; 2]) {
-    let (x, y) = (i % nx, i / nx);
-    (
-        [x.saturating_sub(1), (x + 1).min(nx - 1)],
-        [y.saturating_sub(1), (y + 1).min(ny - 1)],
-    )
-}
-
-/// The seeds of F_u: every cell outside R_s and every boundary cell.
-struct Seeds<'a> {
-    mask: &'a [bool],
-    boundary: &'a [bool],
-}
-
-impl Seeds<'_> {
-    #[inline]
-    fn get(&self, i: usize) -> bool {
-        !self.mask.get(i).copied().unwrap_or(false) || self.boundary.get(i).copied().unwrap_or(true)
-    }
-}
-
 /// How many consecutive rejected candidates end the forward scan in [`prune_in_corridor`].
 const PRUNE_MAX_MISSES: usize = 8;
 
@@ -372,20 +336,22 @@ pub fn prune_in_corridor(path: &[usize], corridor: &Corridor) -> Vec<usize> {
 /// needs the cells between two seeds of that row, since a cell beyond a seed is farther
 /// than the seed itself. Cost: proportional to the corridor, not to the box.
 fn boundary_distance(
-    nx: usize,
-    seed: &Seeds<'_>,
+    core: &BitRows,
     [span, rspan]: [&[(usize, usize)]; 2],
     bbox: [usize; 4],
     cell: f64,
     clamp: f64,
 ) -> Vec<f32> {
-    const FAR: f32 = 1e30;
     let [x0, y0, x1, y1] = bbox;
-    let n = seed.mask.len();
-    // Squared column distances (whole cells, exact in f32) on the box only.
+    let nx = core.nx;
+    let n = nx * core.ny;
+    // Seeds: every cell outside R_s and every boundary cell, i.e. all but the core.
+    let seed = |x: usize, y: usize| !core.contains(x, y);
+    // Squared column distances (whole cells) on the box only.
     let bw = x1 + 1 - x0;
-    let at = |i: usize| (i / nx - y0) * bw + (i % nx - x0);
-    let mut col = vec![0.0f32; bw * (y1 + 1 - y0)];
+    let at = |x: usize, y: usize| (y - y0) * bw + (x - x0);
+    // u32 squared distances (FAR as u32::MAX): half the memory of u64.
+    let mut col = vec![0u32; bw * (y1 + 1 - y0)];
     for x in x0..=x1 {
         let Some(&(lo, hi)) = span.get(x).filter(|s| s.0 <= s.1) else {
             continue;
@@ -393,30 +359,28 @@ fn boundary_distance(
         let (ya, yb) = (lo.saturating_sub(1).max(y0), (hi + 1).min(y1));
         let mut last: Option<usize> = None;
         for y in ya..=yb {
-            let i = y * nx + x;
-            if seed.get(i) {
+            if seed(x, y) {
                 last = Some(y);
             } else {
-                col[at(i)] = last.map_or(FAR, |l| {
-                    let d = (y - l) as f32;
+                col[at(x, y)] = last.map_or(u32::MAX, |l| {
+                    let d = (y - l) as u32;
                     d * d
                 });
             }
         }
         let mut next: Option<usize> = None;
         for y in (ya..=yb).rev() {
-            let i = y * nx + x;
-            if seed.get(i) {
+            if seed(x, y) {
                 next = Some(y);
             } else if let Some(nb) = next {
-                let d = (nb - y) as f32;
-                let k = at(i);
+                let d = (nb - y) as u32;
+                let k = at(x, y);
                 col[k] = col[k].min(d * d);
             }
         }
     }
     let mut out = vec![0.0f32; n];
-    let (mut f, mut d, mut v, mut z) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut f, mut d, mut env) = (Vec::new(), Vec::new(), Envelope::default());
     for y in y0..=y1 {
         let Some(&(lo, hi)) = rspan.get(y).filter(|s| s.0 <= s.1) else {
             continue;
@@ -425,12 +389,12 @@ fn boundary_distance(
         let row = y * nx;
         let mut x = xa;
         while x <= xb {
-            if seed.get(row + x) {
+            if seed(x, y) {
                 x += 1;
                 continue;
             }
             let a = x;
-            while x <= xb && !seed.get(row + x) {
+            while x <= xb && !seed(x, y) {
                 x += 1;
             }
             let b = x - 1;
@@ -439,17 +403,18 @@ fn boundary_distance(
             let hi = if b < x1 { b + 1 } else { b };
             f.clear();
             let crow = (y - y0) * bw;
-            f.extend((lo..=hi).map(|k| col[crow + k - x0] as f64));
-            d.resize(f.len(), 0.0);
-            v.resize(f.len(), 0);
-            z.resize(f.len() + 1, 0.0);
-            crate::map::transform_1d(&f, &mut d, &mut v, &mut z);
+            f.extend((lo..=hi).map(|k| match col[crow + k - x0] {
+                u32::MAX => FAR,
+                c => c as u64,
+            }));
+            d.resize(f.len(), 0);
+            transform_1d(&f, &mut d, &mut env);
             for k in a..=b {
                 let dk = d[k - lo];
-                out[row + k] = if dk >= 1e29 {
+                out[row + k] = if dk == FAR {
                     clamp as f32
                 } else {
-                    (dk.sqrt() * cell).min(clamp) as f32
+                    ((dk as f64).sqrt() * cell).min(clamp) as f32
                 };
             }
         }

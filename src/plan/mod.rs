@@ -1,8 +1,10 @@
 //! Path planners behind one [`Planner`] interface: the proposed safe-corridor pipeline
 //! (genAStar → optRecon → genCorridor → W_fin), plain distance-field A*, and Theta*.
 
+mod bitrows;
 mod corridor;
 mod grid_search;
+mod layers;
 mod recon;
 mod stats;
 

@@ -4,7 +4,8 @@
 use proptest::prelude::*;
 use skyguide::map::DistanceField;
 use skyguide::plan::{
-    bresenham, path_stats, FieldHeuristic, Method, PlanError, PlanOutput, Problem, SearchGrid,
+    bresenham, gen_corridor, path_stats, FieldHeuristic, Method, PlanError, PlanOutput, Problem,
+    SearchGrid,
 };
 use skyguide::world::World;
 use std::path::Path;
@@ -339,5 +340,104 @@ fn corridor_f_u_is_the_exact_distance_to_the_boundary() {
             .layer
             .iter()
             .all(|&l| l == u16::MAX || (l as usize) <= pb.params.corridor_layers));
+    }
+}
+
+/// genCorridor against a plain queue BFS of eq. (6): the same layer for every cell, the
+/// same mask and the same boundary (corridor cells with an in-map 8-neighbour outside).
+fn corridor_is_the_layer_set(pb: &Problem, out: &PlanOutput) -> Result<(), String> {
+    let d = out.detail.as_ref().ok_or("no detail")?;
+    let (nx, ny) = (pb.map.nx, pb.map.ny);
+    let c = gen_corridor(
+        &d.w_opt,
+        &pb.f_o,
+        pb.params.d_min,
+        pb.params.corridor_layers,
+    );
+    let mut layer = vec![u16::MAX; nx * ny];
+    let mut queue = std::collections::VecDeque::new();
+    for w in d.w_opt.windows(2) {
+        bresenham((w[0] % nx, w[0] / nx), (w[1] % nx, w[1] / nx), |(x, y)| {
+            if layer[y * nx + x] == u16::MAX {
+                layer[y * nx + x] = 0;
+                queue.push_back(y * nx + x);
+            }
+            true
+        });
+    }
+    while let Some(i) = queue.pop_front() {
+        let k = layer[i];
+        if k as usize == pb.params.corridor_layers {
+            continue;
+        }
+        let (x, y) = ((i % nx) as isize, (i / nx) as isize);
+        for (dx, dy) in (-1..=1).flat_map(|a| (-1..=1).map(move |b| (a, b))) {
+            let (cx, cy) = (x + dx, y + dy);
+            if cx < 0 || cy < 0 || cx >= nx as isize || cy >= ny as isize {
+                continue;
+            }
+            let j = cy as usize * nx + cx as usize;
+            if layer[j] == u16::MAX && pb.f_o.values[j] as f64 >= pb.params.d_min {
+                layer[j] = k + 1;
+                queue.push_back(j);
+            }
+        }
+    }
+    if c.layer != layer {
+        let i = (0..nx * ny).find(|&i| c.layer[i] != layer[i]).unwrap_or(0);
+        return Err(format!(
+            "layer of cell {:?}: {} vs {} by the plain BFS",
+            (i % nx, i / nx),
+            c.layer[i],
+            layer[i]
+        ));
+    }
+    let inside = |x: isize, y: isize| {
+        x < 0
+            || y < 0
+            || x >= nx as isize
+            || y >= ny as isize
+            || layer[y as usize * nx + x as usize] != u16::MAX
+    };
+    let boundary: Vec<usize> = (0..nx * ny)
+        .filter(|&i| {
+            let (x, y) = ((i % nx) as isize, (i / nx) as isize);
+            inside(x, y)
+                && layer[i] != u16::MAX
+                && (-1..=1).any(|a| (-1..=1).any(|b| !inside(x + a, y + b)))
+        })
+        .collect();
+    let mask: Vec<bool> = layer.iter().map(|&l| l != u16::MAX).collect();
+    if c.mask != mask || c.cells != mask.iter().filter(|&&m| m).count() {
+        return Err("mask or cell count differ".into());
+    }
+    if c.boundary != boundary {
+        return Err(format!(
+            "boundary: {} cells vs {} by the plain BFS",
+            c.boundary.len(),
+            boundary.len()
+        ));
+    }
+    Ok(())
+}
+
+#[test]
+fn corridor_is_the_eq_6_layer_set() {
+    for name in ["forest.ron", "paper_random.ron", "narrow_gap.ron"] {
+        let pb = Problem::from_world(&World::load(name).unwrap());
+        let out = Method::Proposed.planner().plan(&pb).unwrap();
+        assert_eq!(corridor_is_the_layer_set(&pb, &out), Ok(()), "{name}");
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+    #[test]
+    fn random_maps_corridor_is_the_eq_6_layer_set(seed in 0u64..1_000_000, count in 5usize..60) {
+        let pb = Problem::from_world(&random_world(seed, count, false));
+        if let Ok(out) = Method::Proposed.planner().plan(&pb) {
+            let same = corridor_is_the_layer_set(&pb, &out);
+            prop_assert!(same.is_ok(), "{:?}", same);
+        }
     }
 }
