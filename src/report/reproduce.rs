@@ -436,8 +436,8 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
              every follower-to-follower edge mixes two noisy measurements, and RGC's law turns \
              noise into a systematic distortion (the formation sits about 5 cm outside its \
              slots, APF under 1 cm, and the open ring spreads). Without noise, or through \
-             the velocity-aided filter, the two tie once each law is retuned \
-             (ARCHITECTURE.md, \"RGC vs APF under noise\"). Both laws run at their \
+             the velocity-aided filter, APF is level or slightly ahead once each law is \
+             retuned (ARCHITECTURE.md, \"RGC vs APF under noise\"). Both laws run at their \
              best gains from a grid search on other seeds, with the slot's reference \
              acceleration as feed-forward to the flight controllers. Of the paper's eight \
              numbers, ours are lower in {lower} (RGC {rgc_low} of 4, APF against [30] \
