@@ -216,18 +216,24 @@ fn start_too_close_to_an_obstacle_is_a_typed_error() {
 
 /// A small random world as RON text.
 pub(crate) fn random_world(seed: u64, count: usize, wall: bool) -> World {
+    random_world_of(seed, count, wall, 80.0)
+}
+
+/// A random 40 m high map of the given width (the goal 2 m from its east edge).
+fn random_world_of(seed: u64, count: usize, wall: bool, width: f64) -> World {
     let boxes = if wall {
         "boxes: [(x: 40.0, y: 20.0, half_x: 1.0, half_y: 21.0)],"
     } else {
         ""
     };
     let src = format!(
-        "World(name: \"prop\", map: (size: (80.0, 40.0), cell: 1.0),
+        "World(name: \"prop\", map: (size: ({width:.1}, 40.0), cell: 1.0),
           obstacles: (random: Some((seed: {seed}, count: {count}, radius: (0.5, 2.5), keep_clear: 5.0)), {boxes}),
-          mission: (start: (2.0, 20.0), goal: (78.0, 20.0), altitude: 5.0),
+          mission: (start: (2.0, 20.0), goal: ({:.1}, 20.0), altitude: 5.0),
           planner: (k: 1.5, q: 2.5, r_f: 8.0, d_min: 2.0, explored_ratio: 0.5, window: 3, corridor_layers: 6,
                     theta_inflation: 2.0, v_max: 3.5, a_max: 1.0, j_max: 0.8, s_max: 0.8, c: 0.9),
-          formation: (followers: 5, r_max: 4.0))"
+          formation: (followers: 5, r_max: 4.0))",
+        width - 2.0
     );
     World::from_str(&src, Path::new("prop.ron")).unwrap()
 }
@@ -344,7 +350,8 @@ fn corridor_f_u_is_the_exact_distance_to_the_boundary() {
 }
 
 /// genCorridor against a plain queue BFS of eq. (6): the same layer for every cell, the
-/// same mask and the same boundary (corridor cells with an in-map 8-neighbour outside).
+/// same mask and the same boundary (corridor cells with an in-map 8-neighbour outside),
+/// and F_u the exact distance transform of what bounds it.
 fn corridor_is_the_layer_set(pb: &Problem, out: &PlanOutput) -> Result<(), String> {
     let d = out.detail.as_ref().ok_or("no detail")?;
     let (nx, ny) = (pb.map.nx, pb.map.ny);
@@ -418,6 +425,17 @@ fn corridor_is_the_layer_set(pb: &Problem, out: &PlanOutput) -> Result<(), Strin
             boundary.len()
         ));
     }
+    // F_u: the exact distance to the nearest cell outside R_s or on its boundary.
+    let mut seed: Vec<bool> = mask.iter().map(|&m| !m).collect();
+    for &b in &boundary {
+        seed[b] = true;
+    }
+    let exact = DistanceField::from_seeds(nx, ny, pb.map.cell, c.f_u.clamp as f64, &seed);
+    for (i, (&a, &b)) in c.f_u.values.iter().zip(&exact.values).enumerate() {
+        if (a - b).abs() > 1e-4 {
+            return Err(format!("F_u at {:?}: {a} vs exact {b}", (i % nx, i / nx)));
+        }
+    }
     Ok(())
 }
 
@@ -433,8 +451,13 @@ fn corridor_is_the_eq_6_layer_set() {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
     #[test]
-    fn random_maps_corridor_is_the_eq_6_layer_set(seed in 0u64..1_000_000, count in 5usize..60) {
-        let pb = Problem::from_world(&random_world(seed, count, false));
+    fn random_maps_corridor_is_the_eq_6_layer_set(
+        seed in 0u64..1_000_000,
+        count in 5usize..60,
+        // Widths around one and two 64-cell bitset words.
+        width in prop::sample::select(vec![63.0, 64.0, 65.0, 80.0, 127.0, 128.0, 129.0]),
+    ) {
+        let pb = Problem::from_world(&random_world_of(seed, count, false, width));
         if let Ok(out) = Method::Proposed.planner().plan(&pb) {
             let same = corridor_is_the_layer_set(&pb, &out);
             prop_assert!(same.is_ok(), "{:?}", same);
