@@ -433,9 +433,11 @@ impl Mission {
         // sense
         if self.tick.is_multiple_of(self.sensor_every) {
             self.sensors.measure(&truth, &mut self.measured);
-            let velocities = self.uav_velocities();
-            let sdt = self.sensor_every as f64 * self.dt;
-            self.filter.update(&mut self.measured, &velocities, sdt);
+            if self.filter.active() {
+                let velocities = self.uav_velocities();
+                let sdt = self.sensor_every as f64 * self.dt;
+                self.filter.update(&mut self.measured, &velocities, sdt);
+            }
         }
         // control (formation law on measurements, UGV guidance)
         if self.tick.is_multiple_of(self.control_every) {

@@ -63,9 +63,14 @@ impl PositionFilter {
         }
     }
 
+    /// Whether the filter does anything (τ > 0).
+    pub fn active(&self) -> bool {
+        self.tau > 0.0
+    }
+
     /// Fuse one reading (`measured`, in place) with the velocities over `dt` since the last.
     pub fn update(&mut self, measured: &mut [[f64; 2]], velocity: &[[f64; 2]], dt: f64) {
-        if self.tau <= 0.0 {
+        if !self.active() {
             return;
         }
         let gain = (dt / self.tau).min(1.0);
