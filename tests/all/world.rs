@@ -161,3 +161,16 @@ fn missing_file_is_a_clear_error() {
     assert!(matches!(err, WorldError::NotFound { .. }));
     assert!(err.to_string().contains("no_such_world.ron"));
 }
+
+#[test]
+fn the_schema_example_in_the_worlds_readme_is_a_valid_world() {
+    // The documented example names every field; it must stay a world that loads.
+    let readme = super::world_path("README.md");
+    let text = std::fs::read_to_string(&readme).unwrap();
+    let start = text.find("```ron\n").expect("a ron block") + "```ron\n".len();
+    let len = text[start..].find("```").expect("its end");
+    let w = World::from_str(&text[start..start + len], &readme)
+        .unwrap_or_else(|e| panic!("worlds/README.md example: {e}"));
+    assert_eq!(w.spec.sensors.filter_tau_s, 0.0);
+    assert!(w.spec.montecarlo.is_some());
+}
