@@ -373,23 +373,21 @@ impl Mission {
 
     /// True horizontal UAV positions.
     pub fn uav_positions(&self) -> Vec<V2> {
-        self.bodies
-            .uavs
-            .iter()
-            .map(|&h| {
-                let p = self.pw.bodies[h].translation();
-                [p.x as f64, p.y as f64]
-            })
-            .collect()
+        self.uav_horizontal(|b| b.translation())
     }
 
     /// True horizontal velocities of the UAVs (what the flight controllers also use).
     pub fn uav_velocities(&self) -> Vec<V2> {
+        self.uav_horizontal(|b| b.linvel())
+    }
+
+    /// The horizontal part of one vector of every UAV body, in body order.
+    fn uav_horizontal(&self, of: impl Fn(&RigidBody) -> Vector) -> Vec<V2> {
         self.bodies
             .uavs
             .iter()
             .map(|&h| {
-                let v = self.pw.bodies[h].linvel();
+                let v = of(&self.pw.bodies[h]);
                 [v.x as f64, v.y as f64]
             })
             .collect()

@@ -272,13 +272,18 @@ fn w_fin_matches_full_grid_search(pb: &Problem, out: &PlanOutput) -> Result<(), 
     Ok(())
 }
 
-#[test]
-fn w_fin_on_the_compact_corridor_is_the_full_grid_search() {
+/// `check` holds for the proposed plan on every shipped world that has one.
+fn holds_on_shipped_worlds(check: fn(&Problem, &PlanOutput) -> Result<(), String>) {
     for name in ["forest.ron", "paper_random.ron", "narrow_gap.ron"] {
         let pb = Problem::from_world(&World::load(name).unwrap());
         let out = Method::Proposed.planner().plan(&pb).unwrap();
-        assert_eq!(w_fin_matches_full_grid_search(&pb, &out), Ok(()), "{name}");
+        assert_eq!(check(&pb, &out), Ok(()), "{name}");
     }
+}
+
+#[test]
+fn w_fin_on_the_compact_corridor_is_the_full_grid_search() {
+    holds_on_shipped_worlds(w_fin_matches_full_grid_search);
 }
 
 proptest! {
@@ -441,11 +446,7 @@ fn corridor_is_the_layer_set(pb: &Problem, out: &PlanOutput) -> Result<(), Strin
 
 #[test]
 fn corridor_is_the_eq_6_layer_set() {
-    for name in ["forest.ron", "paper_random.ron", "narrow_gap.ron"] {
-        let pb = Problem::from_world(&World::load(name).unwrap());
-        let out = Method::Proposed.planner().plan(&pb).unwrap();
-        assert_eq!(corridor_is_the_layer_set(&pb, &out), Ok(()), "{name}");
-    }
+    holds_on_shipped_worlds(corridor_is_the_layer_set);
 }
 
 proptest! {
