@@ -152,11 +152,6 @@ impl UgvGuidance {
             steer: (g.k_steer * err).clamp(-g.max_steer, g.max_steer),
         }
     }
-
-    /// Whether the last command was a reversing one.
-    pub fn reversing(&self) -> bool {
-        self.reversing
-    }
 }
 
 /// An angle wrapped into (−π, π].

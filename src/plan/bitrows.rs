@@ -1,5 +1,5 @@
 //! Grid cell sets as row bitsets (64 cells per word): the 8-neighbour dilation and
-//! erosion and the set-bit walks that genCorridor's layer BFS and boundary run on.
+//! erosion and the set-bit walk that genCorridor's layer BFS and boundary run on.
 
 /// A set of cells of an `nx × ny` grid, row by row, `words` 64-bit words per row; bit
 /// `x % 64` of word `x / 64` is cell x. Bits at or beyond `nx` are always clear.
@@ -101,6 +101,19 @@ impl BitRows {
         };
         c & ((c << 1) | west) & ((c >> 1) | east)
     }
+}
+
+/// The positions of the set bits of `word`, lowest first, offset by `base`.
+#[inline]
+pub(crate) fn set_bits(word: u64, base: usize) -> impl Iterator<Item = usize> {
+    let mut b = word;
+    std::iter::from_fn(move || {
+        (b != 0).then(|| {
+            let i = base + b.trailing_zeros() as usize;
+            b &= b - 1;
+            i
+        })
+    })
 }
 
 /// Per row, the inclusive range of words that may hold set bits (`None`: none).

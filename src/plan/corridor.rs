@@ -1,7 +1,7 @@
 //! genCorridor: the layered safe corridor R_s of eq. (6) around W_opt, its boundary and
 //! the boundary distance field F_u (Section III-B, steps 5–6).
 
-use super::bitrows::BitRows;
+use super::bitrows::{set_bits, BitRows};
 use super::grid_search::{bresenham, supercover, Layout};
 use super::layers::{FreeCells, Growth};
 use crate::map::{transform_1d, DistanceField, Envelope, FAR};
@@ -51,10 +51,10 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
             }
         }
     }
-    let free = FreeCells::new(f_o, d_min as f32);
+    let mut free = FreeCells::new(f_o, d_min as f32);
     let layers = layers.min(u16::MAX as usize - 1);
     for k in 1..=layers {
-        if !grown.next_layer(&free, k as u16, &mut layer) {
+        if !grown.next_layer(&mut free, k as u16, &mut layer) {
             break;
         }
     }
@@ -96,22 +96,13 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
             by0 = by0.min(y);
             by1 = by1.max(y);
             let row = y * nx;
-            let mut b = v;
-            while b != 0 {
-                let x = w * 64 + b.trailing_zeros() as usize;
+            for x in set_bits(v, w * 64) {
                 if let Some(m) = mask.get_mut(row + x) {
                     *m = true;
                 }
-                b &= b - 1;
             }
-            let mut b = edge;
-            while b != 0 {
-                boundary.push(row + w * 64 + b.trailing_zeros() as usize);
-                b &= b - 1;
-            }
-            let mut b = inside;
-            while b != 0 {
-                let x = w * 64 + b.trailing_zeros() as usize;
+            boundary.extend(set_bits(edge, row + w * 64));
+            for x in set_bits(inside, w * 64) {
                 if let Some(s) = span.get_mut(x) {
                     s.0 = s.0.min(y);
                     s.1 = s.1.max(y);
@@ -120,7 +111,6 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
                     s.0 = s.0.min(x);
                     s.1 = s.1.max(x);
                 }
-                b &= b - 1;
             }
         }
     }

@@ -2,7 +2,7 @@
 //! earlier layers and with F_o ≥ d_min, one dilation per layer over the words B_{k−1}
 //! touches.
 
-use super::bitrows::{widen, BitRows, WordSpans};
+use super::bitrows::{set_bits, widen, BitRows, WordSpans};
 use crate::map::DistanceField;
 
 /// The cells with F_o ≥ d_min as row bitsets, each word packed on first use (the layer
@@ -10,7 +10,9 @@ use crate::map::DistanceField;
 pub(crate) struct FreeCells<'a> {
     f_o: &'a DistanceField,
     d_min: f32,
-    words: std::cell::RefCell<(BitRows, Vec<bool>)>,
+    bits: BitRows,
+    /// Whether each word of `bits` has been packed.
+    packed: Vec<bool>,
 }
 
 impl<'a> FreeCells<'a> {
@@ -20,44 +22,27 @@ impl<'a> FreeCells<'a> {
         Self {
             f_o,
             d_min,
-            words: std::cell::RefCell::new((bits, packed)),
+            bits,
+            packed,
         }
     }
 
     /// Word `w` of row `y`.
-    pub fn word(&self, y: usize, w: usize) -> u64 {
-        let mut guard = self.words.borrow_mut();
-        let (bits, packed) = &mut *guard;
-        let k = y * bits.words + w;
-        match packed.get_mut(k) {
-            Some(true) => bits.word(y, w),
+    pub fn word(&mut self, y: usize, w: usize) -> u64 {
+        let k = y * self.bits.words + w;
+        match self.packed.get_mut(k) {
+            Some(true) => self.bits.word(y, w),
             Some(p) => {
                 *p = true;
                 let nx = self.f_o.nx;
                 let x0 = (w * 64).min(nx);
                 let x1 = (x0 + 64).min(nx);
-                let mut word = 0u64;
-                if let Some(cells) = self.f_o.values.get(y * nx + x0..y * nx + x1) {
-                    let d = self.d_min;
-                    let mut chunks = cells.chunks_exact(8);
-                    let mut b = 0;
-                    for c in &mut chunks {
-                        let byte = (c[0] >= d) as u64
-                            | ((c[1] >= d) as u64) << 1
-                            | ((c[2] >= d) as u64) << 2
-                            | ((c[3] >= d) as u64) << 3
-                            | ((c[4] >= d) as u64) << 4
-                            | ((c[5] >= d) as u64) << 5
-                            | ((c[6] >= d) as u64) << 6
-                            | ((c[7] >= d) as u64) << 7;
-                        word |= byte << b;
-                        b += 8;
-                    }
-                    for (j, &v) in chunks.remainder().iter().enumerate() {
-                        word |= ((v >= d) as u64) << (b + j);
-                    }
-                }
-                if let Some(slot) = bits.word_mut(y, w) {
+                let cells = self.f_o.values.get(y * nx + x0..y * nx + x1).unwrap_or(&[]);
+                let word = cells
+                    .iter()
+                    .enumerate()
+                    .fold(0u64, |word, (b, &v)| word | ((v >= self.d_min) as u64) << b);
+                if let Some(slot) = self.bits.word_mut(y, w) {
                     *slot = word;
                 }
                 word
@@ -113,7 +98,7 @@ impl Growth {
     }
 
     /// Grow B_k from B_{k−1}; false when B_k is empty.
-    pub fn next_layer(&mut self, free: &FreeCells<'_>, k: u16, layer: &mut [u16]) -> bool {
+    pub fn next_layer(&mut self, free: &mut FreeCells<'_>, k: u16, layer: &mut [u16]) -> bool {
         let ny = self.front.ny;
         let last_word = self.front.words.saturating_sub(1);
         let mut any = false;
@@ -176,12 +161,10 @@ impl Growth {
                         widen(s, w);
                     }
                 }
-                let row = y * self.nx + w * 64;
-                while d != 0 {
-                    if let Some(l) = layer.get_mut(row + d.trailing_zeros() as usize) {
+                for i in set_bits(d, y * self.nx + w * 64) {
+                    if let Some(l) = layer.get_mut(i) {
                         *l = k;
                     }
-                    d &= d - 1;
                 }
             }
         }
