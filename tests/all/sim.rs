@@ -232,3 +232,32 @@ fn the_velocity_aided_filter_takes_out_most_of_the_sensor_noise() {
         "filtered {filtered:.3} m vs raw {raw:.3} m"
     );
 }
+
+#[test]
+fn the_mission_gives_the_formation_law_the_filtered_positions() {
+    // `sensors.filter_tau_s` reaches the positions the law sees: over 30 s of flight
+    // their error to the truth falls to a fraction of the raw sensor's.
+    let mut w = World::load("narrow_gap.ron").unwrap();
+    let mut err = [0.0; 2];
+    for (k, tau) in [0.0, 3.0].into_iter().enumerate() {
+        w.spec.sensors.filter_tau_s = tau;
+        let mut m = mission(&w, ControllerKind::Rgc, 1);
+        let (mut sum, mut n) = (0.0, 0.0);
+        while m.time() < 30.0 {
+            assert!(m.step().is_none(), "mission stopped at {:.1} s", m.time());
+            if m.time() > 10.0 {
+                for (p, q) in m.measured().iter().zip(m.uav_positions()) {
+                    sum += (p[0] - q[0]).hypot(p[1] - q[1]);
+                    n += 1.0;
+                }
+            }
+        }
+        err[k] = sum / n;
+    }
+    assert!(
+        err[1] < 0.3 * err[0],
+        "mean position error the law sees: {:.3} m filtered vs {:.3} m raw",
+        err[1],
+        err[0]
+    );
+}
