@@ -1,25 +1,29 @@
 //! Table I: planning time of the proposed method, A* and Theta* on seeded random maps of
 //! 400×200 … 800×400 m at 1 m cells, beside the paper's seconds.
 //!
-//! Criterion measures each (method, size); a summary table of medians over repeated
-//! runs is printed at the end, with the time per cell to show the growth.
+//! Criterion measures each (method, size) on the first map of each size; the summary
+//! table printed at the end follows the paper's protocol: per size, each method's median
+//! over repeated runs on each of five seeded maps, averaged over the maps, with the range
+//! of proposed/A* over the maps and the time per cell to show the growth.
 
 use criterion::{criterion_group, BenchmarkId, Criterion};
 use skyguide::plan::{Method, Problem};
 use std::time::Instant;
 
-use skyguide::report::reproduce::{table_i_world, PAPER_TABLE_I as PAPER, TABLE_I_SIZES as SIZES};
+use skyguide::report::reproduce::{
+    table_i_world, PAPER_TABLE_I as PAPER, TABLE_I_MAPS as MAPS, TABLE_I_SIZES as SIZES,
+};
 
-/// The paper_random setting scaled to a map size (same obstacle density).
-pub fn random_map(w: f64, h: f64) -> Problem {
-    Problem::from_world(&table_i_world(w, h).expect("valid bench world"))
+/// Map `map` of the paper_random setting scaled to a map size (same obstacle density).
+pub fn random_map(w: f64, h: f64, map: u64) -> Problem {
+    Problem::from_world(&table_i_world(w, h, map).expect("valid bench world"))
 }
 
 fn planning(c: &mut Criterion) {
     let mut g = c.benchmark_group("table_i");
     g.sample_size(20);
     for (w, h) in SIZES {
-        let pb = random_map(w, h);
+        let pb = random_map(w, h, 0);
         for m in Method::ALL {
             g.bench_with_input(
                 BenchmarkId::new(m.name(), format!("{w}x{h}")),
@@ -37,9 +41,11 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn table() {
-    println!("\nTable I (medians of 15 runs, ms; paper in s on an i5-12th gen)");
     println!(
-        "{:<9} {:>10} {:>10} {:>10} {:>10} | {:>8} {:>8} {:>8} | {:>9} {:>9}",
+        "\nTable I (ms: per map the median of 15 runs, averaged over {MAPS} maps per size; paper in s on an i5-12th gen)"
+    );
+    println!(
+        "{:<9} {:>10} {:>10} {:>10} {:>10} | {:>8} {:>8} {:>8} | {:>9} {:>11} {:>9}",
         "map",
         "map+F_o",
         "proposed",
@@ -49,38 +55,47 @@ fn table() {
         "paper_a",
         "paper_t",
         "prop/A*",
+        "per map",
         "ns/cell"
     );
     let mut per_cell = Vec::new();
     for (k, (w, h)) in SIZES.iter().enumerate() {
-        let t0 = Instant::now();
-        let pb = random_map(*w, *h);
-        let build = t0.elapsed().as_secs_f64() * 1e3;
-        let mut med = [0.0; 3];
-        for (j, m) in Method::ALL.iter().enumerate() {
-            let runs: Vec<f64> = (0..15)
-                .map(|_| {
-                    let t = Instant::now();
-                    let _ = m.planner().plan(&pb).expect("plan");
-                    t.elapsed().as_secs_f64() * 1e3
-                })
-                .collect();
-            med[j] = median(runs);
+        let (mut build, mut mean) = (0.0, [0.0; 3]);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for map in 0..MAPS {
+            let t0 = Instant::now();
+            let pb = random_map(*w, *h, map);
+            build += t0.elapsed().as_secs_f64() * 1e3 / MAPS as f64;
+            let mut med = [0.0; 3];
+            for (j, m) in Method::ALL.iter().enumerate() {
+                let runs: Vec<f64> = (0..15)
+                    .map(|_| {
+                        let t = Instant::now();
+                        let _ = m.planner().plan(&pb).expect("plan");
+                        t.elapsed().as_secs_f64() * 1e3
+                    })
+                    .collect();
+                med[j] = median(runs);
+                mean[j] += med[j] / MAPS as f64;
+            }
+            lo = lo.min(med[0] / med[1]);
+            hi = hi.max(med[0] / med[1]);
         }
         let cells = w * h;
-        let ns = med[0] * 1e6 / cells;
+        let ns = mean[0] * 1e6 / cells;
         per_cell.push(ns);
         println!(
-            "{:<9} {:>10.3} {:>10.3} {:>10.3} {:>10.3} | {:>8.3} {:>8.3} {:>8.3} | {:>9.2} {:>9.1}",
+            "{:<9} {:>10.3} {:>10.3} {:>10.3} {:>10.3} | {:>8.3} {:>8.3} {:>8.3} | {:>9.2} {:>11} {:>9.1}",
             format!("{w}x{h}"),
             build,
-            med[0],
-            med[1],
-            med[2],
+            mean[0],
+            mean[1],
+            mean[2],
             PAPER[k][0],
             PAPER[k][1],
             PAPER[k][2],
-            med[0] / med[1],
+            mean[0] / mean[1],
+            format!("{lo:.2}-{hi:.2}"),
             ns
         );
     }

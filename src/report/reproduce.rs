@@ -70,13 +70,20 @@ pub const PAPER_IV_B_APF: [f64; 4] = [0.070, 0.148, 0.091, 0.188];
 /// The shipped paper_random setting, for Table I's maps.
 const PAPER_RANDOM: &str = include_str!("../../worlds/paper_random.ron");
 
+/// Random maps per size in Table I: the paper ran five simulations per map size and
+/// averaged their times.
+pub const TABLE_I_MAPS: u64 = 5;
+
 /// The paper_random setting scaled to a `w` × `h` m map with the same obstacle density,
-/// start and goal at a quarter and three quarters of the height (Table I's maps).
-pub fn table_i_world(w: f64, h: f64) -> Result<World, WorldError> {
+/// start and goal at a quarter and three quarters of the height (Table I's maps). `map`
+/// (0 … [`TABLE_I_MAPS`] − 1) picks the obstacle seed: the shipped world's seed plus
+/// `map`, so map 0 of 400×200 is paper_random.ron itself.
+pub fn table_i_world(w: f64, h: f64, map: u64) -> Result<World, WorldError> {
     let count = (140.0 * w * h / 80_000.0).round() as usize;
     let src = PAPER_RANDOM
         .replace("size: (400.0, 200.0)", &format!("size: ({w:.1}, {h:.1})"))
         .replace("count: 140", &format!("count: {count}"))
+        .replace("seed: 2025", &format!("seed: {}", 2025 + map))
         .replace(
             "start: (1.0, 50.0)",
             &format!("start: (1.0, {:.1})", h / 4.0),
@@ -100,6 +107,24 @@ pub struct ReproduceOptions {
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+/// Median plan time (ms) of each method on one map over `reps` repetitions, the methods
+/// interleaved within each repetition after one untimed warm-up round, so that none of
+/// them pays for cold caches and fresh pages alone.
+fn table_i_medians(pb: &Problem, reps: usize) -> Result<[f64; 3], ReproduceError> {
+    let mut times: [Vec<f64>; 3] = Default::default();
+    for rep in 0..=reps {
+        for (k, m) in Method::ALL.iter().enumerate() {
+            let out = m.planner().plan(pb)?;
+            if rep > 0 {
+                if let Some(v) = times.get_mut(k) {
+                    v.push(out.total_time().as_secs_f64() * 1e3);
+                }
+            }
+        }
+    }
+    Ok(times.map(median))
 }
 
 /// Steps and step of a Table II scenario: D = 100 s at Δt = 0.02 s.
@@ -171,37 +196,36 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
     // Table I.
     let _ = writeln!(
         md,
-        "## Table I: planning time\n\n| map (m) | proposed (ms) | A* (ms) | Theta* (ms) | proposed / A* | paper proposed (s) | paper A* (s) | paper Theta* (s) |\n|---|---|---|---|---|---|---|---|"
+        "## Table I: planning time\n\nEach time is the mean over {TABLE_I_MAPS} random maps of the size (the paper averaged five \
+         simulations per size) of the median of the repetitions on that map; the ratio's range \
+         over the maps is in brackets.\n\n| map (m) | proposed (ms) | A* (ms) | Theta* (ms) | proposed / A* | paper proposed (s) | paper A* (s) | paper Theta* (s) |\n|---|---|---|---|---|---|---|---|"
     );
     let mut ratios = Vec::new();
+    let mut theta_ratios = Vec::new();
     let mut per_cell = Vec::new();
     for ((w, h), paper) in TABLE_I_SIZES.iter().zip(PAPER_TABLE_I) {
         bar.set_message(format!("Table I: {w}x{h} m"));
-        let world = table_i_world(*w, *h)?;
-        let pb = Problem::from_world(&world);
-        // Methods interleaved within each repetition, after one untimed warm-up round,
-        // so that none of them pays for cold caches and fresh pages alone.
-        let mut times: [Vec<f64>; 3] = Default::default();
-        for rep in 0..=reps {
-            for (k, m) in Method::ALL.iter().enumerate() {
-                let out = m.planner().plan(&pb)?;
-                if rep > 0 {
-                    if let Some(v) = times.get_mut(k) {
-                        v.push(out.total_time().as_secs_f64() * 1e3);
-                    }
-                }
+        // Per method, the median over the repetitions on each map, averaged over the maps.
+        let mut mean = [0.0f64; 3];
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for map in 0..TABLE_I_MAPS {
+            let ms = table_i_medians(&Problem::from_world(&table_i_world(*w, *h, map)?), reps)?;
+            for (m, t) in mean.iter_mut().zip(ms) {
+                *m += t / TABLE_I_MAPS as f64;
             }
+            lo = lo.min(ms[0] / ms[1]);
+            hi = hi.max(ms[0] / ms[1]);
         }
-        let ms = times.map(median);
-        ratios.push(ms[0] / ms[1]);
-        per_cell.push(ms[0] / (w * h));
+        ratios.push(mean[0] / mean[1]);
+        theta_ratios.push(mean[2] / mean[1]);
+        per_cell.push(mean[0] / (w * h));
         let _ = writeln!(
             md,
-            "| {w:.0}×{h:.0} | {:.2} | {:.2} | {:.2} | {:.2} | {:.3} | {:.3} | {:.3} |",
-            ms[0],
-            ms[1],
-            ms[2],
-            ms[0] / ms[1],
+            "| {w:.0}×{h:.0} | {:.2} | {:.2} | {:.2} | {:.2} ({lo:.2}–{hi:.2}) | {:.3} | {:.3} | {:.3} |",
+            mean[0],
+            mean[1],
+            mean[2],
+            mean[0] / mean[1],
             paper[0],
             paper[1],
             paper[2]
@@ -210,11 +234,14 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
     }
     let growth = per_cell.last().copied().unwrap_or(f64::NAN)
         / per_cell.first().copied().unwrap_or(f64::NAN);
-    let (rmin, rmax) = ratios
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
-            (a.min(*r), b.max(*r))
-        });
+    let range = |v: &[f64]| {
+        v.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
+                (a.min(*r), b.max(*r))
+            })
+    };
+    let (rmin, rmax) = range(&ratios);
+    let (tmin, tmax) = range(&theta_ratios);
     let _ = writeln!(
         md,
         "\nWhere we differ: our times are milliseconds where the paper's are seconds — compiled \
@@ -222,7 +249,10 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
          the paper does not say how its planner was implemented. The proposed pipeline costs \
          {rmin:.2}–{rmax:.2}× plain A* (paper: 1.02–1.17×): our A* is the paper's A* with the \
          F_o heuristic, and the proposed method runs genAStar, optRecon, genCorridor and a \
-         second search for W_fin on top of it. Time per cell at 800×400 is {growth:.2}× that at \
+         second search for W_fin on top of it. Theta* costs {tmin:.2}–{tmax:.2}× A* (paper: \
+         1.27–1.76×): on the map with obstacles inflated by 5 m and with the plain distance \
+         heuristic it explores fewer cells than A* (paper_random.ron: 9.3k vs 20.1k), each \
+         with an integer Bresenham line-of-sight check. Time per cell at 800×400 is {growth:.2}× that at \
          400×200, so the cost grows about linearly with the map.\n"
     );
 
