@@ -392,6 +392,11 @@ pub fn prune_in_corridor(path: &[usize], corridor: &Corridor) -> Vec<usize> {
 /// `rspan[y]`); a row's lower envelope only
 /// needs the cells between two seeds of that row, since a cell beyond a seed is farther
 /// than the seed itself. Cost: proportional to the corridor, not to the box.
+///
+/// Distances are clamped at `clamp`, so squared distances (in cells) from
+/// `cap = ⌈clamp/cell⌉²` on all give `clamp`: a column value ≥ cap cannot make a row
+/// minimum below cap and is left out of the row's envelope, and the metres of the
+/// squared distances below cap come from a table of their square roots.
 fn boundary_distance(
     core: &BitRows,
     [span, rspan]: [&[(usize, usize)]; 2],
@@ -436,6 +441,10 @@ fn boundary_distance(
             }
         }
     }
+    let cap = ((clamp / cell).ceil().max(0.0) as u64).pow(2);
+    let metres: Vec<f32> = (0..cap)
+        .map(|k| ((k as f64).sqrt() * cell).min(clamp) as f32)
+        .collect();
     let mut out = vec![0.0f32; n];
     let (mut f, mut d, mut env) = (Vec::new(), Vec::new(), Envelope::default());
     for y in y0..=y1 {
@@ -460,19 +469,15 @@ fn boundary_distance(
             let hi = if b < x1 { b + 1 } else { b };
             f.clear();
             let crow = (y - y0) * bw;
-            f.extend((lo..=hi).map(|k| match col[crow + k - x0] {
-                u32::MAX => FAR,
-                c => c as u64,
+            f.extend((lo..=hi).map(|k| match col[crow + k - x0] as u64 {
+                c if c >= cap => FAR,
+                c => c,
             }));
             d.resize(f.len(), 0);
             transform_1d(&f, &mut d, &mut env);
             for k in a..=b {
-                let dk = d[k - lo];
-                out[row + k] = if dk == FAR {
-                    clamp as f32
-                } else {
-                    ((dk as f64).sqrt() * cell).min(clamp) as f32
-                };
+                let dk = usize::try_from(d[k - lo]).unwrap_or(usize::MAX);
+                out[row + k] = metres.get(dk).copied().unwrap_or(clamp as f32);
             }
         }
     }
