@@ -384,19 +384,15 @@ pub fn prune_in_corridor(path: &[usize], corridor: &Corridor) -> Vec<usize> {
     out
 }
 
-/// Exact Euclidean distance (m) from each non-seed cell of the box `[x0, y0, x1, y1]`
-/// to the nearest seed inside the box (0 on seeds and outside the box). Works run by run:
-/// a column's squared distance is the distance to the nearest seed above or below, and
-/// column x only needs scanning over `span[x]` (its non-seed cells) plus one cell each
-/// side, since every cell beyond is a seed or the box edge (rows likewise over
-/// `rspan[y]`); a row's lower envelope only
-/// needs the cells between two seeds of that row, since a cell beyond a seed is farther
-/// than the seed itself. Cost: proportional to the corridor, not to the box.
-///
-/// Distances are clamped at `clamp`, so squared distances (in cells) from
-/// `cap = ⌈clamp/cell⌉²` on all give `clamp`: a column value ≥ cap cannot make a row
-/// minimum below cap and is left out of the row's envelope, and the metres of the
-/// squared distances below cap come from a table of their square roots.
+/// Exact Euclidean distance (m), clamped at `clamp`, from each non-seed cell of the box
+/// `[x0, y0, x1, y1]` to the nearest seed inside the box (0 on seeds and outside the
+/// box), in two passes. Columns: the squared distance to the nearest seed above or
+/// below, scanning column x only over `span[x]` (its non-seed cells) plus one cell each
+/// side, since every cell beyond is a seed or the box edge. Rows, over `rspan[y]`:
+/// squared distances (in cells) from `cap = ⌈clamp/cell⌉²` on all give `clamp`, so
+/// d(x) = min over |o| < ⌈clamp/cell⌉ of col(x + o) + o², one pass over the row per
+/// offset o (a loop the compiler vectorises); the metres of d below cap come from a
+/// table of square roots. Cost: proportional to the corridor, not to the box.
 fn boundary_distance(
     core: &BitRows,
     [span, rspan]: [&[(usize, usize)]; 2],
@@ -441,45 +437,124 @@ fn boundary_distance(
             }
         }
     }
-    let cap = ((clamp / cell).ceil().max(0.0) as u64).pow(2);
-    let metres: Vec<f32> = (0..cap)
-        .map(|k| ((k as f64).sqrt() * cell).min(clamp) as f32)
-        .collect();
+    let rows = RowPass {
+        col: &col,
+        bbox,
+        rspan,
+        nx,
+        cell,
+        clamp,
+    };
     let mut out = vec![0.0f32; n];
-    let (mut f, mut d, mut env) = (Vec::new(), Vec::new(), Envelope::default());
-    for y in y0..=y1 {
-        let Some(&(lo, hi)) = rspan.get(y).filter(|s| s.0 <= s.1) else {
-            continue;
+    let reach = (clamp / cell).ceil().max(1.0) as usize - 1;
+    if reach <= WINDOW_MAX {
+        rows.windowed(reach, &mut out);
+    } else {
+        rows.envelope(reach, &mut out);
+    }
+    out
+}
+
+/// Up to this reach (cells) F_u's row pass works by windows, beyond it by the lower
+/// envelope: the window's cost grows with the reach, the envelope's does not.
+const WINDOW_MAX: usize = 64;
+
+/// The row pass of [`boundary_distance`]: squared column distances (whole cells, on the
+/// box, `u32::MAX` for none) to metres on the core cells of each row. Squared distances
+/// from cap = (reach + 1)² on all give the clamp (reach + 1 = ⌈clamp/cell⌉).
+struct RowPass<'a> {
+    col: &'a [u32],
+    bbox: [usize; 4],
+    rspan: &'a [(usize, usize)],
+    nx: usize,
+    cell: f64,
+    clamp: f64,
+}
+
+impl RowPass<'_> {
+    /// Metres of a squared distance in cells.
+    fn metres(&self, d: u64) -> f32 {
+        ((d as f64).sqrt() * self.cell).min(self.clamp) as f32
+    }
+
+    /// For each row with core cells, `f(at, len, values)`: the map index `at` and
+    /// length of its core span `lo..=hi` (seeds inside it come out as 0) and its column
+    /// values from lo − pad to hi + pad capped at `cap`. Cells of the row outside the
+    /// span are seeds (0); beyond the box there is no seed (the box is the corridor's
+    /// plus a margin of seeds, or the map edge).
+    fn rows(&self, pad: usize, cap: u32, mut f: impl FnMut(usize, usize, &[u32])) {
+        let [x0, y0, x1, y1] = self.bbox;
+        let bw = x1 + 1 - x0;
+        let outside = |x: Option<usize>| match x {
+            Some(x) if x >= x0 && x <= x1 => 0,
+            _ => cap,
         };
-        let (xa, xb) = (lo.saturating_sub(1).max(x0), (hi + 1).min(x1));
-        let row = y * nx;
-        let mut x = xa;
-        while x <= xb {
-            if seed(x, y) {
-                x += 1;
+        let mut b = Vec::new();
+        for y in y0..=y1 {
+            let Some(&(lo, hi)) = self.rspan.get(y).filter(|s| s.0 <= s.1) else {
                 continue;
-            }
-            let a = x;
-            while x <= xb && !seed(x, y) {
-                x += 1;
-            }
-            let b = x - 1;
-            // Include the seeds that bound the run (value 0) when inside the box.
-            let lo = if a > x0 { a - 1 } else { a };
-            let hi = if b < x1 { b + 1 } else { b };
-            f.clear();
+            };
             let crow = (y - y0) * bw;
-            f.extend((lo..=hi).map(|k| match col[crow + k - x0] as u64 {
+            b.clear();
+            b.extend((0..pad).map(|j| outside((lo + j).checked_sub(pad))));
+            let core = self.col.get(crow + lo - x0..crow + hi + 1 - x0);
+            b.extend(core.unwrap_or_default().iter().map(|&c| c.min(cap)));
+            b.extend((1..=pad).map(|j| outside(Some(hi + j))));
+            f(y * self.nx + lo, hi + 1 - lo, &b);
+        }
+    }
+
+    /// d(x) = min over |o| ≤ reach of col(x + o) + o², one pass over the row per offset
+    /// o (a loop the compiler vectorises, on u16: 2·cap fits for reach ≤ WINDOW_MAX), and
+    /// metres from a table of the square roots below cap.
+    fn windowed(&self, reach: usize, out: &mut [f32]) {
+        let cap = ((reach + 1) * (reach + 1)) as u32;
+        let table: Vec<f32> = (0..cap as u64).map(|k| self.metres(k)).collect();
+        let (mut b, mut d) = (Vec::<u16>::new(), Vec::<u16>::new());
+        self.rows(reach, cap, |at, len, col| {
+            b.clear();
+            b.extend(col.iter().map(|&c| c as u16));
+            d.clear();
+            d.extend_from_slice(b.get(reach..reach + len).unwrap_or_default());
+            for o in 1..=reach {
+                let oo = (o * o) as u16;
+                let left = b.get(reach - o..reach - o + len).unwrap_or_default();
+                let right = b.get(reach + o..reach + o + len).unwrap_or_default();
+                for ((dj, &l), &r) in d.iter_mut().zip(left).zip(right) {
+                    *dj = (*dj).min(l + oo).min(r + oo);
+                }
+            }
+            if let Some(dst) = out.get_mut(at..at + len) {
+                for (o, &dk) in dst.iter_mut().zip(&d) {
+                    *o = table.get(dk as usize).copied().unwrap_or(self.clamp as f32);
+                }
+            }
+        });
+    }
+
+    /// The exact 1D transform of each row (lower envelope of parabolas), leaving out
+    /// the column values at or beyond cap. One cell of padding is enough: a cell beyond
+    /// a seed is farther than the seed.
+    fn envelope(&self, reach: usize, out: &mut [f32]) {
+        let cap = (reach as u64 + 1) * (reach as u64 + 1);
+        let (mut f, mut d, mut env) = (Vec::new(), Vec::new(), Envelope::default());
+        self.rows(1, u32::MAX, |at, len, col| {
+            f.clear();
+            f.extend(col.iter().map(|&c| match c as u64 {
                 c if c >= cap => FAR,
                 c => c,
             }));
             d.resize(f.len(), 0);
             transform_1d(&f, &mut d, &mut env);
-            for k in a..=b {
-                let dk = usize::try_from(d[k - lo]).unwrap_or(usize::MAX);
-                out[row + k] = metres.get(dk).copied().unwrap_or(clamp as f32);
+            if let (Some(dst), Some(dd)) = (out.get_mut(at..at + len), d.get(1..1 + len)) {
+                for (o, &dk) in dst.iter_mut().zip(dd) {
+                    *o = if dk >= cap {
+                        self.clamp as f32
+                    } else {
+                        self.metres(dk)
+                    };
+                }
             }
-        }
+        });
     }
-    out
 }

@@ -216,11 +216,12 @@ fn start_too_close_to_an_obstacle_is_a_typed_error() {
 
 /// A small random world as RON text.
 pub(crate) fn random_world(seed: u64, count: usize, wall: bool) -> World {
-    random_world_of(seed, count, wall, 80.0)
+    random_world_of(seed, count, wall, 80.0, 6)
 }
 
-/// A random 40 m high map of the given width (the goal 2 m from its east edge).
-fn random_world_of(seed: u64, count: usize, wall: bool, width: f64) -> World {
+/// A random 40 m high map of the given width (the goal 2 m from its east edge) with
+/// `layers` corridor layers.
+fn random_world_of(seed: u64, count: usize, wall: bool, width: f64, layers: usize) -> World {
     let boxes = if wall {
         "boxes: [(x: 40.0, y: 20.0, half_x: 1.0, half_y: 21.0)],"
     } else {
@@ -230,7 +231,7 @@ fn random_world_of(seed: u64, count: usize, wall: bool, width: f64) -> World {
         "World(name: \"prop\", map: (size: ({width:.1}, 40.0), cell: 1.0),
           obstacles: (random: Some((seed: {seed}, count: {count}, radius: (0.5, 2.5), keep_clear: 5.0)), {boxes}),
           mission: (start: (2.0, 20.0), goal: ({:.1}, 20.0), altitude: 5.0),
-          planner: (k: 1.5, q: 2.5, r_f: 8.0, d_min: 2.0, explored_ratio: 0.5, window: 3, corridor_layers: 6,
+          planner: (k: 1.5, q: 2.5, r_f: 8.0, d_min: 2.0, explored_ratio: 0.5, window: 3, corridor_layers: {layers},
                     theta_inflation: 2.0, v_max: 3.5, a_max: 1.0, j_max: 0.8, s_max: 0.8, c: 0.9),
           formation: (followers: 5, r_max: 4.0))",
         width - 2.0
@@ -457,8 +458,10 @@ proptest! {
         count in 5usize..60,
         // Widths around one and two 64-cell bitset words.
         width in prop::sample::select(vec![63.0, 64.0, 65.0, 80.0, 127.0, 128.0, 129.0]),
+        // F_u's row pass works by windows up to 64 layers and by the envelope beyond.
+        layers in prop::sample::select(vec![6usize, 6, 6, 70]),
     ) {
-        let pb = Problem::from_world(&random_world_of(seed, count, false, width));
+        let pb = Problem::from_world(&random_world_of(seed, count, false, width, layers));
         if let Ok(out) = Method::Proposed.planner().plan(&pb) {
             let same = corridor_is_the_layer_set(&pb, &out);
             prop_assert!(same.is_ok(), "{:?}", same);
