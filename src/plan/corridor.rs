@@ -390,9 +390,9 @@ pub fn prune_in_corridor(path: &[usize], corridor: &Corridor) -> Vec<usize> {
 /// below, scanning column x only over `span[x]` (its non-seed cells) plus one cell each
 /// side, since every cell beyond is a seed or the box edge. Rows, over `rspan[y]`:
 /// squared distances (in cells) from `cap = ⌈clamp/cell⌉²` on all give `clamp`, so
-/// d(x) = min over |o| < ⌈clamp/cell⌉ of col(x + o) + o², one pass over the row per
-/// offset o (a loop the compiler vectorises); the metres of d below cap come from a
-/// table of square roots. Cost: proportional to the corridor, not to the box.
+/// d(x) = min over |o| < ⌈clamp/cell⌉ of col(x + o) + o² ([`RowPass`]: by windows up to
+/// [`WINDOW_MAX`], by the lower envelope beyond). Cost: proportional to the corridor,
+/// not to the box.
 fn boundary_distance(
     core: &BitRows,
     [span, rspan]: [&[(usize, usize)]; 2],
