@@ -1,4 +1,4 @@
-//! The artificial-potential-field (APF) formation baseline (the paper's [30], which it
+//! The artificial-potential-field (APF) formation baseline (the paper's \[30\], which it
 //! does not define; this is the standard form).
 //!
 //! For follower a with desired slot s_a(t) = T_r + F_r·Rot(ψ)·c_a and slot velocity ṡ_a:

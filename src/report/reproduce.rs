@@ -63,7 +63,7 @@ pub const PAPER_TABLE_II_APF: [[f64; 3]; 3] = [
     [210.0, 348.0, 522.0],
     [211.0, 357.0, 524.0],
 ];
-/// Section IV-B of the paper: GMAE x/y and FSE x/y of the proposed scheme and of [30].
+/// Section IV-B of the paper: GMAE x/y and FSE x/y of the proposed scheme and of \[30\].
 pub const PAPER_IV_B_RGC: [f64; 4] = [0.043, 0.089, 0.054, 0.109];
 pub const PAPER_IV_B_APF: [f64; 4] = [0.070, 0.148, 0.091, 0.188];
 
