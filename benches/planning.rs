@@ -2,16 +2,17 @@
 //! 400×200 … 800×400 m at 1 m cells, beside the paper's seconds.
 //!
 //! Criterion measures each (method, size) on the first map of each size; the summary
-//! table printed at the end follows the paper's protocol: per size, each method's median
-//! over repeated runs on each of five seeded maps, averaged over the maps, with the range
-//! of proposed/A* over the maps and the time per cell to show the growth.
+//! table printed at the end follows the paper's protocol (`table_i_row`, which
+//! `skyguide reproduce` uses too): per size, each method's median over repeated runs on
+//! each of five seeded maps, averaged over the maps, with the range of proposed/A* over
+//! the maps and the time per cell to show the growth.
 
 use criterion::{criterion_group, BenchmarkId, Criterion};
 use skyguide::plan::{Method, Problem};
-use std::time::Instant;
 
 use skyguide::report::reproduce::{
-    table_i_world, PAPER_TABLE_I as PAPER, TABLE_I_MAPS as MAPS, TABLE_I_SIZES as SIZES,
+    table_i_row, table_i_world, PAPER_TABLE_I as PAPER, TABLE_I_MAPS as MAPS,
+    TABLE_I_SIZES as SIZES,
 };
 
 /// Map `map` of the paper_random setting scaled to a map size (same obstacle density).
@@ -35,11 +36,6 @@ fn planning(c: &mut Criterion) {
     g.finish();
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 fn table() {
     println!(
         "\nTable I (ms: per map the median of 15 runs, averaged over {MAPS} maps per size; paper in s on an i5-12th gen)"
@@ -60,41 +56,22 @@ fn table() {
     );
     let mut per_cell = Vec::new();
     for (k, (w, h)) in SIZES.iter().enumerate() {
-        let (mut build, mut mean) = (0.0, [0.0; 3]);
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for map in 0..MAPS {
-            let t0 = Instant::now();
-            let pb = random_map(*w, *h, map);
-            build += t0.elapsed().as_secs_f64() * 1e3 / MAPS as f64;
-            let mut med = [0.0; 3];
-            for (j, m) in Method::ALL.iter().enumerate() {
-                let runs: Vec<f64> = (0..15)
-                    .map(|_| {
-                        let t = Instant::now();
-                        let _ = m.planner().plan(&pb).expect("plan");
-                        t.elapsed().as_secs_f64() * 1e3
-                    })
-                    .collect();
-                med[j] = median(runs);
-                mean[j] += med[j] / MAPS as f64;
-            }
-            lo = lo.min(med[0] / med[1]);
-            hi = hi.max(med[0] / med[1]);
-        }
-        let cells = w * h;
-        let ns = mean[0] * 1e6 / cells;
+        let row = table_i_row(*w, *h, 15).expect("Table I row");
+        let [p, a, t] = row.mean_ms;
+        let (lo, hi) = row.ratio_range;
+        let ns = p * 1e6 / (w * h);
         per_cell.push(ns);
         println!(
             "{:<9} {:>10.3} {:>10.3} {:>10.3} {:>10.3} | {:>8.3} {:>8.3} {:>8.3} | {:>9.2} {:>11} {:>9.1}",
             format!("{w}x{h}"),
-            build,
-            mean[0],
-            mean[1],
-            mean[2],
+            row.build_ms,
+            p,
+            a,
+            t,
             PAPER[k][0],
             PAPER[k][1],
             PAPER[k][2],
-            mean[0] / mean[1],
+            p / a,
             format!("{lo:.2}-{hi:.2}"),
             ns
         );

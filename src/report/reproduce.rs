@@ -109,22 +109,58 @@ fn median(mut v: Vec<f64>) -> f64 {
     v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
-/// Median plan time (ms) of each method on one map over `reps` repetitions, the methods
+/// One map size of Table I, measured as the paper did: each method's median plan time on
+/// each of [`TABLE_I_MAPS`] maps, averaged over the maps.
+#[derive(Debug, Clone, Copy)]
+pub struct TableIRow {
+    /// Mean over the maps of each method's median time (ms), in [`Method::ALL`] order.
+    pub mean_ms: [f64; 3],
+    /// Smallest and largest proposed/A* over the maps.
+    pub ratio_range: (f64, f64),
+    /// Mean over the maps of the cells each method explored.
+    pub explored: [f64; 3],
+    /// Mean time to rasterize a map and compute F_o (ms).
+    pub build_ms: f64,
+}
+
+/// Measure one Table I size with `reps` timed repetitions per map: the methods
 /// interleaved within each repetition after one untimed warm-up round, so that none of
 /// them pays for cold caches and fresh pages alone.
-fn table_i_medians(pb: &Problem, reps: usize) -> Result<[f64; 3], ReproduceError> {
-    let mut times: [Vec<f64>; 3] = Default::default();
-    for rep in 0..=reps {
-        for (k, m) in Method::ALL.iter().enumerate() {
-            let out = m.planner().plan(pb)?;
-            if rep > 0 {
-                if let Some(v) = times.get_mut(k) {
+pub fn table_i_row(w: f64, h: f64, reps: usize) -> Result<TableIRow, ReproduceError> {
+    let maps = TABLE_I_MAPS as f64;
+    let mut row = TableIRow {
+        mean_ms: [0.0; 3],
+        ratio_range: (f64::INFINITY, f64::NEG_INFINITY),
+        explored: [0.0; 3],
+        build_ms: 0.0,
+    };
+    for map in 0..TABLE_I_MAPS {
+        let world = table_i_world(w, h, map)?;
+        let t0 = Instant::now();
+        let pb = Problem::from_world(&world);
+        row.build_ms += t0.elapsed().as_secs_f64() * 1e3 / maps;
+        let mut times: [Vec<f64>; 3] = Default::default();
+        for rep in 0..=reps.max(1) {
+            for (k, m) in Method::ALL.iter().enumerate() {
+                let out = m.planner().plan(&pb)?;
+                if let (true, Some(v), Some(e)) =
+                    (rep > 0, times.get_mut(k), row.explored.get_mut(k))
+                {
                     v.push(out.total_time().as_secs_f64() * 1e3);
+                    if rep == 1 {
+                        *e += out.explored_count as f64 / maps;
+                    }
                 }
             }
         }
+        let ms = times.map(median);
+        for (m, t) in row.mean_ms.iter_mut().zip(ms) {
+            *m += t / maps;
+        }
+        let (lo, hi) = row.ratio_range;
+        row.ratio_range = (lo.min(ms[0] / ms[1]), hi.max(ms[0] / ms[1]));
     }
-    Ok(times.map(median))
+    Ok(row)
 }
 
 /// Steps and step of a Table II scenario: D = 100 s at Δt = 0.02 s.
@@ -202,30 +238,21 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
     );
     let mut ratios = Vec::new();
     let mut theta_ratios = Vec::new();
+    let mut theta_explored = Vec::new();
     let mut per_cell = Vec::new();
     for ((w, h), paper) in TABLE_I_SIZES.iter().zip(PAPER_TABLE_I) {
         bar.set_message(format!("Table I: {w}x{h} m"));
-        // Per method, the median over the repetitions on each map, averaged over the maps.
-        let mut mean = [0.0f64; 3];
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for map in 0..TABLE_I_MAPS {
-            let ms = table_i_medians(&Problem::from_world(&table_i_world(*w, *h, map)?), reps)?;
-            for (m, t) in mean.iter_mut().zip(ms) {
-                *m += t / TABLE_I_MAPS as f64;
-            }
-            lo = lo.min(ms[0] / ms[1]);
-            hi = hi.max(ms[0] / ms[1]);
-        }
-        ratios.push(mean[0] / mean[1]);
-        theta_ratios.push(mean[2] / mean[1]);
-        per_cell.push(mean[0] / (w * h));
+        let row = table_i_row(*w, *h, reps)?;
+        let [p, a, t] = row.mean_ms;
+        let (lo, hi) = row.ratio_range;
+        ratios.push(p / a);
+        theta_ratios.push(t / a);
+        theta_explored.push(row.explored[2] / row.explored[1]);
+        per_cell.push(p / (w * h));
         let _ = writeln!(
             md,
-            "| {w:.0}×{h:.0} | {:.2} | {:.2} | {:.2} | {:.2} ({lo:.2}–{hi:.2}) | {:.3} | {:.3} | {:.3} |",
-            mean[0],
-            mean[1],
-            mean[2],
-            mean[0] / mean[1],
+            "| {w:.0}×{h:.0} | {p:.2} | {a:.2} | {t:.2} | {:.2} ({lo:.2}–{hi:.2}) | {:.3} | {:.3} | {:.3} |",
+            p / a,
             paper[0],
             paper[1],
             paper[2]
@@ -242,6 +269,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
     };
     let (rmin, rmax) = range(&ratios);
     let (tmin, tmax) = range(&theta_ratios);
+    let (emin, emax) = range(&theta_explored);
     let _ = writeln!(
         md,
         "\nWhere we differ: our times are milliseconds where the paper's are seconds — compiled \
@@ -251,8 +279,8 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
          F_o heuristic, and the proposed method runs genAStar, optRecon, genCorridor and a \
          second search for W_fin on top of it. Theta* costs {tmin:.2}–{tmax:.2}× A* (paper: \
          1.27–1.76×): on the map with obstacles inflated by 5 m and with the plain distance \
-         heuristic it explores fewer cells than A* (paper_random.ron: 9.3k vs 20.1k), each \
-         with an integer Bresenham line-of-sight check. Time per cell at 800×400 is {growth:.2}× that at \
+         heuristic it explores {emin:.2}–{emax:.2}× the cells A* explores, each with an \
+         integer Bresenham line-of-sight check. Time per cell at 800×400 is {growth:.2}× that at \
          400×200, so the cost grows about linearly with the map.\n"
     );
 

@@ -7,6 +7,7 @@ use skyguide::plan::{
     bresenham, gen_corridor, path_stats, FieldHeuristic, Method, PlanError, PlanOutput, Problem,
     SearchGrid,
 };
+use skyguide::report::reproduce::{table_i_world, TABLE_I_MAPS};
 use skyguide::world::World;
 use std::path::Path;
 
@@ -465,6 +466,27 @@ proptest! {
         if let Ok(out) = Method::Proposed.planner().plan(&pb) {
             let same = corridor_is_the_layer_set(&pb, &out);
             prop_assert!(same.is_ok(), "{:?}", same);
+        }
+    }
+}
+
+#[test]
+fn table_i_takes_five_different_maps_per_size_and_map_0_is_paper_random() {
+    let occupied = |w: &World| Problem::from_world(w).map.occupied;
+    let maps: Vec<Vec<bool>> = (0..TABLE_I_MAPS)
+        .map(|m| occupied(&table_i_world(400.0, 200.0, m).unwrap()))
+        .collect();
+    assert_eq!(maps.len(), 5);
+    assert!(
+        maps[0] == occupied(&World::load("paper_random.ron").unwrap()),
+        "map 0 of 400x200 is not paper_random.ron"
+    );
+    for i in 0..maps.len() {
+        for j in i + 1..maps.len() {
+            assert!(
+                maps[i] != maps[j],
+                "maps {i} and {j} have the same obstacles"
+            );
         }
     }
 }
