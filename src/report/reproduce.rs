@@ -143,13 +143,13 @@ pub fn table_i_row(w: f64, h: f64, reps: usize) -> Result<TableIRow, ReproduceEr
         for rep in 0..=reps.max(1) {
             for (k, m) in Method::ALL.iter().enumerate() {
                 let out = m.planner().plan(&pb)?;
-                if let (true, Some(v), Some(e)) =
-                    (rep > 0, times.get_mut(k), row.explored.get_mut(k))
-                {
-                    v.push(out.total_time().as_secs_f64() * 1e3);
-                    if rep == 1 {
+                if rep == 0 {
+                    // The untimed warm-up round; the explored cells are the same in every round.
+                    if let Some(e) = row.explored.get_mut(k) {
                         *e += out.explored_count as f64 / maps;
                     }
+                } else if let Some(v) = times.get_mut(k) {
+                    v.push(out.total_time().as_secs_f64() * 1e3);
                 }
             }
         }
