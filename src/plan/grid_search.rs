@@ -2,7 +2,9 @@
 //! Theta* (any-angle A* with line-of-sight parent shortcuts), plus Bresenham lines.
 
 use std::cmp::Ordering;
-use std::collections::BinaryHeap;
+// A 4-ary heap: with 8-byte entries four children share a cache line, and the searches
+// ran 13-15 % faster than on std's binary heap (`cargo bench --bench planning`).
+use dary_heap::QuaternaryHeap;
 
 /// What a search needs: the grid, which cells may be entered, and the field whose
 /// closeness to obstacles the heuristic penalises.
@@ -34,30 +36,34 @@ pub struct SearchResult {
     pub explored_count: usize,
 }
 
-/// An open-list entry. The key orders by f, then by larger g (deeper nodes first): for
-/// non-negative floats the IEEE bit patterns order like the values, so one integer
-/// comparison replaces two float comparisons in the heap.
+/// An open-list entry in one 64-bit key: f's IEEE bits above the cell index. For
+/// non-negative floats the bit patterns order like the values, so one integer comparison
+/// orders by f and breaks ties by the smaller cell index, and an entry is 8 bytes (with
+/// a separate index, or g as a second tie-break, it would be 16: the heap's sift moves
+/// twice the memory, and the searches took 15-20 % longer).
 #[derive(Clone, Copy, PartialEq, Eq)]
 struct Open {
     key: u64,
-    idx: u32,
 }
 
 impl Open {
     #[inline]
-    fn new(f: f32, g: f32, idx: usize) -> Self {
-        let key = ((f.max(0.0).to_bits() as u64) << 32) | (!g.max(0.0).to_bits()) as u64;
+    fn new(f: f32, idx: usize) -> Self {
         Self {
-            key,
-            idx: idx as u32,
+            key: ((f.max(0.0).to_bits() as u64) << 32) | (idx as u32) as u64,
         }
+    }
+
+    #[inline]
+    fn idx(self) -> usize {
+        self.key as u32 as usize
     }
 }
 
 impl Ord for Open {
     #[inline]
     fn cmp(&self, other: &Self) -> Ordering {
-        // BinaryHeap is a max-heap: reverse for a min-heap on the key.
+        // The heap is a max-heap: reverse for a min-heap on the key.
         other.key.cmp(&self.key)
     }
 }
@@ -196,14 +202,14 @@ impl SearchGrid<'_> {
         let mut g = vec![f32::INFINITY; n];
         let mut parent = vec![u32::MAX; n];
         let mut state = vec![UNSEEN; n];
-        let mut heap = BinaryHeap::with_capacity(4096);
+        let mut heap = QuaternaryHeap::with_capacity(4096);
         g[start] = 0.0;
         parent[start] = start as u32;
         state[start] = OPEN;
-        heap.push(Open::new(self.euclid(start, goal) as f32, 0.0, start));
+        heap.push(Open::new(self.euclid(start, goal) as f32, start));
         let mut explored_count = 1usize;
-        while let Some(Open { idx, .. }) = heap.pop() {
-            let cur = idx as usize;
+        while let Some(o) = heap.pop() {
+            let cur = o.idx();
             if state[cur] == CLOSED {
                 continue;
             }
@@ -239,7 +245,7 @@ impl SearchGrid<'_> {
                     }
                     g[nb] = ng;
                     parent[nb] = from as u32;
-                    heap.push(Open::new(ng + self.euclid(nb, goal) as f32, ng, nb));
+                    heap.push(Open::new(ng + self.euclid(nb, goal) as f32, nb));
                 }
             }
         }
@@ -308,7 +314,7 @@ pub(crate) fn astar_on<L: Layout>(
         return None;
     }
     // One record per cell keeps g, h, parent and state in one cache line; h is
-    // computed once per cell, on first use (powf and sqrt dominate otherwise).
+    // computed once per cell, on first use (the penalty power and the square root dominate otherwise).
     let mut node = vec![
         Node {
             g: f32::INFINITY,
@@ -321,26 +327,27 @@ pub(crate) fn astar_on<L: Layout>(
     let (gx, gy) = grid.coords(goal);
     let (gx, gy) = (gx as f64, gy as f64);
     let cell = grid.cell_size();
+    let power = Power::of(h.q);
     let heur = |i: usize| -> f32 {
         let f = h.field.get(i).copied().unwrap_or(0.0) as f64;
         let gap = (h.r_f - f.clamp(0.0, h.r_f)).max(0.0);
         let pen = if h.k == 0.0 || gap == 0.0 {
             0.0
         } else {
-            h.k * gap.powf(h.q)
+            h.k * power.of_gap(gap)
         };
         let (x, y) = grid.coords(i);
         let (dx, dy) = (x as f64 - gx, y as f64 - gy);
         ((dx * dx + dy * dy).sqrt() * cell + pen) as f32
     };
-    let mut heap = BinaryHeap::with_capacity(4096);
+    let mut heap = QuaternaryHeap::with_capacity(4096);
     node[start].g = 0.0;
     node[start].state = OPEN;
     node[start].h = heur(start);
-    heap.push(Open::new(node[start].h, 0.0, start));
+    heap.push(Open::new(node[start].h, start));
     let mut explored_count = 1usize;
-    while let Some(Open { idx, .. }) = heap.pop() {
-        let cur = idx as usize;
+    while let Some(o) = heap.pop() {
+        let cur = o.idx();
         if node[cur].state == CLOSED {
             continue;
         }
@@ -375,11 +382,51 @@ pub(crate) fn astar_on<L: Layout>(
                 }
                 rec.g = ng;
                 rec.parent = cur as u32;
-                heap.push(Open::new(ng + rec.h, ng, nb));
+                heap.push(Open::new(ng + rec.h, nb));
             }
         });
     }
     None
+}
+
+/// x^q for the heuristic's penalty k·(r_F − F)^q, chosen once per search: when 2q is a
+/// whole number up to 32 (the paper's q = 2.5 gives x²·√x) by multiplications and at most
+/// one square root, which is several times cheaper than `powf` and equal to it within
+/// rounding; any other q by `powf`.
+#[derive(Debug, Clone, Copy)]
+enum Power {
+    Halves { whole: i32, half: bool },
+    General(f64),
+}
+
+impl Power {
+    fn of(q: f64) -> Self {
+        let twice = 2.0 * q;
+        if (0.0..=32.0).contains(&twice) && twice == twice.round() {
+            let twice = twice as i32;
+            Power::Halves {
+                whole: twice / 2,
+                half: twice % 2 == 1,
+            }
+        } else {
+            Power::General(q)
+        }
+    }
+
+    #[inline]
+    fn of_gap(self, x: f64) -> f64 {
+        match self {
+            Power::Halves { whole, half } => {
+                let p = x.powi(whole);
+                if half {
+                    p * x.sqrt()
+                } else {
+                    p
+                }
+            }
+            Power::General(q) => x.powf(q),
+        }
+    }
 }
 
 /// Visit the Bresenham cells of the segment a→b (both ends included) in order, stopping
