@@ -485,21 +485,36 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
         let (rgc_low, apf_low) = (below(rgc, &PAPER_IV_B_RGC), below(apf, &PAPER_IV_B_APF));
         let lower = rgc_low + apf_low;
         let rel = |k: usize| 100.0 * (rgc[k] - apf[k]) / apf[k];
+        let tau = world.spec.sensors.filter_tau_s;
+        let margin = if better == 4 {
+            ", by a smaller margin"
+        } else {
+            ""
+        };
+        let (reading, raw) = if tau > 0.0 {
+            (
+                format!("read their positions through the velocity-aided filter (τ = {tau} s)"),
+                "With raw measurements (`sensors.filter_tau_s: 0`) APF is ahead",
+            )
+        } else {
+            (
+                "read the raw measurements p_M".to_string(),
+                "With raw measurements, as here, APF is ahead",
+            )
+        };
         let _ = writeln!(
             md,
             "\nWhere we differ: the paper finds RGC 36–42 % below [30] on all four; here RGC is \
-             below APF on {better} of 4 (GMAE x {:+.0} %, y {:+.0} %, FSE x {:+.0} %, y {:+.0} %). \
-             The paper does not define [30]. Our APF attracts each UAV to its slot around the \
-             exact virtual leader using only its own measurement; RGC acts on distances, so \
-             every follower-to-follower edge mixes two noisy measurements, and RGC's law turns \
-             noise into a systematic distortion (the formation sits about 5 cm outside its \
-             slots, APF under 1 cm, and the open ring spreads). Without noise, or through \
-             the velocity-aided filter, APF is level or slightly ahead once each law is \
-             retuned (ARCHITECTURE.md, \"RGC vs APF under noise\"). Both laws run at their \
-             best gains from a grid search on other seeds, with the slot's reference \
-             acceleration as feed-forward to the flight controllers. Of the paper's eight \
-             numbers, ours are lower in {lower} (RGC {rgc_low} of 4, APF against [30] \
-             {apf_low} of 4).\n",
+             below APF on {better} of 4{margin} (GMAE x {:+.0} %, y {:+.0} %, FSE x {:+.0} %, \
+             y {:+.0} %). The paper does not define [30]. Our APF attracts each UAV to its \
+             slot around the exact virtual leader using only its own measurement (a virtual \
+             structure): linearised, the same filter of each UAV's noise as RGC's (15) except on \
+             the rotation about the leader, which RGC's heading term holds at its own gain. Both \
+             laws {reading} and run at their best gains from a grid search on other seeds, with the slot's reference \
+             acceleration as feed-forward to the flight controllers. {raw}: RGC's law turns the noise into an outward \
+             offset of the formation that grows as the formation shrinks (ARCHITECTURE.md, \
+             \"RGC vs APF under noise\"). Of the paper's eight numbers, ours are lower in \
+             {lower} (RGC {rgc_low} of 4, APF against [30] {apf_low} of 4).\n",
             rel(0),
             rel(1),
             rel(2),

@@ -232,7 +232,8 @@ pub struct SensorSpec {
     /// Variance σ_ε² of the perturbation innovation ε_t.
     pub sigma_eps2: f64,
     pub beta: f64,
-    /// Time constant τ (s) of the velocity-aided position filter; 0 = raw measurements.
+    /// Time constant τ (s) of the velocity-aided position filter the formation laws read
+    /// their positions through (default 3 s); 0 = the laws see raw measurements p_M.
     pub filter_tau_s: f64,
 }
 
@@ -242,7 +243,7 @@ impl Default for SensorSpec {
             sigma_s: 0.2,
             sigma_eps2: 0.1,
             beta: 0.6,
-            filter_tau_s: 0.0,
+            filter_tau_s: 3.0,
         }
     }
 }
@@ -273,8 +274,11 @@ impl Default for SimSpec {
 }
 
 /// Gains of the formation laws used in missions. The defaults are each law's best on
-/// forest.ron, with the acceleration feed-forward on, over seeds 101-102 (a grid over
-/// k_v 0.1-0.8, k_heading 0.5-3 and k_att 0.2-1.5; the reported seed is another).
+/// forest.ron under the paper's noise through the default position filter (τ = 3 s), with
+/// the acceleration feed-forward on, over seeds 101-102 (a grid over k_v 0.3-1.0,
+/// k_heading 0.1-4 and k_att 1.0-4.0; every reported seed is another). For raw
+/// measurements (`sensors.filter_tau_s: 0`) the best were RGC k_v 0.2, k_heading 1.2 and
+/// APF k_att 0.4.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControlSpec {
@@ -293,9 +297,9 @@ pub struct ControlSpec {
 impl Default for ControlSpec {
     fn default() -> Self {
         Self {
-            rgc_k_v: 0.2,
-            rgc_k_heading: 1.2,
-            apf_k_att: 0.4,
+            rgc_k_v: 0.5,
+            rgc_k_heading: 2.0,
+            apf_k_att: 1.5,
             acceleration_feedforward: true,
         }
     }

@@ -5,12 +5,13 @@
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use skyguide::sim::sensors::PositionSensors;
 use skyguide_controllers::apf::{Apf, ApfGains};
 use skyguide_controllers::flight::{
     FlightCommand, FlightController, FlightGains, QuadParams, QuadState, GRAVITY,
 };
 use skyguide_controllers::graph::{default_edges, rigidity_matrix, rigidity_rank, Formation};
-use skyguide_controllers::kinematic::{run, Scenario};
+use skyguide_controllers::kinematic::{run, FormationLaw, Scenario};
 use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
 use skyguide_controllers::ugv::{trilaterate, UgvGains, UgvGuidance};
 use skyguide_controllers::{ControlError, FormationRef, V2};
@@ -528,5 +529,124 @@ fn ugv_backs_up_to_reach_a_target_beside_it() {
         assert!(reversed, "target {target:?}: never backed up");
         // Without backing up it stays where it started (2-3 m off).
         assert!(err < 0.5, "target {target:?}: {err:.2} m off after 30 s");
+    }
+}
+
+/// Mean |slot error| per axis, and mean radial offset from the slot (positive outward),
+/// of the followers holding a formation of size `scale` around a fixed virtual leader
+/// (single integrators at 50 Hz, 200 s, the first 10 s left out), the law fed the sensor
+/// model's noisy positions (σ_s, σ_ε², β = 0.6), averaged over four seeds.
+fn noisy_hold_error(
+    make: &dyn Fn() -> Box<dyn FormationLaw>,
+    f: &Formation,
+    scale: f64,
+    sigma_s: f64,
+    sigma_eps2: f64,
+) -> (f64, f64) {
+    let nf = f.followers();
+    let r = FormationRef {
+        leader: [0.0, 0.0],
+        velocity: [0.0, 0.0],
+        omega: 0.0,
+        heading: 0.0,
+        scale,
+        scale_rate: 0.0,
+    };
+    let slots: Vec<V2> = (1..=nf).map(|i| r.slot(f.slots[i])).collect();
+    let dt = 0.02;
+    let (mut sum, mut count, mut radial) = (0.0, 0usize, 0.0);
+    for seed in 0..4 {
+        let mut law = make();
+        let mut sensors = PositionSensors::new(nf, sigma_s, sigma_eps2, 0.6, seed);
+        let mut p = slots.clone();
+        let (mut m, mut u) = (vec![[0.0; 2]; nf], vec![[0.0; 2]; nf]);
+        for k in 0..10_000 {
+            sensors.measure(&p, &mut m);
+            law.step(&m, &r, &mut u).unwrap();
+            for (pi, ui) in p.iter_mut().zip(&u) {
+                pi[0] += ui[0] * dt;
+                pi[1] += ui[1] * dt;
+            }
+            if k >= 500 {
+                for (pi, s) in p.iter().zip(&slots) {
+                    sum += (pi[0] - s[0]).abs() + (pi[1] - s[1]).abs();
+                    count += 2;
+                    radial += ((pi[0] - s[0]) * s[0] + (pi[1] - s[1]) * s[1]) / s[0].hypot(s[1]);
+                }
+            }
+        }
+    }
+    (sum / count as f64, 2.0 * radial / count as f64)
+}
+
+#[test]
+fn rgc_matches_apf_to_first_order_and_raw_noise_pushes_it_outward() {
+    // The mechanism ARCHITECTURE.md gives for RGC vs APF under noise, isolated from the
+    // physics. Linearised, RGC is −2k_v·Π(e + n) on the shape and k_heading on the
+    // rotation about the leader; APF is −k_att·(e + n) on every mode. Gains as in
+    // missions: k_v 0.2, APF k_att 0.4 = 2k_v; five followers, r_max 8 m.
+    let f = Formation::regular_polygon(5, 8.0).unwrap();
+    let rgc = |k_heading: f64| {
+        let f = f.clone();
+        move || -> Box<dyn FormationLaw> {
+            let gains = RgcGains {
+                k_v: 0.2,
+                k_heading,
+                u_max: 8.0,
+            };
+            Box::new(Rgc::new(f.clone(), gains, RgcForm::Pseudoinverse).unwrap())
+        }
+    };
+    let apf = || -> Box<dyn FormationLaw> {
+        let gains = ApfGains {
+            k_att: 0.4,
+            ..ApfGains::default()
+        };
+        Box::new(Apf::new(f.clone(), gains).unwrap())
+    };
+    // Small noise (σ_s 5 cm, σ_ε 2.5 cm): the linear regime. With k_heading = 2k_v the two
+    // laws are the same filter; with a weak heading term RGC leaves the rotation mode's
+    // noise alone and is better.
+    let small = |make: &dyn Fn() -> Box<dyn FormationLaw>, scale| {
+        noisy_hold_error(make, &f, scale, 0.05, 0.025f64.powi(2)).0
+    };
+    for scale in [0.3, 1.0] {
+        let a = small(&apf, scale);
+        let same = small(&rgc(0.4), scale) / a;
+        let weak = small(&rgc(0.05), scale) / a;
+        assert!(
+            (0.97..1.03).contains(&same),
+            "scale {scale}: RGC/APF {same}"
+        );
+        assert!(weak < 0.98, "scale {scale}: weak-heading RGC/APF {weak}");
+    }
+    // The paper's noise (σ_s 0.2 m, σ_ε² 0.1, β 0.6: 0.44 m per axis): APF's error does not
+    // depend on the formation's size, RGC's grows as it shrinks, at the mission's raw-noise
+    // heading gain (1.2) and a weak one: the noise pushes RGC's followers outward (the net
+    // of squared noisy distances in z and the noisy edges in R⁺), more the smaller the
+    // formation, while APF's stay on their slots.
+    let paper = |make: &dyn Fn() -> Box<dyn FormationLaw>, scale| {
+        noisy_hold_error(make, &f, scale, 0.2, 0.1)
+    };
+    let (a_big, a_small) = (paper(&apf, 1.0), paper(&apf, 0.3));
+    assert!(
+        (a_small.0 / a_big.0 - 1.0).abs() < 0.1,
+        "APF {a_big:?} at scale 1, {a_small:?} at 0.3"
+    );
+    assert!(a_big.1.abs() < 0.015 && a_small.1.abs() < 0.015);
+    for k_heading in [0.05, 1.2] {
+        let (big, shrunk) = (paper(&rgc(k_heading), 1.0), paper(&rgc(k_heading), 0.3));
+        let (rb, rs) = (big.0 / a_big.0, shrunk.0 / a_small.0);
+        assert!(rb < 1.2, "k_heading {k_heading}: RGC/APF {rb} at scale 1");
+        assert!(
+            rs > rb + 0.4,
+            "k_heading {k_heading}: RGC/APF {rb} at scale 1, {rs} at 0.3"
+        );
+        assert!(
+            shrunk.1 > 0.04 && shrunk.1 > 2.5 * big.1 && big.1 > 0.0,
+            "k_heading {k_heading}: RGC's radial offset {:.3} m at scale 1, {:.3} m at 0.3",
+            big.1,
+            shrunk.1
+        );
     }
 }

@@ -111,6 +111,36 @@ fn apf_runs_the_same_mission() {
 }
 
 #[test]
+fn rgc_tracks_better_than_apf_under_the_papers_noise() {
+    // Section IV-B's comparison: the paper's interference (σ_s 0.2 m, σ_ε² 0.1, β 0.6) read
+    // through the default position filter, each law at its default gains, the same world
+    // and seed for both. In 100-run sweeps of the three shipped worlds RGC is ahead on
+    // all four numbers in every run, by 2-5 % (ARCHITECTURE.md, "RGC vs APF under noise").
+    for (name, seed) in [
+        ("narrow_gap.ron", 1),
+        ("narrow_gap.ron", 2),
+        ("forest.ron", 1),
+    ] {
+        let w = World::load(name).unwrap();
+        assert_eq!(
+            (w.spec.sensors.sigma_s, w.spec.sensors.sigma_eps2),
+            (0.2, 0.1)
+        );
+        let [r, a] = [ControllerKind::Rgc, ControllerKind::Apf].map(|c| fly_world(&w, c, seed));
+        for m in [&r, &a] {
+            assert!(m.reached_goal && m.collisions == 0, "{name} {seed}: {m:?}");
+        }
+        let nums = |m: &MissionResult| [m.gmae_x, m.gmae_y, m.fse_x, m.fse_y];
+        for (k, (rv, av)) in nums(&r).into_iter().zip(nums(&a)).enumerate() {
+            assert!(
+                rv < av,
+                "{name} seed {seed}: GMAE x/y, FSE x/y [{k}]: RGC {rv:.4} vs APF {av:.4}"
+            );
+        }
+    }
+}
+
+#[test]
 fn one_seed_gives_the_same_mission_bit_for_bit() {
     let a = fly("narrow_gap.ron", ControllerKind::Rgc, 7);
     let b = fly("narrow_gap.ron", ControllerKind::Rgc, 7);

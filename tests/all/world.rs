@@ -171,6 +171,6 @@ fn the_schema_example_in_the_worlds_readme_is_a_valid_world() {
     let len = text[start..].find("```").expect("its end");
     let w = World::from_str(&text[start..start + len], &readme)
         .unwrap_or_else(|e| panic!("worlds/README.md example: {e}"));
-    assert_eq!(w.spec.sensors.filter_tau_s, 0.0);
+    assert_eq!(w.spec.sensors.filter_tau_s, 3.0);
     assert!(w.spec.montecarlo.is_some());
 }
