@@ -3,7 +3,7 @@
 
 use std::cmp::Ordering;
 // A 4-ary heap: with 8-byte entries four children share a cache line, and the searches
-// ran 13-15 % faster than on std's binary heap (`cargo bench --bench planning`).
+// ran 13-16 % faster than on std's binary heap (on the Table I maps).
 use dary_heap::QuaternaryHeap;
 
 /// What a search needs: the grid, which cells may be entered, and the field whose
@@ -40,7 +40,7 @@ pub struct SearchResult {
 /// non-negative floats the bit patterns order like the values, so one integer comparison
 /// orders by f and breaks ties by the smaller cell index, and an entry is 8 bytes (with
 /// a separate index, or g as a second tie-break, it would be 16: the heap's sift moves
-/// twice the memory, and the searches took 15-20 % longer).
+/// twice the memory, and the searches took 15-17 % longer).
 #[derive(Clone, Copy, PartialEq, Eq)]
 struct Open {
     key: u64,
@@ -314,7 +314,8 @@ pub(crate) fn astar_on<L: Layout>(
         return None;
     }
     // One record per cell keeps g, h, parent and state in one cache line; h is
-    // computed once per cell, on first use (the penalty power and the square root dominate otherwise).
+    // computed once per cell, on first use (the penalty's power and the square root
+    // dominate otherwise).
     let mut node = vec![
         Node {
             g: f32::INFINITY,

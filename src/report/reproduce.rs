@@ -508,13 +508,14 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
              below APF on {better} of 4{margin} (GMAE x {:+.0} %, y {:+.0} %, FSE x {:+.0} %, \
              y {:+.0} %). The paper does not define [30]. Our APF attracts each UAV to its \
              slot around the exact virtual leader using only its own measurement (a virtual \
-             structure): linearised, the same filter of each UAV's noise as RGC's (15) except on \
-             the rotation about the leader, which RGC's heading term holds at its own gain. Both \
-             laws {reading} and run at their best gains from a grid search on other seeds, with the slot's reference \
-             acceleration as feed-forward to the flight controllers. {raw}: RGC's law turns the noise into an outward \
-             offset of the formation that grows as the formation shrinks (ARCHITECTURE.md, \
-             \"RGC vs APF under noise\"). Of the paper's eight numbers, ours are lower in \
-             {lower} (RGC {rgc_low} of 4, APF against [30] {apf_low} of 4).\n",
+             structure): linearised, the same filter of each UAV's noise as RGC's (15) except \
+             on the rotation about the leader, which RGC's heading term holds at its own gain. \
+             Both laws {reading} and run at their best gains from a grid search on other \
+             seeds, with the slot's reference acceleration as feed-forward to the flight \
+             controllers. {raw}: RGC's law turns the noise into an outward offset of the \
+             formation that grows as the formation shrinks (ARCHITECTURE.md, \"RGC vs APF \
+             under noise\"). Of the paper's eight numbers, ours are lower in {lower} (RGC \
+             {rgc_low} of 4, APF against [30] {apf_low} of 4).\n",
             rel(0),
             rel(1),
             rel(2),
