@@ -583,8 +583,9 @@ fn noisy_hold_error(
 fn rgc_matches_apf_to_first_order_and_raw_noise_pushes_it_outward() {
     // The mechanism ARCHITECTURE.md gives for RGC vs APF under noise, isolated from the
     // physics. Linearised, RGC is −2k_v·Π(e + n) on the shape and k_heading on the
-    // rotation about the leader; APF is −k_att·(e + n) on every mode. Gains as in
-    // missions: k_v 0.2, APF k_att 0.4 = 2k_v; five followers, r_max 8 m.
+    // rotation about the leader; APF is −k_att·(e + n) on every mode. Gains: the best
+    // for raw measurements in missions, k_v 0.2 and APF k_att 0.4 = 2k_v; five
+    // followers, r_max 8 m.
     let f = Formation::regular_polygon(5, 8.0).unwrap();
     let rgc = |k_heading: f64| {
         let f = f.clone();
