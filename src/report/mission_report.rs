@@ -232,12 +232,7 @@ fn panels(path: &Path, title: &str, series: &[(&str, Vec<Line>)]) -> Result<(), 
         .flat_map(|(_, s)| s.iter().flat_map(|(_, _, p)| p.iter().map(|q| q.0)))
         .fold(1.0, f64::max);
     for ((name, lines), area) in series.iter().zip(rest.split_evenly((series.len(), 1))) {
-        let (lo, hi) = lines
-            .iter()
-            .flat_map(|(_, _, p)| p.iter().map(|q| q.1))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                (a.min(v), b.max(v))
-            });
+        let (lo, hi) = super::min_max(lines.iter().flat_map(|(_, _, p)| p.iter().map(|q| q.1)));
         let (lo, hi) = if lo.is_finite() && hi > lo {
             (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo))
         } else {

@@ -3,7 +3,7 @@
 //! comparison of the plans and trajectories, and the Section IV-B GMAE/FSE comparison of
 //! RGC and APF — written as a Markdown report beside the paper's numbers, with figures.
 
-use super::{io_err, mission_report, plan_report, ReportError};
+use super::{io_err, min_max, mission_report, plan_report, ReportError};
 use crate::plan::{Method, PlanError, Problem};
 use crate::sim::{ControllerKind, Mission, MissionOptions, SimError};
 use crate::traj::TrajError;
@@ -261,15 +261,9 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
     }
     let growth = per_cell.last().copied().unwrap_or(f64::NAN)
         / per_cell.first().copied().unwrap_or(f64::NAN);
-    let range = |v: &[f64]| {
-        v.iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
-                (a.min(*r), b.max(*r))
-            })
-    };
-    let (rmin, rmax) = range(&ratios);
-    let (tmin, tmax) = range(&theta_ratios);
-    let (emin, emax) = range(&theta_explored);
+    let (rmin, rmax) = min_max(ratios.iter().copied());
+    let (tmin, tmax) = min_max(theta_ratios.iter().copied());
+    let (emin, emax) = min_max(theta_explored.iter().copied());
     let _ = writeln!(
         md,
         "\nWhere we differ: our times are milliseconds where the paper's are seconds — compiled \
@@ -333,14 +327,8 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
         }
     }
     bar.inc(1);
-    let range = |v: &[f64]| {
-        v.iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-                (a.min(*x), b.max(*x))
-            })
-    };
-    let (lo7, hi7) = range(&rgc7_vs_apf7);
-    let (plo, phi) = range(&paper_over_ours);
+    let (lo7, hi7) = min_max(rgc7_vs_apf7.iter().copied());
+    let (plo, phi) = min_max(paper_over_ours.iter().copied());
     let _ = writeln!(
         md,
         "\nWhere we differ: the paper's RGC times are {plo:.0}–{phi:.0}× ours; its \
