@@ -1,5 +1,5 @@
-//! Grid cell sets as row bitsets (64 cells per word): the 8-neighbour dilation and
-//! erosion and the set-bit walk that genCorridor's layer BFS and boundary run on.
+//! Grid cell sets as row bitsets (64 cells per word): the 8-neighbour erosion and the
+//! set-bit walk that genCorridor's boundary runs on, and per-row word spans.
 
 /// A set of cells of an `nx × ny` grid, row by row, `words` 64-bit words per row; bit
 /// `x % 64` of word `x / 64` is cell x. Bits at or beyond `nx` are always clear.
@@ -39,27 +39,6 @@ impl BitRows {
         self.bits.get_mut(y * self.words + w)
     }
 
-    #[inline]
-    pub fn insert(&mut self, x: usize, y: usize) -> bool {
-        if x >= self.nx {
-            return false;
-        }
-        match self.word_mut(y, x / 64) {
-            Some(word) => {
-                let bit = 1u64 << (x % 64);
-                let new = *word & bit == 0;
-                *word |= bit;
-                new
-            }
-            None => false,
-        }
-    }
-
-    #[inline]
-    pub fn contains(&self, x: usize, y: usize) -> bool {
-        x < self.nx && (self.word(y, x / 64) >> (x % 64)) & 1 == 1
-    }
-
     /// Valid-cell mask of word `w` (clears the bits at or beyond `nx`).
     #[inline]
     pub fn valid(&self, w: usize) -> u64 {
@@ -69,19 +48,6 @@ impl BitRows {
         } else {
             (1u64 << left) - 1
         }
-    }
-
-    /// Word `w` of row `y` dilated along the row: bit x is set when cell x − 1, x or
-    /// x + 1 is (0 for rows outside the grid).
-    #[inline]
-    pub fn spread(&self, y: Option<usize>, w: usize) -> u64 {
-        let Some(y) = y.filter(|&y| y < self.ny) else {
-            return 0;
-        };
-        let c = self.word(y, w);
-        let west = w.checked_sub(1).map_or(0, |v| self.word(y, v) >> 63);
-        let east = self.word(y, w + 1) << 63;
-        (c | (c << 1) | west | (c >> 1) | east) & self.valid(w)
     }
 
     /// Word `w` of row `y` eroded along the row, cells beyond the grid counting as set:

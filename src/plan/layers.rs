@@ -1,188 +1,258 @@
 //! The layer BFS of eq. (6) on row bitsets: B_k = the 8-neighbours of B_{k−1} not in
-//! earlier layers and with F_o ≥ d_min, one dilation per layer over the words B_{k−1}
-//! touches.
+//! earlier layers and with F_o ≥ d_min, each layer grown from the words of the one
+//! before alone.
 
 use super::bitrows::{set_bits, widen, BitRows, WordSpans};
 use crate::map::DistanceField;
 
-/// The cells with F_o ≥ d_min as row bitsets, each word packed on first use (the layer
-/// BFS only ever asks for the words around the corridor).
-pub(crate) struct FreeCells<'a> {
+/// One word of a layer: row `y`, word `w` of the row, the layer's cells in it.
+#[derive(Debug, Clone, Copy)]
+struct LayerWord {
+    y: u32,
+    w: u32,
+    bits: u64,
+}
+
+/// The layers B_0 … B_n as the words they set, layer after layer: a few hundred words per
+/// layer, where a layer number per map cell would be a map-sized array written cell by
+/// cell.
+#[derive(Debug, Clone, Default)]
+pub struct LayerWords {
+    nx: usize,
+    entries: Vec<LayerWord>,
+    /// Where each layer's entries start in `entries`.
+    starts: Vec<usize>,
+}
+
+impl LayerWords {
+    /// Layer index of every cell of the map, `u16::MAX` outside R_s.
+    pub fn per_cell(&self, ny: usize) -> Vec<u16> {
+        let mut out = vec![u16::MAX; self.nx * ny];
+        for (k, &start) in self.starts.iter().enumerate() {
+            let end = self
+                .starts
+                .get(k + 1)
+                .copied()
+                .unwrap_or(self.entries.len());
+            for e in self.entries.get(start..end).unwrap_or_default() {
+                let base = e.y as usize * self.nx + e.w as usize * 64;
+                for i in set_bits(e.bits, base) {
+                    if let Some(l) = out.get_mut(i) {
+                        *l = k as u16;
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+/// The layer BFS of eq. (6) on row bitsets, sparse in the layers: B_k is grown from the
+/// words of B_{k−1} alone (each spread along its row into the rows above, at and below,
+/// into an accumulator), then cut by R_s so far and by the free cells. R_s, the free
+/// cells (F_o ≥ d_min) and the accumulator are stored with a zero word either side of
+/// every row and a zero row above and below.
+pub(crate) struct Growth<'a> {
+    ny: usize,
+    words: usize,
+    /// Words per stored row: `words` plus the two padding words.
+    stride: usize,
+    visited: Vec<u64>,
+    /// B_{k−1} spread to its 8-neighbours, on the words listed in `touched`.
+    acc: Vec<u64>,
+    touched: Vec<(usize, usize)>,
+    /// Free cells, each word packed from F_o on first use (`packed`).
+    free: Vec<u64>,
+    packed: Vec<bool>,
     f_o: &'a DistanceField,
     d_min: f32,
-    bits: BitRows,
-    /// Whether each word of `bits` has been packed.
-    packed: Vec<bool>,
-}
-
-impl<'a> FreeCells<'a> {
-    pub fn new(f_o: &'a DistanceField, d_min: f32) -> Self {
-        let bits = BitRows::new(f_o.nx, f_o.ny);
-        let packed = vec![false; bits.bits.len()];
-        Self {
-            f_o,
-            d_min,
-            bits,
-            packed,
-        }
-    }
-
-    /// Word `w` of row `y`.
-    pub fn word(&mut self, y: usize, w: usize) -> u64 {
-        let k = y * self.bits.words + w;
-        match self.packed.get_mut(k) {
-            Some(true) => self.bits.word(y, w),
-            Some(p) => {
-                *p = true;
-                let nx = self.f_o.nx;
-                let x0 = (w * 64).min(nx);
-                let x1 = (x0 + 64).min(nx);
-                let cells = self.f_o.values.get(y * nx + x0..y * nx + x1).unwrap_or(&[]);
-                let word = cells
-                    .iter()
-                    .enumerate()
-                    .fold(0u64, |word, (b, &v)| word | ((v >= self.d_min) as u64) << b);
-                if let Some(slot) = self.bits.word_mut(y, w) {
-                    *slot = word;
-                }
-                word
-            }
-            None => 0,
-        }
-    }
-}
-
-/// The layer BFS of eq. (6) on row bitsets: the current layer, everything reached so far,
-/// and per row the words each may have bits in.
-pub(crate) struct Growth {
-    nx: usize,
-    front: BitRows,
-    next: BitRows,
-    /// R_s so far.
-    pub visited: BitRows,
-    /// B_{k−1} dilated along its rows (scratch of one layer step).
-    spread: BitRows,
-    front_spans: WordSpans,
-    next_spans: WordSpans,
     /// Words of each row that R_s may have bits in (the union over all layers).
     pub seen: WordSpans,
+    /// B_0 … B_k so far.
+    pub layers: LayerWords,
 }
 
-impl Growth {
-    pub fn new(nx: usize, ny: usize) -> Self {
+/// Up to 64 cells of a row as a word: bit b set when `cells[b] ≥ d_min`. The compares
+/// fill a byte per cell (a vector loop); each 8 bytes of 0/1 then become a byte of bits
+/// by one multiplication (the product's top byte collects bit 8i of the input as bit i).
+#[inline]
+fn pack_word(cells: &[f32], d_min: f32) -> u64 {
+    let mut flags = [0u8; 64];
+    for (f, &v) in flags.iter_mut().zip(cells) {
+        *f = (v >= d_min) as u8;
+    }
+    let mut word = 0u64;
+    for (k, chunk) in flags.chunks_exact(8).enumerate() {
+        let mut eight = [0u8; 8];
+        eight.copy_from_slice(chunk);
+        let x = u64::from_le_bytes(eight);
+        word |= (x.wrapping_mul(0x0102_0408_1020_4080) >> 56) << (8 * k);
+    }
+    word
+}
+
+impl<'a> Growth<'a> {
+    pub fn new(f_o: &'a DistanceField, d_min: f32) -> Self {
+        let (nx, ny) = (f_o.nx, f_o.ny);
+        let words = nx.div_ceil(64);
+        let stride = words + 2;
+        let len = stride * (ny + 2);
         Self {
-            nx,
-            front: BitRows::new(nx, ny),
-            next: BitRows::new(nx, ny),
-            visited: BitRows::new(nx, ny),
-            spread: BitRows::new(nx, ny),
-            front_spans: vec![None; ny],
-            next_spans: vec![None; ny],
+            ny,
+            words,
+            stride,
+            visited: vec![0; len],
+            acc: vec![0; len],
+            touched: Vec::new(),
+            free: vec![0; len],
+            packed: vec![false; len],
+            f_o,
+            d_min,
             seen: vec![None; ny],
+            layers: LayerWords {
+                nx,
+                ..LayerWords::default()
+            },
         }
+    }
+
+    /// Index of word `w` of row `y` in the padded arrays.
+    #[inline]
+    fn at(&self, y: usize, w: usize) -> usize {
+        (y + 1) * self.stride + w + 1
     }
 
     /// Put cell (x, y) in B_0.
-    pub fn seed(&mut self, x: usize, y: usize, layer: &mut [u16]) {
-        if y < self.front.ny && self.front.insert(x, y) {
-            self.visited.insert(x, y);
-            if let Some(l) = layer.get_mut(y * self.nx + x) {
-                *l = 0;
-            }
-            for s in [&mut self.front_spans, &mut self.seen] {
-                if let Some(s) = s.get_mut(y) {
-                    widen(s, x / 64);
+    pub fn seed(&mut self, x: usize, y: usize) {
+        if y >= self.ny || x >= self.f_o.nx {
+            return;
+        }
+        let i = self.at(y, x / 64);
+        if let Some(v) = self.visited.get_mut(i) {
+            *v |= 1u64 << (x % 64);
+        }
+        if let Some(s) = self.seen.get_mut(y) {
+            widen(s, x / 64);
+        }
+    }
+
+    /// Record B_0 (once seeding is done: R_s is B_0 so far).
+    pub fn seeded(&mut self) {
+        self.layers.starts.push(self.layers.entries.len());
+        for (y, s) in self.seen.iter().enumerate() {
+            let Some([a, b]) = *s else {
+                continue;
+            };
+            for w in a..=b {
+                let bits = self.visited.get(self.at(y, w)).copied().unwrap_or(0);
+                if bits != 0 {
+                    self.layers.entries.push(LayerWord {
+                        y: y as u32,
+                        w: w as u32,
+                        bits,
+                    });
                 }
             }
         }
     }
 
+    /// Word `w` of row `y` of the free cells (at padded index `i`), packed on first use.
+    #[inline]
+    fn free_word(&mut self, y: usize, w: usize, i: usize) -> u64 {
+        match self.packed.get_mut(i) {
+            Some(true) => return self.free.get(i).copied().unwrap_or(0),
+            Some(p) => *p = true,
+            None => return 0,
+        }
+        let nx = self.f_o.nx;
+        let x0 = (w * 64).min(nx);
+        let cells = self
+            .f_o
+            .values
+            .get(y * nx + x0..y * nx + (x0 + 64).min(nx))
+            .unwrap_or_default();
+        let word = pack_word(cells, self.d_min);
+        if let Some(f) = self.free.get_mut(i) {
+            *f = word;
+        }
+        word
+    }
+
     /// Grow B_k from B_{k−1}; false when B_k is empty.
-    pub fn next_layer(&mut self, free: &mut FreeCells<'_>, k: u16, layer: &mut [u16]) -> bool {
-        let ny = self.front.ny;
-        let last_word = self.front.words.saturating_sub(1);
-        let mut any = false;
-        // B_{k−1} spread along its rows once (into `spread`), over its words widened by
-        // one each side; the rows it occupies.
-        let mut rows: Option<[usize; 2]> = None;
-        for (r, s) in self.front_spans.iter().enumerate() {
-            let Some([a, b]) = *s else {
-                continue;
-            };
-            let (a, b) = (a.saturating_sub(1), (b + 1).min(last_word));
-            for w in a..=b {
-                let v = self.front.spread(Some(r), w);
-                if let Some(slot) = self.spread.word_mut(r, w) {
-                    *slot = v;
+    pub fn next_layer(&mut self) -> bool {
+        let (ny, words, stride) = (self.ny, self.words, self.stride);
+        let from = self.layers.starts.last().copied().unwrap_or(0);
+        let to = self.layers.entries.len();
+        if from == to {
+            return false;
+        }
+        // B_{k−1} spread: each word along its row (bits 0 and 63 spilling into the
+        // words either side), into its own row and the rows above and below.
+        self.touched.clear();
+        for e in self.layers.entries.get(from..to).unwrap_or_default() {
+            let (y, w, b) = (e.y as usize, e.w as usize, e.bits);
+            let parts = [
+                (w.wrapping_sub(1), b << 63),
+                (w, b | (b << 1) | (b >> 1)),
+                (w + 1, b >> 63),
+            ];
+            for r in y.saturating_sub(1)..=(y + 1).min(ny - 1) {
+                for &(pw, bits) in &parts {
+                    if bits == 0 || pw >= words {
+                        continue;
+                    }
+                    let i = (r + 1) * stride + pw + 1;
+                    if let Some(a) = self.acc.get_mut(i) {
+                        if *a == 0 {
+                            self.touched.push((r, pw));
+                        }
+                        *a |= bits;
+                    }
                 }
             }
-            rows = Some(match rows {
-                None => [r, r],
-                Some([lo, _]) => [lo, r],
+        }
+        // B_k: the spread cells not yet in R_s and free.
+        self.layers.starts.push(to);
+        let touched = std::mem::take(&mut self.touched);
+        for &(y, w) in &touched {
+            let i = self.at(y, w);
+            let grown = self.acc.get_mut(i).map_or(0, std::mem::take);
+            let d = grown & !self.visited.get(i).copied().unwrap_or(u64::MAX);
+            if d == 0 {
+                continue;
+            }
+            let d = d & self.free_word(y, w, i);
+            if d == 0 {
+                continue;
+            }
+            if let Some(v) = self.visited.get_mut(i) {
+                *v |= d;
+            }
+            if let Some(s) = self.seen.get_mut(y) {
+                widen(s, w);
+            }
+            self.layers.entries.push(LayerWord {
+                y: y as u32,
+                w: w as u32,
+                bits: d,
             });
         }
-        let Some([r0, r1]) = rows else {
-            return false;
-        };
-        for y in r0.saturating_sub(1)..=(r1 + 1).min(ny - 1) {
-            // The words row y can gain: those of B_{k−1} in rows y − 1 … y + 1, widened
-            // by one each side.
-            let mut span = None;
-            for r in y.saturating_sub(1)..=(y + 1).min(ny - 1) {
-                if let Some(Some([a, b])) = self.front_spans.get(r) {
-                    widen(&mut span, a.saturating_sub(1));
-                    widen(&mut span, (b + 1).min(last_word));
-                }
-            }
-            let Some([w0, w1]) = span else {
-                continue;
-            };
-            for w in w0..=w1 {
-                let grown = y.checked_sub(1).map_or(0, |r| self.spread.word(r, w))
-                    | self.spread.word(y, w)
-                    | self.spread.word(y + 1, w);
-                let mut d = grown & !self.visited.word(y, w);
-                if d == 0 {
-                    continue;
-                }
-                d &= free.word(y, w);
-                if d == 0 {
-                    continue;
-                }
-                any = true;
-                if let Some(v) = self.next.word_mut(y, w) {
-                    *v = d;
-                }
-                if let Some(v) = self.visited.word_mut(y, w) {
-                    *v |= d;
-                }
-                for s in [&mut self.next_spans, &mut self.seen] {
-                    if let Some(s) = s.get_mut(y) {
-                        widen(s, w);
-                    }
-                }
-                for i in set_bits(d, y * self.nx + w * 64) {
-                    if let Some(l) = layer.get_mut(i) {
-                        *l = k;
-                    }
-                }
+        self.touched = touched;
+        self.layers.entries.len() > to
+    }
+
+    /// R_s as row bitsets.
+    pub fn visited(&self) -> BitRows {
+        let mut out = BitRows::new(self.f_o.nx, self.ny);
+        for y in 0..self.ny {
+            let i = self.at(y, 0);
+            if let (Some(dst), Some(src)) = (
+                out.bits.get_mut(y * self.words..(y + 1) * self.words),
+                self.visited.get(i..i + self.words),
+            ) {
+                dst.copy_from_slice(src);
             }
         }
-        // B_{k−1} is done with: clear it where it had bits and make B_k the front.
-        let words = self.front.words;
-        for (y, s) in self.front_spans.iter_mut().enumerate() {
-            if let Some([a, b]) = s.take() {
-                if let Some(ws) = self.front.bits.get_mut(y * words + a..=y * words + b) {
-                    ws.fill(0);
-                }
-                let (a, b) = (a.saturating_sub(1), (b + 1).min(last_word));
-                if let Some(ws) = self.spread.bits.get_mut(y * words + a..=y * words + b) {
-                    ws.fill(0);
-                }
-            }
-        }
-        std::mem::swap(&mut self.front, &mut self.next);
-        std::mem::swap(&mut self.front_spans, &mut self.next_spans);
-        any
+        out
     }
 }

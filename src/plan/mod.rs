@@ -2,13 +2,16 @@
 //! (genAStar → optRecon → genCorridor → W_fin), plain distance-field A*, and Theta*.
 
 mod bitrows;
+mod boundary_field;
 mod corridor;
+mod corridor_grid;
 mod grid_search;
 mod layers;
 mod recon;
 mod stats;
 
-pub use corridor::{gen_corridor, prune_in_corridor, Corridor, CorridorGrid};
+pub use corridor::{gen_corridor, prune_in_corridor, Corridor};
+pub use corridor_grid::CorridorGrid;
 pub use grid_search::{bresenham, supercover, FieldHeuristic, SearchGrid, SearchResult};
 pub use recon::{explored_ratio, opt_recon, turning_points, ReconParams};
 pub use stats::{path_stats, PathStats};
@@ -171,7 +174,7 @@ impl Problem {
             q: self.params.q,
             r_f: c.f_u.clamp as f64,
         };
-        let found = grid_search::astar_on(&grid, ls, lg, h)?;
+        let found = grid_search::astar_on::<_, false>(&grid, ls, lg, h)?;
         Some(
             found
                 .path

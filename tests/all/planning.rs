@@ -4,8 +4,8 @@
 use proptest::prelude::*;
 use skyguide::map::DistanceField;
 use skyguide::plan::{
-    bresenham, gen_corridor, path_stats, FieldHeuristic, Method, PlanError, PlanOutput, Problem,
-    SearchGrid,
+    bresenham, gen_corridor, path_stats, supercover, FieldHeuristic, Method, PlanError, PlanOutput,
+    Problem, SearchGrid,
 };
 use skyguide::report::reproduce::{table_i_world, TABLE_I_MAPS};
 use skyguide::world::World;
@@ -350,7 +350,7 @@ fn corridor_f_u_is_the_exact_distance_to_the_boundary() {
             .zip(&pb.f_o.values)
             .all(|(&m, &f)| !m || f as f64 >= pb.params.d_min));
         assert!(c
-            .layer
+            .layer_map()
             .iter()
             .all(|&l| l == u16::MAX || (l as usize) <= pb.params.corridor_layers));
     }
@@ -397,12 +397,13 @@ fn corridor_is_the_layer_set(pb: &Problem, out: &PlanOutput) -> Result<(), Strin
             }
         }
     }
-    if c.layer != layer {
-        let i = (0..nx * ny).find(|&i| c.layer[i] != layer[i]).unwrap_or(0);
+    let c_layer = c.layer_map();
+    if c_layer != layer {
+        let i = (0..nx * ny).find(|&i| c_layer[i] != layer[i]).unwrap_or(0);
         return Err(format!(
             "layer of cell {:?}: {} vs {} by the plain BFS",
             (i % nx, i / nx),
-            c.layer[i],
+            c_layer[i],
             layer[i]
         ));
     }
@@ -451,6 +452,29 @@ fn corridor_is_the_eq_6_layer_set() {
     holds_on_shipped_worlds(corridor_is_the_layer_set);
 }
 
+/// A row whose corridor cells come in two stretches more than a bitset word (64 cells)
+/// apart is passed to F_u's passes as two runs: Table I's map 2 has such rows (its path
+/// doubles back across them), and its corridor is still the layer set with exact F_u.
+#[test]
+fn corridor_with_far_apart_stretches_in_a_row_is_the_eq_6_layer_set() {
+    let pb = Problem::from_world(&table_i_world(400.0, 200.0, 2).unwrap());
+    let out = Method::Proposed.planner().plan(&pb).unwrap();
+    let c = &out.detail.as_ref().unwrap().corridor;
+    let nx = pb.map.nx;
+    let widest_gap = (0..pb.map.ny)
+        .map(|y| {
+            let cols: Vec<usize> = (0..nx).filter(|&x| c.mask[y * nx + x]).collect();
+            cols.windows(2).map(|w| w[1] - w[0] - 1).max().unwrap_or(0)
+        })
+        .max()
+        .unwrap_or(0);
+    assert!(
+        widest_gap > 64,
+        "widest gap in a corridor row: {widest_gap} cells"
+    );
+    corridor_is_the_layer_set(&pb, &out).unwrap();
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
     #[test]
@@ -487,6 +511,87 @@ fn table_i_takes_five_different_maps_per_size_and_map_0_is_paper_random() {
                 maps[i] != maps[j],
                 "maps {i} and {j} have the same obstacles"
             );
+        }
+    }
+}
+
+/// Whether the segment between the centres of cells a and b meets the closed square of
+/// cell c, exactly: on the doubled grid (centres at odd coordinates, cell c spanning
+/// [2c, 2c + 2]) by clipping the parameter t ∈ [0, 1] against the four sides, the bounds
+/// kept as fractions compared by cross-multiplication.
+fn segment_touches(a: (i64, i64), b: (i64, i64), c: (i64, i64)) -> bool {
+    let (p0, d) = (
+        [2 * a.0 + 1, 2 * a.1 + 1],
+        [2 * (b.0 - a.0), 2 * (b.1 - a.1)],
+    );
+    let (lo, hi) = ([2 * c.0, 2 * c.1], [2 * c.0 + 2, 2 * c.1 + 2]);
+    // t_enter = num/den ≤ t_exit, starting from [0, 1].
+    let (mut enter, mut exit) = ((0i64, 1i64), (1i64, 1i64));
+    for k in 0..2 {
+        if d[k] == 0 {
+            if p0[k] < lo[k] || p0[k] > hi[k] {
+                return false;
+            }
+            continue;
+        }
+        // Where the line crosses lo and hi along axis k, as fractions with den > 0.
+        let mut ts = [(lo[k] - p0[k], d[k]), (hi[k] - p0[k], d[k])];
+        for t in &mut ts {
+            if t.1 < 0 {
+                *t = (-t.0, -t.1);
+            }
+        }
+        let less = |x: (i64, i64), y: (i64, i64)| x.0 * y.1 < y.0 * x.1;
+        let (t_in, t_out) = if less(ts[1], ts[0]) {
+            (ts[1], ts[0])
+        } else {
+            (ts[0], ts[1])
+        };
+        if less(enter, t_in) {
+            enter = t_in;
+        }
+        if less(t_out, exit) {
+            exit = t_out;
+        }
+    }
+    enter.0 * exit.1 <= exit.0 * enter.1
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+    /// The supercover visits exactly the cells whose closed square the segment between
+    /// the two cell centres meets (corner crossings included), each once, each step to an
+    /// 8-neighbour, from a to b.
+    #[test]
+    fn supercover_is_every_cell_the_segment_touches(
+        ax in 0usize..24, ay in 0usize..24, bx in 0usize..24, by in 0usize..24
+    ) {
+        let mut cells = Vec::new();
+        let finished = supercover((ax, ay), (bx, by), |c| {
+            cells.push(c);
+            true
+        });
+        prop_assert!(finished);
+        prop_assert_eq!(cells.first().copied(), Some((ax, ay)));
+        prop_assert_eq!(cells.last().copied(), Some((bx, by)));
+        for w in cells.windows(2) {
+            let step = (w[0].0.abs_diff(w[1].0), w[0].1.abs_diff(w[1].1));
+            prop_assert!(step.0 <= 1 && step.1 <= 1 && step != (0, 0), "step {:?}", w);
+        }
+        let mut seen = cells.clone();
+        seen.sort_unstable();
+        seen.dedup();
+        prop_assert_eq!(seen.len(), cells.len(), "a cell visited twice");
+        let (a, b) = ((ax as i64, ay as i64), (bx as i64, by as i64));
+        for x in ax.min(bx)..=ax.max(bx) {
+            for y in ay.min(by)..=ay.max(by) {
+                let touched = segment_touches(a, b, (x as i64, y as i64));
+                prop_assert_eq!(
+                    seen.binary_search(&(x, y)).is_ok(),
+                    touched,
+                    "cell ({}, {}) on ({}, {}) -> ({}, {})", x, y, ax, ay, bx, by
+                );
+            }
         }
     }
 }
