@@ -105,15 +105,25 @@ struct ColumnSweep<'a> {
 
 impl ColumnSweep<'_> {
     /// Scan the `runs` in order (upward unless `down`: rows in order, or in reverse);
-    /// the second scan takes the minimum with the first and squares.
+    /// the second scan takes the minimum with the first and squares. The first scan
+    /// reads the core bits; it leaves every core cell's distance at 1 or more and every
+    /// seed's at 0, which is how the second tells them apart.
     fn run<'r>(&mut self, runs: impl Iterator<Item = &'r Run>, down: bool) {
         let ny = self.core.ny;
         for &Run { y, lo, hi } in runs {
             let (a, b) = (lo - self.x0, hi + 1 - self.x0);
-            let Some(here) = self.inside.get_mut(a..b) else {
+            let r = (y - self.y0) * self.bw;
+            let (Some(here), Some(col)) = (self.inside.get_mut(a..b), self.col.get(r + a..r + b))
+            else {
                 continue;
             };
-            unpack_span(self.core, y, lo, here);
+            if down {
+                for (h, &c) in here.iter_mut().zip(col) {
+                    *h = 0u32.wrapping_sub((c != 0) as u32);
+                }
+            } else {
+                unpack_span(self.core, y, lo, here);
+            }
             // The row behind the scan (plus one, as `last_core` stores it), and the
             // distance to a seed there: 1, or none beyond the map edge.
             let (behind, fresh) = match down {
@@ -121,7 +131,6 @@ impl ColumnSweep<'_> {
                 true => (y as u32 + 2, if y + 1 < ny { 1 } else { NO_SEED }),
             };
             let me = y as u32 + 1;
-            let r = (y - self.y0) * self.bw;
             let (Some(col), Some(lc), Some(run)) = (
                 self.col.get_mut(r + a..r + b),
                 self.last_core.get_mut(a..b),

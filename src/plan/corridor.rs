@@ -71,7 +71,7 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
             break;
         }
     }
-    let r_s = &grown.visited();
+    let r_s = grown.visited();
     // Zeroed allocation: only the pages the corridor touches are ever written.
     let mut mask = vec![false; n];
     let mut core = BitRows::new(nx, ny);

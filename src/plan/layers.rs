@@ -49,15 +49,12 @@ impl LayerWords {
 
 /// The layer BFS of eq. (6) on row bitsets, sparse in the layers: B_k is grown from the
 /// words of B_{k−1} alone (each spread along its row into the rows above, at and below,
-/// into an accumulator), then cut by R_s so far and by the free cells. R_s, the free
-/// cells (F_o ≥ d_min) and the accumulator are stored with a zero word either side of
-/// every row and a zero row above and below.
+/// into an accumulator), then cut by R_s so far and by the free cells (F_o ≥ d_min).
 pub(crate) struct Growth<'a> {
     ny: usize,
     words: usize,
-    /// Words per stored row: `words` plus the two padding words.
-    stride: usize,
-    visited: Vec<u64>,
+    /// R_s so far.
+    visited: BitRows,
     /// B_{k−1} spread to its 8-neighbours, on the words listed in `touched`.
     acc: Vec<u64>,
     touched: Vec<(usize, usize)>,
@@ -73,8 +70,8 @@ pub(crate) struct Growth<'a> {
 }
 
 /// Up to 64 cells of a row as a word: bit b set when `cells[b] ≥ d_min`. The compares
-/// fill a byte per cell (a vector loop); each 8 bytes of 0/1 then become a byte of bits
-/// by one multiplication (the product's top byte collects bit 8i of the input as bit i).
+/// fill a byte per cell; each 8 bytes of 0/1 then become a byte of bits by one
+/// multiplication (the product's top byte collects bit 8i of the input as bit i).
 #[inline]
 fn pack_word(cells: &[f32], d_min: f32) -> u64 {
     let mut flags = [0u8; 64];
@@ -95,13 +92,11 @@ impl<'a> Growth<'a> {
     pub fn new(f_o: &'a DistanceField, d_min: f32) -> Self {
         let (nx, ny) = (f_o.nx, f_o.ny);
         let words = nx.div_ceil(64);
-        let stride = words + 2;
-        let len = stride * (ny + 2);
+        let len = words * ny;
         Self {
             ny,
             words,
-            stride,
-            visited: vec![0; len],
+            visited: BitRows::new(nx, ny),
             acc: vec![0; len],
             touched: Vec::new(),
             free: vec![0; len],
@@ -116,10 +111,10 @@ impl<'a> Growth<'a> {
         }
     }
 
-    /// Index of word `w` of row `y` in the padded arrays.
+    /// Index of word `w` of row `y`.
     #[inline]
     fn at(&self, y: usize, w: usize) -> usize {
-        (y + 1) * self.stride + w + 1
+        y * self.words + w
     }
 
     /// Put cell (x, y) in B_0.
@@ -127,8 +122,7 @@ impl<'a> Growth<'a> {
         if y >= self.ny || x >= self.f_o.nx {
             return;
         }
-        let i = self.at(y, x / 64);
-        if let Some(v) = self.visited.get_mut(i) {
+        if let Some(v) = self.visited.word_mut(y, x / 64) {
             *v |= 1u64 << (x % 64);
         }
         if let Some(s) = self.seen.get_mut(y) {
@@ -144,7 +138,7 @@ impl<'a> Growth<'a> {
                 continue;
             };
             for w in a..=b {
-                let bits = self.visited.get(self.at(y, w)).copied().unwrap_or(0);
+                let bits = self.visited.word(y, w);
                 if bits != 0 {
                     self.layers.entries.push(LayerWord {
                         y: y as u32,
@@ -156,7 +150,7 @@ impl<'a> Growth<'a> {
         }
     }
 
-    /// Word `w` of row `y` of the free cells (at padded index `i`), packed on first use.
+    /// Word `w` of row `y` of the free cells (at index `i`), packed on first use.
     #[inline]
     fn free_word(&mut self, y: usize, w: usize, i: usize) -> u64 {
         match self.packed.get_mut(i) {
@@ -180,7 +174,7 @@ impl<'a> Growth<'a> {
 
     /// Grow B_k from B_{k−1}; false when B_k is empty.
     pub fn next_layer(&mut self) -> bool {
-        let (ny, words, stride) = (self.ny, self.words, self.stride);
+        let (ny, words) = (self.ny, self.words);
         let from = self.layers.starts.last().copied().unwrap_or(0);
         let to = self.layers.entries.len();
         if from == to {
@@ -201,8 +195,7 @@ impl<'a> Growth<'a> {
                     if bits == 0 || pw >= words {
                         continue;
                     }
-                    let i = (r + 1) * stride + pw + 1;
-                    if let Some(a) = self.acc.get_mut(i) {
+                    if let Some(a) = self.acc.get_mut(r * words + pw) {
                         if *a == 0 {
                             self.touched.push((r, pw));
                         }
@@ -217,7 +210,7 @@ impl<'a> Growth<'a> {
         for &(y, w) in &touched {
             let i = self.at(y, w);
             let grown = self.acc.get_mut(i).map_or(0, std::mem::take);
-            let d = grown & !self.visited.get(i).copied().unwrap_or(u64::MAX);
+            let d = grown & !self.visited.word(y, w);
             if d == 0 {
                 continue;
             }
@@ -225,7 +218,7 @@ impl<'a> Growth<'a> {
             if d == 0 {
                 continue;
             }
-            if let Some(v) = self.visited.get_mut(i) {
+            if let Some(v) = self.visited.word_mut(y, w) {
                 *v |= d;
             }
             if let Some(s) = self.seen.get_mut(y) {
@@ -242,17 +235,7 @@ impl<'a> Growth<'a> {
     }
 
     /// R_s as row bitsets.
-    pub fn visited(&self) -> BitRows {
-        let mut out = BitRows::new(self.f_o.nx, self.ny);
-        for y in 0..self.ny {
-            let i = self.at(y, 0);
-            if let (Some(dst), Some(src)) = (
-                out.bits.get_mut(y * self.words..(y + 1) * self.words),
-                self.visited.get(i..i + self.words),
-            ) {
-                dst.copy_from_slice(src);
-            }
-        }
-        out
+    pub fn visited(&self) -> &BitRows {
+        &self.visited
     }
 }
