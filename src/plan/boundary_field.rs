@@ -196,7 +196,7 @@ fn masks_of(v: u32) -> [u32; 32] {
 const WINDOW_MAX: usize = 64;
 
 /// The row pass of [`boundary_distance`]: squared column distances (whole cells, on the
-/// box, `u32::MAX` for none) to metres on the core cells of each row. Squared distances
+/// box, [`NO_SEED`]² for none) to metres on the core cells of each run. Squared distances
 /// from cap = (reach + 1)² on all give the clamp (reach + 1 = ⌈clamp/cell⌉).
 struct RowPass<'a> {
     col: &'a [u32],

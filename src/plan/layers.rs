@@ -51,8 +51,6 @@ impl LayerWords {
 /// words of B_{k−1} alone (each spread along its row into the rows above, at and below,
 /// into an accumulator), then cut by R_s so far and by the free cells (F_o ≥ d_min).
 pub(crate) struct Growth<'a> {
-    ny: usize,
-    words: usize,
     /// R_s so far.
     visited: BitRows,
     /// B_{k−1} spread to its 8-neighbours, on the words listed in `touched`.
@@ -91,12 +89,10 @@ fn pack_word(cells: &[f32], d_min: f32) -> u64 {
 impl<'a> Growth<'a> {
     pub fn new(f_o: &'a DistanceField, d_min: f32) -> Self {
         let (nx, ny) = (f_o.nx, f_o.ny);
-        let words = nx.div_ceil(64);
-        let len = words * ny;
+        let visited = BitRows::new(nx, ny);
+        let len = visited.bits.len();
         Self {
-            ny,
-            words,
-            visited: BitRows::new(nx, ny),
+            visited,
             acc: vec![0; len],
             touched: Vec::new(),
             free: vec![0; len],
@@ -111,15 +107,9 @@ impl<'a> Growth<'a> {
         }
     }
 
-    /// Index of word `w` of row `y`.
-    #[inline]
-    fn at(&self, y: usize, w: usize) -> usize {
-        y * self.words + w
-    }
-
     /// Put cell (x, y) in B_0.
     pub fn seed(&mut self, x: usize, y: usize) {
-        if y >= self.ny || x >= self.f_o.nx {
+        if y >= self.visited.ny || x >= self.f_o.nx {
             return;
         }
         if let Some(v) = self.visited.word_mut(y, x / 64) {
@@ -150,9 +140,10 @@ impl<'a> Growth<'a> {
         }
     }
 
-    /// Word `w` of row `y` of the free cells (at index `i`), packed on first use.
+    /// Word `w` of row `y` of the free cells, packed on first use.
     #[inline]
-    fn free_word(&mut self, y: usize, w: usize, i: usize) -> u64 {
+    fn free_word(&mut self, y: usize, w: usize) -> u64 {
+        let i = y * self.visited.words + w;
         match self.packed.get_mut(i) {
             Some(true) => return self.free.get(i).copied().unwrap_or(0),
             Some(p) => *p = true,
@@ -174,7 +165,7 @@ impl<'a> Growth<'a> {
 
     /// Grow B_k from B_{k−1}; false when B_k is empty.
     pub fn next_layer(&mut self) -> bool {
-        let (ny, words) = (self.ny, self.words);
+        let (ny, words) = (self.visited.ny, self.visited.words);
         let from = self.layers.starts.last().copied().unwrap_or(0);
         let to = self.layers.entries.len();
         if from == to {
@@ -208,13 +199,12 @@ impl<'a> Growth<'a> {
         self.layers.starts.push(to);
         let touched = std::mem::take(&mut self.touched);
         for &(y, w) in &touched {
-            let i = self.at(y, w);
-            let grown = self.acc.get_mut(i).map_or(0, std::mem::take);
+            let grown = self.acc.get_mut(y * words + w).map_or(0, std::mem::take);
             let d = grown & !self.visited.word(y, w);
             if d == 0 {
                 continue;
             }
-            let d = d & self.free_word(y, w, i);
+            let d = d & self.free_word(y, w);
             if d == 0 {
                 continue;
             }
