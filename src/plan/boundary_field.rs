@@ -179,8 +179,8 @@ fn unpack_span(set: &BitRows, y: usize, lo: usize, out: &mut [u32]) {
     }
 }
 
-/// Bit k of `v` as all-ones or zero in lane k (a fixed loop the compiler vectorises: an
-/// AND with the lanes' bits and a compare).
+/// Bit k of `v` as all-ones or zero in lane k (a fixed-length loop with no branch on
+/// the data).
 #[inline]
 fn masks_of(v: u32) -> [u32; 32] {
     let mut out = [0u32; 32];
