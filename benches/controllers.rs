@@ -3,14 +3,15 @@
 //! the paper's milliseconds.
 
 use criterion::{criterion_group, BenchmarkId, Criterion};
-use skyguide::report::reproduce::{
+use skyguide::experiments::table_ii::{
     table_ii_controller_ms, table_ii_start, PAPER_TABLE_II_APF as PAPER_APF,
     PAPER_TABLE_II_RGC as PAPER_RGC, TABLE_II_DT as DT, TABLE_II_STEPS as STEPS,
 };
 use skyguide_controllers::apf::{Apf, ApfGains};
 use skyguide_controllers::graph::Formation;
-use skyguide_controllers::kinematic::{run, FormationLaw, Scenario, Trace};
+use skyguide_controllers::kinematic::{run, Scenario, Trace};
 use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
+use skyguide_controllers::FormationLaw;
 
 /// The whole Table II scenario with `law` from the fixed chaotic start.
 fn fly<L: FormationLaw>(law: &mut L, f: &Formation, sc: Scenario) -> Trace {

@@ -3,8 +3,8 @@
 //! whole optWP + genFormation of the proposed method on forest.ron.
 
 use criterion::{criterion_group, BenchmarkId, Criterion};
-use skyguide::plan::{Method, Problem};
-use skyguide::traj::{allocate_times, fit_method, solve, Limits, PointConstraint, SolveInput};
+use skyguide::pipeline::{MissionSetup, SetupOptions};
+use skyguide::traj::{allocate_times, fit_proposed, solve, Limits, PointConstraint, SolveInput};
 use skyguide::world::World;
 use std::time::Instant;
 
@@ -135,18 +135,26 @@ fn table() {
         );
     }
     let world = World::load("forest.ron").expect("forest.ron");
-    let pb = Problem::from_world(&world);
-    let plan = Method::Proposed.planner().plan(&pb).expect("plan");
+    let s = MissionSetup::from_world(&world, &SetupOptions::default()).expect("plan and fit");
+    let fit_again = || {
+        fit_proposed(
+            &s.problem,
+            &s.world,
+            &s.output().waypoints,
+            &s.detail().corridor,
+        )
+        .expect("fit")
+    };
     let t = median(
         (0..11)
             .map(|_| {
                 let t = Instant::now();
-                let _ = fit_method(&pb, &world, &plan).expect("fit");
+                std::hint::black_box(fit_again());
                 t.elapsed().as_secs_f64() * 1e3
             })
             .collect(),
     );
-    let fit = fit_method(&pb, &world, &plan).expect("fit");
+    let fit = fit_again();
     println!(
         "forest.ron proposed optWP + genFormation: {t:.2} ms ({} pieces, {} corridor rounds, {} constrained pieces)",
         fit.stats.pieces, fit.fit.rounds, fit.fit.constrained_pieces

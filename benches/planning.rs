@@ -10,7 +10,7 @@
 use criterion::{criterion_group, BenchmarkId, Criterion};
 use skyguide::plan::{Method, Problem};
 
-use skyguide::report::reproduce::{
+use skyguide::experiments::table_i::{
     table_i_row, table_i_world, PAPER_TABLE_I as PAPER, TABLE_I_MAPS as MAPS,
     TABLE_I_SIZES as SIZES,
 };

@@ -3,29 +3,18 @@
 //! colliders, measured in the same run; and the whole forest mission's real-time factor.
 
 use criterion::{criterion_group, Criterion};
-use skyguide::plan::{Method, Problem};
-use skyguide::sim::{physics, ControllerKind, Mission, MissionOptions};
+use skyguide::pipeline::{MissionSetup, SetupOptions};
+use skyguide::sim::{physics, Mission, MissionOptions, Stage};
 use skyguide::world::World;
 use std::time::Instant;
 
-fn setup() -> (World, Mission) {
+fn setup() -> MissionSetup {
     let w = World::load("forest.ron").expect("forest.ron");
-    let pb = Problem::from_world(&w);
-    let plan = Method::Proposed.planner().plan(&pb).expect("plan");
-    let tr = skyguide::traj::fit_method(&pb, &w, &plan).expect("fit");
-    let m = Mission::new(
-        &w,
-        tr.fit.traj.clone(),
-        tr.formation.clone().expect("F_r"),
-        MissionOptions {
-            controller: ControllerKind::Rgc,
-            seed: 1,
-            keep_samples: false,
-            disturbed: false,
-        },
-    )
-    .expect("mission");
-    (w, m)
+    MissionSetup::from_world(&w, &SetupOptions::default()).expect("plan and fit")
+}
+
+fn mission(s: &MissionSetup) -> Mission {
+    Mission::new(s, &MissionOptions::new("rgc", 1)).expect("mission")
 }
 
 fn bare(w: &World) -> rapier3d::prelude::PhysicsWorld {
@@ -43,56 +32,62 @@ fn bare(w: &World) -> rapier3d::prelude::PhysicsWorld {
     pw
 }
 
-fn bench(c: &mut Criterion) {
-    let (w, mut m) = setup();
-    // Past acquisition, into the flight.
+/// Past acquisition, into the flight.
+fn into_flight(m: &mut Mission) {
     for _ in 0..6000 {
-        let _ = m.step();
+        if m.step().is_err() {
+            break;
+        }
     }
+}
+
+fn bench(c: &mut Criterion) {
+    let s = setup();
+    let mut m = mission(&s);
+    into_flight(&mut m);
     c.bench_function("sim/mission_step_forest", |b| b.iter(|| m.step()));
-    let mut pw = bare(&w);
+    let mut pw = bare(&s.world);
     c.bench_function("sim/bare_rapier_step_forest", |b| b.iter(|| pw.step()));
 }
 
 fn table() {
-    let (w, mut m) = setup();
+    let s = setup();
+    let mut m = mission(&s);
     let n = 20_000;
-    for _ in 0..6000 {
-        let _ = m.step();
-    }
+    into_flight(&mut m);
     let t = Instant::now();
     for _ in 0..n {
-        let _ = m.step();
+        let _stopped = m.step();
     }
     let step = t.elapsed().as_secs_f64() / n as f64;
-    let mut pw = bare(&w);
+    let mut pw = bare(&s.world);
     let t = Instant::now();
     for _ in 0..n {
         pw.step();
     }
     let bare_step = t.elapsed().as_secs_f64() / n as f64;
-    let (_, mut whole) = setup();
-    let r = whole.run();
+    let r = mission(&s).run();
     // The same mission with a rerun recording at the world's log rate.
-    let (w2, mut logged) = setup();
-    let pb = Problem::from_world(&w2);
-    let plan = Method::Proposed.planner().plan(&pb).expect("plan");
-    let tr = skyguide::traj::fit_method(&pb, &w2, &plan).expect("fit");
     let path = std::env::temp_dir().join("skyguide-bench.rrd");
-    let rec = skyguide::log::Recorder::create(&path, &w2, &pb, &plan, &tr.fit.traj, &tr.fit.nodes)
-        .expect("recorder");
-    logged.set_log(Box::new(rec));
+    let rec = skyguide::log::Recorder::create(&path, &s).expect("recorder");
+    let opts = MissionOptions::new("rgc", 1);
+    let mut logged = Mission::builder(&s, &opts)
+        .add(Stage::Log, rec)
+        .build()
+        .expect("mission");
     let t = Instant::now();
     let rl = logged.run();
-    drop(logged.take_log());
+    logged.finish().expect("recording");
     let with_log = t.elapsed().as_secs_f64();
     let without = r.mission_time_s / r.real_time_factor;
     let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
-    let _ = std::fs::remove_file(&path);
+    if let Err(e) = std::fs::remove_file(&path) {
+        eprintln!("{}: {e}", path.display());
+    }
     println!(
         "\nsimulation speed (forest.ron, 500 Hz, {} UAVs + UGV, {} static colliders)",
-        w.formation.followers(),
-        w.obstacles.len()
+        s.world.formation.followers(),
+        s.world.obstacles.len()
     );
     println!("  mission step      {:.2} us", step * 1e6);
     println!(
@@ -106,7 +101,7 @@ fn table() {
     );
     println!(
         "  with a rerun recording at {} Hz: {:.2} s wall vs {:.2} s without: logging costs {:.0} % of the simulation ({} MB, reached goal: {})",
-        w.spec.sim.log_hz,
+        s.world.spec.sim.log_hz,
         with_log,
         without,
         100.0 * (with_log - without) / without,

@@ -4,10 +4,12 @@
 //! fields) → [`plan`] (safe-corridor planner and baselines) → trajectory → formation
 //! plan → control → physics → metrics → recording.
 
+pub mod experiments;
 pub mod log;
 pub mod map;
 pub mod metrics;
 pub mod montecarlo;
+pub mod pipeline;
 pub mod plan;
 pub mod report;
 pub mod sim;

@@ -12,7 +12,7 @@
 //! the slot velocity as feed-forward. The leader (node 0) is virtual and repels nobody.
 
 use crate::graph::Formation;
-use crate::{clamp_norm, norm, sub, ControlError, FormationRef, V2};
+use crate::{clamp_norm, norm, sub, ControlError, FormationLaw, FormationRef, V2};
 
 /// APF gains (defaults used in every comparison).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -133,5 +133,21 @@ impl Apf {
             }
         }
         Ok(())
+    }
+}
+
+impl FormationLaw for Apf {
+    /// Without obstacle senses (the kinematic runs); the simulator's adapter adds them.
+    fn name(&self) -> &str {
+        "apf"
+    }
+
+    fn step(
+        &mut self,
+        followers: &[V2],
+        r: &FormationRef,
+        out: &mut [V2],
+    ) -> Result<(), ControlError> {
+        self.control(followers, r, &[], out)
     }
 }

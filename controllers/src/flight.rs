@@ -167,6 +167,18 @@ pub struct QuadState {
     pub body_rates: Vector3<f64>,
 }
 
+impl Default for QuadState {
+    /// At rest at the origin, level.
+    fn default() -> Self {
+        Self {
+            position: Vector3::zeros(),
+            velocity: Vector3::zeros(),
+            attitude: UnitQuaternion::identity(),
+            body_rates: Vector3::zeros(),
+        }
+    }
+}
+
 /// What to fly: horizontal velocity (with optional feed-forward acceleration), altitude,
 /// yaw.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -1,48 +1,7 @@
 //! Kinematic runner: single-integrator agents ṗ_a = u_a, the "ideal" numerical
 //! validation of Section IV-B, used by tests and the Table II bench.
 
-use crate::apf::Apf;
-use crate::rgc::Rgc;
-use crate::{ControlError, FormationRef, V2};
-
-/// A formation law the runner can drive.
-pub trait FormationLaw {
-    fn name(&self) -> &'static str;
-    fn step(
-        &mut self,
-        followers: &[V2],
-        r: &FormationRef,
-        out: &mut [V2],
-    ) -> Result<(), ControlError>;
-}
-
-impl FormationLaw for Rgc {
-    fn name(&self) -> &'static str {
-        "rgc"
-    }
-    fn step(
-        &mut self,
-        followers: &[V2],
-        r: &FormationRef,
-        out: &mut [V2],
-    ) -> Result<(), ControlError> {
-        self.control(followers, r, out)
-    }
-}
-
-impl FormationLaw for Apf {
-    fn name(&self) -> &'static str {
-        "apf"
-    }
-    fn step(
-        &mut self,
-        followers: &[V2],
-        r: &FormationRef,
-        out: &mut [V2],
-    ) -> Result<(), ControlError> {
-        self.control(followers, r, &[], out)
-    }
-}
+use crate::{ControlError, FormationLaw, FormationRef, V2};
 
 /// The paper's Table II scenarios (leader at the origin at t = 0).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

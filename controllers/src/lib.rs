@@ -9,6 +9,8 @@
 //! - [`ugv`]: UGV guidance from distances to the UAVs (least squares + PID);
 //! - [`kinematic`]: single-integrator runner (the paper's "ideal" validation).
 //!
+//! Every formation law implements [`FormationLaw`].
+//!
 //! Positions are horizontal 2D vectors `[x, y]` in metres unless stated otherwise.
 
 pub mod apf;
@@ -17,6 +19,22 @@ pub mod graph;
 pub mod kinematic;
 pub mod rgc;
 pub mod ugv;
+
+/// A formation law: velocity commands for the followers from their positions and the
+/// reference. Every law of the scheme (RGC (15)/(20), the APF baselines) implements it;
+/// the simulator picks one by name from a registry and never knows which it flies.
+pub trait FormationLaw {
+    /// The name the law is registered under (`rgc`, `apf`, ...).
+    fn name(&self) -> &str;
+    /// Commands for the followers: `followers[i]` is the position of formation node i + 1
+    /// as the law may read it (measured), `out[i]` receives its velocity command.
+    fn step(
+        &mut self,
+        followers: &[V2],
+        r: &FormationRef,
+        out: &mut [V2],
+    ) -> Result<(), ControlError>;
+}
 
 /// What the formation should do now: the virtual leader's state on T_r(t) and the
 /// formation plan F_r(t).

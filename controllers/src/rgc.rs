@@ -7,8 +7,13 @@
 //! T_r(t) exactly, so R·v = −k_v z + d_v and V̇ = −4k_v V (17): V(t) = V(0)·e^{−4k_v t}.
 //!
 //! Per-agent form, eq. (20) read as the gradient law each agent computes from its own
-//! edges: u_a = Σ_b p̄_ab(−k_v z_ab + d_ab ḋ_ab) + v_da, i.e. Rᵀ in place of R⁺ (k_v then
-//! has units 1/(m²·s)).
+//! edges: u_a = −k_v Σ_b p̄_ab z_ab + v_da + (Ḟ_r/F_r)(p_a − p_L), i.e. Rᵀ in place of R⁺
+//! on the distance errors (k_v then has units 1/(m²·s)). The size rate enters as the
+//! dilation about the leader, part of the formation's similarity motion that v_da of
+//! (16) describes: at the formation R·(Ḟ_r/F_r)(p − p_L) = d ḋ exactly, as R⁺·d_v gives
+//! in (15). (20) as printed adds Σ_b p̄_ab·d_ab ḋ_ab instead, which is R Rᵀ (eigenvalues
+//! of order |p̄|²·degree) times too large: with an 8 m formation shrinking at the plan's
+//! rate it drove two UAVs into each other on narrow_gap.ron.
 //!
 //! Distances fix neither rotation nor reflection. An optional weak heading term adds a
 //! rotation about the leader, ω_h = −k_heading·θ, θ the least-squares angle between the
@@ -21,7 +26,9 @@
 //! mean radial error 0.065 m vs 0.054 m, GMAE 2 % higher).
 
 use crate::graph::Formation;
-use crate::{clamp_norm, dot, rotate, rotate_sc, sub, ControlError, FormationRef, V2};
+use crate::{
+    clamp_norm, dot, rotate, rotate_sc, sub, ControlError, FormationLaw, FormationRef, V2,
+};
 
 /// Which form of the law to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -201,6 +208,14 @@ impl Rgc {
         self.pos[0] = r.leader;
         self.pos[1..].copy_from_slice(followers);
         let g = self.gains;
+        // (15) carries the size rate in d_v = [d_ab ḋ_ab]; (20) as the dilation below.
+        let distributed = self.form == RgcForm::Distributed;
+        let dilation_term = if distributed { 0.0 } else { 1.0 };
+        let dilation = if distributed && r.scale > 0.0 {
+            r.scale_rate / r.scale
+        } else {
+            0.0
+        };
         // Edge vectors, with a collapsed edge given its desired direction (tiny length)
         // so the law can separate agents that start on top of each other.
         for (e, &(a, b)) in self.formation.edges.iter().enumerate() {
@@ -216,7 +231,7 @@ impl Rgc {
             self.pbar[e] = d;
             let de = self.d_star[e] * r.scale;
             let z = dot(d, d) - de * de;
-            self.rhs[e] = -g.k_v * z + de * self.d_star[e] * r.scale_rate;
+            self.rhs[e] = -g.k_v * z + dilation_term * de * self.d_star[e] * r.scale_rate;
         }
         // Rigid-motion velocity (16) about the measured positions; the heading term turns
         // the desired offsets F_r·Rot(ψ)·c_a instead (see the module doc).
@@ -233,8 +248,8 @@ impl Rgc {
             let rot = rotate_sc(c, heading);
             let want = [r.scale * rot[0], r.scale * rot[1]];
             *o = [
-                r.velocity[0] - r.omega * rel[1] - omega_h * want[1],
-                r.velocity[1] + r.omega * rel[0] + omega_h * want[0],
+                r.velocity[0] - r.omega * rel[1] - omega_h * want[1] + dilation * rel[0],
+                r.velocity[1] + r.omega * rel[0] + omega_h * want[0] + dilation * rel[1],
             ];
         }
         let solved = self.form == RgcForm::Pseudoinverse && self.solve_sequential(out);
@@ -407,6 +422,25 @@ impl Rgc {
             }
             y[i] = s;
         }
+    }
+}
+
+impl FormationLaw for Rgc {
+    /// `rgc` for eq. (15), `rgc_distributed` for eq. (20).
+    fn name(&self) -> &str {
+        match self.form {
+            RgcForm::Pseudoinverse => "rgc",
+            RgcForm::Distributed => "rgc_distributed",
+        }
+    }
+
+    fn step(
+        &mut self,
+        followers: &[V2],
+        r: &FormationRef,
+        out: &mut [V2],
+    ) -> Result<(), ControlError> {
+        self.control(followers, r, out)
     }
 }
 

@@ -2,18 +2,19 @@
 //! planning stage, fitting nodes, T_r) and, at the log rate, every UAV's pose and body,
 //! the formation polygon and its ground projection, the UGV, desired slots, noisy
 //! measurements, and scalar series (per-UAV errors, formation sizes, UGV clearance,
-//! speed) on the `sim_time` timeline, Z up. The file is complete once the recorder is
-//! dropped.
+//! speed) on the `sim_time` timeline, Z up. The recorder is a component of the mission's
+//! scheduler (stage `Log`) that reads only the mission state; the file is complete once
+//! the mission is finished (or the recorder dropped).
 //!
 //! Per-step data is buffered in plain arrays and sent column-wise (`send_columns`) every
 //! [`FLUSH_ROWS`] rows and when the recorder is dropped; what never changes (body sizes,
 //! colours, radii) is logged once as static data. Row-wise `log` calls, one per entity
 //! and step, cost more than the simulation itself.
 
-use crate::plan::{PlanOutput, Problem};
-use crate::sim::{Mission, MissionLog};
-use crate::traj::Trajectory;
-use crate::world::{Obstacle, World};
+use crate::pipeline::MissionSetup;
+use crate::plan::Problem;
+use crate::sim::{Component, ComponentError, Rate, State, Stop};
+use crate::world::Obstacle;
 use std::path::Path;
 
 /// Failure to open or write a recording.
@@ -45,7 +46,9 @@ pub const FLUSH_ROWS: usize = 512;
 
 /// A rerun recording written while a mission flies.
 pub struct Recorder {
-    rec: rerun::RecordingStream,
+    /// `None` once the file is complete.
+    rec: Option<rerun::RecordingStream>,
+    rate: Rate,
     altitude: f32,
     arm: f32,
     errors: Option<String>,
@@ -129,15 +132,12 @@ fn log_ground_map(rec: &rerun::RecordingStream, problem: &Problem) -> Result<(),
 }
 
 impl Recorder {
-    /// Open `path` and log the static scene.
-    pub fn create(
-        path: &Path,
-        world: &World,
-        problem: &Problem,
-        plan: &PlanOutput,
-        traj: &Trajectory,
-        nodes: &[[f64; 2]],
-    ) -> Result<Self, LogError> {
+    /// Open `path` and log the static scene of the mission `setup` describes; steps are
+    /// recorded at the world's `sim.log_hz`.
+    pub fn create(path: &Path, setup: &MissionSetup) -> Result<Self, LogError> {
+        let (world, problem) = (&setup.world, &setup.problem);
+        let (plan, d) = (setup.output(), setup.detail());
+        let (traj, nodes) = (setup.traj(), &setup.trajectory.fit.nodes);
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| LogError::Create {
                 path: path.display().to_string(),
@@ -202,7 +202,7 @@ impl Recorder {
             let c = problem.map.center(problem.map.cell_at(i));
             [c[0] as f32, c[1] as f32, z]
         };
-        if let Some(d) = &plan.detail {
+        {
             let region: Vec<[f32; 3]> = d
                 .corridor
                 .mask
@@ -279,8 +279,10 @@ impl Recorder {
                 .with_colors([rerun::Color::from_rgb(230, 160, 20)]),
         )
         .map_err(err)?;
+        let sim = &world.spec.sim;
         Ok(Self {
-            rec,
+            rec: Some(rec),
+            rate: Rate::hz(sim.log_hz, sim.physics_hz),
             altitude,
             arm,
             errors: None,
@@ -294,9 +296,15 @@ impl Recorder {
         self.errors.as_deref()
     }
 
+    fn stream(&self) -> Result<&rerun::RecordingStream, LogError> {
+        self.rec
+            .as_ref()
+            .ok_or_else(|| LogError::Write("the recording is already complete".into()))
+    }
+
     /// Log what never changes for the per-step entities (once, with the first step).
     fn log_statics(&self, n: usize) -> Result<(), LogError> {
-        let rec = &self.rec;
+        let rec = self.stream()?;
         rec.log_static(
             "world/uavs",
             &rerun::Boxes3D::update_fields()
@@ -328,11 +336,10 @@ impl Recorder {
     }
 
     /// Buffer one step; send the columns when [`FLUSH_ROWS`] rows are waiting.
-    fn log_step(&mut self, m: &Mission) -> Result<(), LogError> {
-        let t = m.time();
-        let r = m.reference(t);
-        let poses = m.uav_poses();
-        let n = poses.len();
+    fn log_step(&mut self, st: &State) -> Result<(), LogError> {
+        let r = &st.reference.now;
+        let d = &st.derived;
+        let n = st.uavs.len();
         if !self.statics_done {
             self.log_statics(n)?;
             self.statics_done = true;
@@ -340,50 +347,42 @@ impl Recorder {
         if self.buf.n != n && !self.buf.times.is_empty() {
             self.flush()?;
         }
+        let alt = self.altitude;
         let b = &mut self.buf;
         b.n = n;
-        b.times.push(t);
+        b.times.push(st.time());
         let first = b.uav_centers.len();
-        for (p, q) in &poses {
-            b.uav_centers.push(*p);
-            b.uav_quats.push(rot(*q));
+        for u in st.uavs.values() {
+            b.uav_centers.push(u.pose.position);
+            b.uav_quats.push(rot(u.pose.rotation));
         }
-        let centers = &b.uav_centers[first..];
-        let mut ring = centers.to_vec();
+        let mut ring = b.uav_centers[first..].to_vec();
         if let Some(f) = ring.first().copied() {
             ring.push(f);
         }
         b.ground
             .push(ring.iter().map(|p| [p[0], p[1], 0.05]).collect());
         b.polygon.push(ring);
-        let (mut sum_r, mut k) = (0.0, 0);
-        for (c, p) in m.slots().iter().zip(centers) {
-            let s = r.slot(*c);
-            let s = [s[0] as f32, s[1] as f32, self.altitude];
+        // Every row as wide as the fleet: NaN where a UAV has no slot.
+        for k in 0..n {
+            let (s, e) = match (d.slots.get(k), d.errors.get(k)) {
+                (Some(s), Some(e)) => ([s[0] as f32, s[1] as f32, alt], *e),
+                _ => ([f32::NAN; 3], [f64::NAN; 2]),
+            };
             b.slots.push(s);
-            b.error_x.push((p[0] - s[0]) as f64);
-            b.error_y.push((p[1] - s[1]) as f64);
-            sum_r += (p[0] as f64 - r.leader[0]).hypot(p[1] as f64 - r.leader[1]);
-            k += 1;
+            b.error_x.push(e[0]);
+            b.error_y.push(e[1]);
         }
-        // Keep every row the same width even if the slot list were shorter.
-        for _ in k..n {
-            b.slots.push([f32::NAN; 3]);
-            b.error_x.push(f64::NAN);
-            b.error_y.push(f64::NAN);
+        for u in st.uavs.values() {
+            b.measured
+                .push([u.measured[0] as f32, u.measured[1] as f32, alt]);
         }
-        for p in m.measured().iter().take(n) {
-            b.measured.push([p[0] as f32, p[1] as f32, self.altitude]);
-        }
-        for _ in m.measured().len().min(n)..n {
-            b.measured.push([f32::NAN; 3]);
-        }
-        let (up, uq) = m.ugv_pose3();
-        b.ugv_pos.push(up);
-        b.ugv_quat.push(rot(uq));
-        b.size.push(r.scale * m.r_max());
-        b.size.push(sum_r / k.max(1) as f64);
-        b.clearance.push(m.ugv_clearance());
+        let ugv = st.ugvs.values().next().map(|g| g.pose).unwrap_or_default();
+        b.ugv_pos.push(ugv.position);
+        b.ugv_quat.push(rot(ugv.rotation));
+        b.size.push(d.ideal_size);
+        b.size.push(d.actual_size);
+        b.clearance.push(d.ugv_clearance);
         b.speed.push(r.velocity[0].hypot(r.velocity[1]));
         if b.times.len() >= FLUSH_ROWS {
             self.flush()?;
@@ -398,7 +397,7 @@ impl Recorder {
         if rows == 0 {
             return Ok(());
         }
-        let rec = &self.rec;
+        let rec = self.stream()?;
         let time = || {
             [rerun::TimeColumn::new_duration_secs(
                 "sim_time",
@@ -492,25 +491,69 @@ impl Recorder {
     }
 }
 
-impl Drop for Recorder {
-    /// Send what is still buffered; the stream itself finishes the file when dropped
-    /// right after.
-    fn drop(&mut self) {
-        if self.errors.is_none() {
+impl Recorder {
+    /// Send what is buffered and complete the file (the stream writes it out as it is
+    /// dropped); the first error met while recording, if any.
+    pub fn complete(&mut self) -> Result<(), LogError> {
+        if self.errors.is_none() && self.rec.is_some() {
             if let Err(e) = self.flush() {
                 self.errors = Some(e.to_string());
+            }
+        }
+        drop(self.rec.take());
+        match &self.errors {
+            Some(e) => Err(LogError::Write(e.clone())),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for Recorder {
+    /// Complete the file if the mission did not (an error here has nobody to go to; a
+    /// mission's finish hook reports it).
+    fn drop(&mut self) {
+        if self.rec.is_some() {
+            if let Err(e) = self.complete() {
+                eprintln!("error: {e}");
             }
         }
     }
 }
 
-impl MissionLog for Recorder {
-    fn log(&mut self, mission: &Mission) {
+impl Component for Recorder {
+    fn name(&self) -> &str {
+        "recorder"
+    }
+
+    fn rate(&self) -> Rate {
+        self.rate
+    }
+
+    /// Logging never stops the mission: the first error is kept and reported by
+    /// [`Component::finish`].
+    fn step(&mut self, state: &mut State) -> Result<(), Stop> {
         if self.errors.is_none() {
-            if let Err(e) = self.log_step(mission) {
+            if let Err(e) = self.log_step(state) {
                 self.errors = Some(e.to_string());
             }
         }
+        Ok(())
+    }
+
+    fn finish(&mut self, state: &State) -> Result<(), ComponentError> {
+        if self.errors.is_none()
+            && self.rec.is_some()
+            && self.buf.times.last() != Some(&state.time())
+        {
+            // The state the mission ended on.
+            if let Err(e) = self.log_step(state) {
+                self.errors = Some(e.to_string());
+            }
+        }
+        self.complete().map_err(|e| ComponentError {
+            component: "recorder".into(),
+            message: e.to_string(),
+        })
     }
 }
 

@@ -1,8 +1,91 @@
-//! Mission metrics (DESIGN.md §3): slot errors e_i(t) = p_i(t) − p_i*(t) on true
-//! positions after formation acquisition, GMAE (mean |e|) and FSE (mean over t of the
-//! spread of e over the UAVs), formation sizes, the UGV's obstacle distance, rotation drift.
+//! Mission metrics (DESIGN.md §3): the per-tick derived quantities ([`Derived`]: slot
+//! errors e_i(t) = p_i(t) − p_i*(t) on true positions, ideal and actual formation size,
+//! the UGV's obstacle distance, the formation's rotation), defined here once and read by
+//! the accumulator, the CSV and the recorder alike; and their accumulation after
+//! formation acquisition: GMAE (mean |e|), FSE (mean over t of the spread of e over the
+//! UAVs), the UGV's smallest clearance, rotation drift.
 
+use crate::world::Obstacle;
 use serde::Serialize;
+use skyguide_controllers::{rotate, FormationRef, V2};
+
+/// The quantities every consumer of a tick reads, computed once per tick.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Derived {
+    /// Time they were computed at (s).
+    pub t: f64,
+    /// Desired slot p_i*(t) = T_r + F_r·Rot(ψ)·c_i of each formation member, in node order.
+    pub slots: Vec<V2>,
+    /// Slot error e_i(t) = p_i(t) − p_i*(t) on true positions.
+    pub errors: Vec<V2>,
+    /// Ideal formation radius F_r(t)·r_max.
+    pub ideal_size: f64,
+    /// Actual size: mean distance of the members from T_r(t).
+    pub actual_size: f64,
+    /// Least-squares rotation of the formation against its slots (rad).
+    pub rotation: f64,
+    /// Smallest distance of a UGV centre to an obstacle surface (m).
+    pub ugv_clearance: f64,
+}
+
+/// What [`Derived::update`] reads: one tick of the formation and the UGVs.
+#[derive(Debug, Clone, Copy)]
+pub struct Snapshot<'a> {
+    pub t: f64,
+    pub reference: &'a FormationRef,
+    /// Formation radius at full size.
+    pub r_max: f64,
+    /// True positions of the formation members, in node order.
+    pub positions: &'a [V2],
+    /// Their template offsets c_i.
+    pub offsets: &'a [V2],
+    /// True UGV positions.
+    pub ugvs: &'a [V2],
+    pub obstacles: &'a [Obstacle],
+}
+
+impl Derived {
+    /// Recompute in place (no allocation once the buffers have grown).
+    pub fn update(&mut self, s: &Snapshot<'_>) {
+        let r = s.reference;
+        self.t = s.t;
+        self.slots.clear();
+        self.errors.clear();
+        for (p, c) in s.positions.iter().zip(s.offsets) {
+            let q = r.slot(*c);
+            self.slots.push(q);
+            self.errors.push([p[0] - q[0], p[1] - q[1]]);
+        }
+        self.ideal_size = r.scale * s.r_max;
+        self.actual_size = s
+            .positions
+            .iter()
+            .map(|p| (p[0] - r.leader[0]).hypot(p[1] - r.leader[1]))
+            .sum::<f64>()
+            / s.positions.len().max(1) as f64;
+        self.ugv_clearance = s
+            .ugvs
+            .iter()
+            .map(|&g| clearance(g, s.obstacles))
+            .fold(f64::INFINITY, f64::min);
+        let (mut sn, mut cs) = (0.0, 0.0);
+        for (p, c) in s.positions.iter().zip(s.offsets) {
+            let want = rotate(*c, r.heading);
+            let have = [p[0] - r.leader[0], p[1] - r.leader[1]];
+            sn += want[0] * have[1] - want[1] * have[0];
+            cs += want[0] * have[0] + want[1] * have[1];
+        }
+        self.rotation = sn.atan2(cs);
+    }
+}
+
+/// Distance from `p` to the nearest obstacle surface (negative inside one).
+pub fn clearance(p: V2, obstacles: &[Obstacle]) -> f64 {
+    obstacles
+        .iter()
+        .map(|o| o.signed_distance(p))
+        .fold(f64::INFINITY, f64::min)
+}
 
 /// One metrics sample.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -23,6 +106,26 @@ pub struct Sample {
     pub measured: Vec<[f64; 2]>,
     pub slots: Vec<[f64; 2]>,
     pub ugv: [f64; 2],
+}
+
+impl Sample {
+    /// A sample of one tick: its derived quantities, the reference leader, the members'
+    /// true and measured positions and the UGV's position.
+    pub fn of(d: &Derived, after: bool, leader: V2, uavs: &[V2], measured: &[V2], ugv: V2) -> Self {
+        Self {
+            t: d.t,
+            ideal_size: d.ideal_size,
+            actual_size: d.actual_size,
+            ugv_clearance: d.ugv_clearance,
+            rotation: d.rotation,
+            after_acquisition: after,
+            leader,
+            uavs: uavs.to_vec(),
+            measured: measured.to_vec(),
+            slots: d.slots.clone(),
+            ugv,
+        }
+    }
 }
 
 /// Running sums of the metrics.
@@ -48,8 +151,20 @@ impl Metrics {
         }
     }
 
+    /// Record one tick's derived quantities; its slot errors and rotation count once
+    /// formation acquisition is over.
+    pub fn record(&mut self, d: &Derived, after_acquisition: bool) {
+        if after_acquisition {
+            self.record_errors(&d.errors);
+        }
+        self.ugv_min_clearance = self.ugv_min_clearance.min(d.ugv_clearance);
+        if after_acquisition {
+            self.rot_abs_sum += d.rotation.abs();
+        }
+    }
+
     /// Record slot errors (true positions) once formation acquisition is over.
-    pub fn record_errors(&mut self, errors: &[[f64; 2]]) {
+    fn record_errors(&mut self, errors: &[[f64; 2]]) {
         if errors.is_empty() {
             return;
         }
@@ -62,16 +177,6 @@ impl Metrics {
         }
         self.abs_count += errors.len();
         self.fse_count += 1;
-    }
-
-    pub fn record(&mut self, s: Sample, after_acquisition: bool) {
-        self.ugv_min_clearance = self.ugv_min_clearance.min(s.ugv_clearance);
-        if after_acquisition {
-            self.rot_abs_sum += s.rotation.abs();
-        }
-        if self.keep_samples {
-            self.samples.push(s);
-        }
     }
 
     /// GMAE_x, GMAE_y.
@@ -90,24 +195,4 @@ impl Metrics {
     pub fn rotation_drift_deg(&self) -> f64 {
         (self.rot_abs_sum / self.fse_count.max(1) as f64).to_degrees()
     }
-}
-
-/// The outcome of one mission (the `--json` document of `skyguide world`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct MissionResult {
-    pub reached_goal: bool,
-    pub collisions: usize,
-    pub gmae_x: f64,
-    pub gmae_y: f64,
-    pub fse_x: f64,
-    pub fse_y: f64,
-    pub ugv_min_clearance_m: f64,
-    pub mission_time_s: f64,
-    /// Simulated time over wall time (the only wall-clock number; not used in results).
-    pub real_time_factor: f64,
-    pub controller: String,
-    pub seed: u64,
-    pub rotation_drift_deg: f64,
-    /// Why the mission failed, if it did.
-    pub failure: Option<String>,
 }

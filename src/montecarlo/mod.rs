@@ -7,10 +7,9 @@ mod stats;
 
 pub use stats::{summarise, table, wilson, ControllerSummary, MetricStats};
 
-use crate::metrics::MissionResult;
-use crate::sim::{ControllerKind, Mission, MissionOptions};
-use crate::traj::{FormationPlan, Trajectory};
-use crate::world::World;
+use crate::pipeline::{MissionSetup, SetupError, SetupOptions};
+use crate::sim::{Mission, MissionOptions, MissionResult, SimError};
+use std::borrow::Cow;
 use std::collections::BTreeSet;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -31,6 +30,15 @@ pub enum SweepError {
     BadShard(String),
     #[error("thread pool: {0}")]
     Pool(String),
+}
+
+/// Why one run of a sweep could not fly (a row with this reason; the sweep goes on).
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("set-up: {0}")]
+    Setup(#[from] SetupError),
+    #[error("set-up: {0}")]
+    Sim(#[from] SimError),
 }
 
 /// One row of the results CSV.
@@ -73,7 +81,7 @@ impl RunRow {
         .iter()
         .all(|v| v.is_finite());
         let failure = match (&r.failure, finite) {
-            (Some(f), _) => f.clone(),
+            (Some(f), _) => f.to_string(),
             (None, false) => "non-finite metric".to_string(),
             (None, true) => String::new(),
         };
@@ -93,11 +101,11 @@ impl RunRow {
         }
     }
 
-    fn failed(run: u64, seed: u64, controller: ControllerKind, why: String) -> Self {
+    fn failed(run: u64, seed: u64, controller: &str, why: String) -> Self {
         Self {
             run,
             seed,
-            controller: controller.name().to_string(),
+            controller: controller.to_string(),
             reached_goal: false,
             collisions: 0,
             gmae_x: f64::NAN,
@@ -182,11 +190,11 @@ pub fn parse_shard(s: &str) -> Result<(u64, u64), SweepError> {
 
 /// What to sweep.
 pub struct Sweep<'a> {
-    pub world: &'a World,
-    pub traj: &'a Trajectory,
-    pub formation: &'a FormationPlan,
+    /// The mission every run flies (planned again per run with `regenerate_forest`).
+    pub setup: &'a MissionSetup,
     pub runs: u64,
-    pub controllers: Vec<ControllerKind>,
+    /// Formation laws by registry name.
+    pub controllers: Vec<String>,
     pub seed: u64,
     pub jobs: usize,
     pub shard: (u64, u64),
@@ -222,9 +230,8 @@ pub fn read_csv(path: &Path) -> Result<Vec<RunRow>, SweepError> {
         // A line cut by an interrupted write is dropped; the run is simply redone.
         match RunRow::from_csv(line) {
             Ok(r) => rows.push(r),
-            Err(msg) if n + 1 == text.lines().count() => {
-                let _ = msg;
-            }
+            // The last line alone may be cut short: its run is simply redone.
+            Err(_) if n + 1 == text.lines().count() => {}
             Err(msg) => {
                 return Err(SweepError::BadRow {
                     path: path.display().to_string(),
@@ -237,136 +244,93 @@ pub fn read_csv(path: &Path) -> Result<Vec<RunRow>, SweepError> {
     Ok(rows)
 }
 
-/// The world, trajectory and formation plan one run flies: the sweep's own, or, with
-/// `montecarlo.regenerate_forest`, a forest redrawn from the run's seed and planned again.
-struct RunSetup<'a> {
-    world: std::borrow::Cow<'a, World>,
-    traj: std::borrow::Cow<'a, Trajectory>,
-    formation: std::borrow::Cow<'a, FormationPlan>,
-}
-
-fn setup<'a>(s: &'a Sweep<'_>, seed: u64) -> Result<RunSetup<'a>, String> {
-    use std::borrow::Cow;
-    let regenerate = s
-        .world
+/// The mission one run flies: the sweep's own, or, with `montecarlo.regenerate_forest`,
+/// a forest redrawn from the run's seed and planned again.
+fn setup<'a>(s: &'a Sweep<'_>, seed: u64) -> Result<Cow<'a, MissionSetup>, SetupError> {
+    let world = &s.setup.world;
+    let regenerate = world
         .spec
         .montecarlo
         .as_ref()
         .is_some_and(|m| m.regenerate_forest);
     if !regenerate {
-        return Ok(RunSetup {
-            world: Cow::Borrowed(s.world),
-            traj: Cow::Borrowed(s.traj),
-            formation: Cow::Borrowed(s.formation),
-        });
+        return Ok(Cow::Borrowed(s.setup));
     }
-    let mut spec = s.world.spec.clone();
-    if let Some(r) = spec.obstacles.random.as_mut() {
-        r.seed = seed;
-    }
-    let world = World::from_spec(spec, &s.world.source, "").map_err(|e| format!("world: {e}"))?;
-    let problem = crate::plan::Problem::from_world(&world);
-    let plan = crate::plan::Method::Proposed
-        .planner()
-        .plan(&problem)
-        .map_err(|e| format!("plan: {e}"))?;
-    let fitted =
-        crate::traj::fit_method(&problem, &world, &plan).map_err(|e| format!("trajectory: {e}"))?;
-    let formation = fitted
-        .formation
-        .ok_or_else(|| "trajectory: no formation plan".to_string())?;
-    Ok(RunSetup {
-        world: Cow::Owned(world),
-        traj: Cow::Owned(fitted.fit.traj),
-        formation: Cow::Owned(formation),
-    })
+    let opts = SetupOptions {
+        forest_seed: Some(seed),
+    };
+    Ok(Cow::Owned(MissionSetup::from_world(world, &opts)?))
 }
 
 /// How every sweep mission flies: sums only, the world's disturbances on.
-fn sweep_options(controller: ControllerKind, seed: u64) -> MissionOptions {
+fn sweep_options(controller: &str, seed: u64) -> MissionOptions {
     MissionOptions {
-        controller,
-        seed,
         keep_samples: false,
         disturbed: true,
+        ..MissionOptions::new(controller, seed)
     }
 }
 
-/// Fly run `run` with controller `kind` and seed `seed`: the mission as the sweep
-/// describes it. [`run_with`] takes any function of this shape.
+/// Fly run `run` with law `law` and seed `seed`: the mission as the sweep describes it.
+/// [`run_with`] takes any function of this shape.
 pub fn fly_mission(
     s: &Sweep<'_>,
     _run: u64,
-    kind: ControllerKind,
+    law: &str,
     seed: u64,
-) -> Result<MissionResult, String> {
+) -> Result<MissionResult, RunError> {
     let set = setup(s, seed)?;
-    let mut m = Mission::new(
-        &set.world,
-        set.traj.into_owned(),
-        set.formation.into_owned(),
-        sweep_options(kind, seed),
-    )
-    .map_err(|e| format!("set-up: {e}"))?;
+    let mut m = Mission::new(&set, &sweep_options(law, seed))?;
     Ok(m.run())
 }
 
-fn fly_one<F>(s: &Sweep<'_>, fly: &F, run: u64, kind: ControllerKind) -> RunRow
+fn fly_one<F, E>(s: &Sweep<'_>, fly: &F, run: u64, law: &str) -> RunRow
 where
-    F: Fn(&Sweep<'_>, u64, ControllerKind, u64) -> Result<MissionResult, String>,
+    F: Fn(&Sweep<'_>, u64, &str, u64) -> Result<MissionResult, E>,
+    E: std::fmt::Display,
 {
     let seed = run_seed(s.seed, run);
-    let outcome =
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| fly(s, run, kind, seed)));
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| fly(s, run, law, seed)));
     let row = match outcome {
         Ok(Ok(r)) => RunRow::from_result(run, &r),
-        Ok(Err(e)) => RunRow::failed(run, seed, kind, e),
-        Err(p) => {
-            let msg = p
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_default();
-            RunRow::failed(run, seed, kind, format!("panic: {msg}"))
-        }
+        Ok(Err(e)) => RunRow::failed(run, seed, law, e.to_string()),
+        Err(p) => RunRow::failed(run, seed, law, format!("panic: {}", panic_text(&*p))),
     };
     if !row.succeeded() {
         if let Some(dir) = &s.rrd_failures {
-            record_failure(s, dir, run, seed, kind);
+            if let Err(e) = record_failure(s, dir, run, seed, law) {
+                eprintln!("run {run} ({law}, seed {seed}): no recording of the failure: {e}");
+            }
         }
     }
     row
 }
 
+fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<String>()
+        .cloned()
+        .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_default()
+}
+
 /// Re-fly a failed run with a recording (deterministic: same seed, same mission).
-fn record_failure(s: &Sweep<'_>, dir: &Path, run: u64, seed: u64, kind: ControllerKind) {
-    let Ok(set) = setup(s, seed) else {
-        return;
-    };
-    let world: &World = &set.world;
-    let problem = crate::plan::Problem::from_world(world);
-    let Ok(plan) = crate::plan::Method::Proposed.planner().plan(&problem) else {
-        return;
-    };
+fn record_failure(s: &Sweep<'_>, dir: &Path, run: u64, seed: u64, law: &str) -> Result<(), String> {
+    let set = setup(s, seed).map_err(|e| e.to_string())?;
     let path = dir.join(format!(
-        "{}-{}-run{run}-seed{seed}.rrd",
-        world.name(),
-        kind.name()
+        "{}-{law}-run{run}-seed{seed}.rrd",
+        set.world.name()
     ));
-    let Ok(rec) = crate::log::Recorder::create(&path, world, &problem, &plan, &set.traj, &[])
-    else {
-        return;
-    };
-    if let Ok(mut m) = Mission::new(
-        world,
-        set.traj.clone().into_owned(),
-        set.formation.clone().into_owned(),
-        sweep_options(kind, seed),
-    ) {
-        m.set_log(Box::new(rec));
-        let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| m.run()));
-        drop(m.take_log());
-    }
+    let rec = crate::log::Recorder::create(&path, &set).map_err(|e| e.to_string())?;
+    let opts = sweep_options(law, seed);
+    let mut m = Mission::builder(&set, &opts)
+        .add(crate::sim::Stage::Log, rec)
+        .build()
+        .map_err(|e| e.to_string())?;
+    let flown = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| m.run()));
+    m.finish().map_err(|e| e.to_string())?;
+    flown
+        .map(|_| ())
+        .map_err(|p| format!("panic: {}", panic_text(&*p)))
 }
 
 /// Run the sweep; returns every row of the CSV afterwards (old and new).
@@ -376,9 +340,10 @@ pub fn run(s: &Sweep<'_>) -> Result<Vec<RunRow>, SweepError> {
 
 /// Run the sweep with `fly` in place of [`fly_mission`] (a panic or an `Err` from it
 /// becomes a failure row with its reason; the sweep goes on).
-pub fn run_with<F>(s: &Sweep<'_>, fly: F) -> Result<Vec<RunRow>, SweepError>
+pub fn run_with<F, E>(s: &Sweep<'_>, fly: F) -> Result<Vec<RunRow>, SweepError>
 where
-    F: Fn(&Sweep<'_>, u64, ControllerKind, u64) -> Result<MissionResult, String> + Sync,
+    F: Fn(&Sweep<'_>, u64, &str, u64) -> Result<MissionResult, E> + Sync,
+    E: std::fmt::Display,
 {
     let io = |e: std::io::Error| SweepError::Io {
         path: s.csv.display().to_string(),
@@ -396,10 +361,10 @@ where
         .iter()
         .map(|r| (r.run, r.controller.clone()))
         .collect();
-    let todo: Vec<(u64, ControllerKind)> = (0..s.runs)
+    let todo: Vec<(u64, &str)> = (0..s.runs)
         .filter(|i| i % s.shard.1 == s.shard.0)
-        .flat_map(|i| s.controllers.iter().map(move |&c| (i, c)))
-        .filter(|(i, c)| !done.contains(&(*i, c.name().to_string())))
+        .flat_map(|i| s.controllers.iter().map(move |c| (i, c.as_str())))
+        .filter(|(i, c)| !done.contains(&(*i, c.to_string())))
         .collect();
     // Rewrite the kept rows (drops a line cut by an interruption), then append.
     let mut file = std::fs::File::create(&s.csv).map_err(io)?;

@@ -360,6 +360,15 @@ impl Planner for ThetaStar {
     }
 }
 
+/// The proposed method's plan with what only it has: its intermediate paths and the
+/// safe corridor (not an `Option`, unlike [`PlanOutput::detail`] of the common interface).
+#[derive(Debug, Clone)]
+pub struct ProposedPlan {
+    /// W_fin and the diagnostics every method has (`detail` is `None` here).
+    pub output: PlanOutput,
+    pub detail: ProposedDetail,
+}
+
 /// The proposed pipeline of Algorithm 1 (planning part).
 pub struct Proposed;
 
@@ -369,6 +378,18 @@ impl Planner for Proposed {
     }
 
     fn plan(&self, pb: &Problem) -> Result<PlanOutput, PlanError> {
+        let p = self.plan_proposed(pb)?;
+        Ok(PlanOutput {
+            detail: Some(p.detail),
+            ..p.output
+        })
+    }
+}
+
+impl Proposed {
+    /// genAStar → optRecon → genCorridor → W_fin, with the corridor and the
+    /// intermediate paths typed as always present.
+    pub fn plan_proposed(&self, pb: &Problem) -> Result<ProposedPlan, PlanError> {
         let p = &pb.params;
         let mut stages = Vec::with_capacity(4);
         let mut clock = Instant::now();
@@ -416,19 +437,22 @@ impl Planner for Proposed {
         let sparse = prune_in_corridor(&fin, &corridor);
         let cells = densify(pb.map.nx, &sparse);
         lap("w_fin", &mut stages);
-        Ok(PlanOutput {
-            method: Method::Proposed,
-            waypoints: pb.to_points(&sparse),
-            cells,
-            explored: first.explored,
-            explored_count: first.explored_count,
-            stages,
-            detail: Some(ProposedDetail {
+        Ok(ProposedPlan {
+            output: PlanOutput {
+                method: Method::Proposed,
+                waypoints: pb.to_points(&sparse),
+                cells,
+                explored: first.explored,
+                explored_count: first.explored_count,
+                stages,
+                detail: None,
+            },
+            detail: ProposedDetail {
                 w_ini,
                 w_opt,
                 w_fin_raw: fin,
                 corridor,
-            }),
+            },
         })
     }
 }

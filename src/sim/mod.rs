@@ -1,16 +1,32 @@
-//! The simulation: the rapier world (`physics`), thin adapters from the control laws to
-//! the bodies (`quad`, `control`), the sensor model (`sensors`) and the fixed-timestep
-//! mission scheduler (`mission`).
+//! The simulation: the mission state ([`state`]), the fixed-timestep scheduler and its
+//! component trait ([`scheduler`]), the standard components — the fixed plan as the
+//! reference source ([`reference`]), the mission monitor ([`outcome`]), the position
+//! sensors ([`sensors`]), the formation laws by name ([`laws`]), flight control
+//! ([`flight`]), the UGV driver ([`ugv`]), the derived quantities and metrics
+//! ([`observe`]), the rapier world and its step ([`physics`], with the rotor-force
+//! adapter [`quad`] and the Monte-Carlo [`disturbance`]s) — and the mission that
+//! assembles them ([`mission`]).
 
-pub mod control;
 pub mod disturbance;
+pub mod flight;
+pub mod laws;
 pub mod mission;
+pub mod observe;
+pub mod outcome;
 pub mod physics;
 pub mod quad;
+pub mod reference;
+pub mod scheduler;
 pub mod sensors;
+pub mod state;
+pub mod ugv;
 
-pub use control::ControllerKind;
-pub use mission::{Mission, MissionLog, MissionOptions, SimError, Stop, ACQUISITION_S};
+pub use laws::{BoxedLaw, LawContext, LawError, LawRegistry};
+pub use mission::{Mission, MissionBuilder, MissionOptions, SimError};
+pub use outcome::{Failure, MissionResult, NonFinite, Stop};
+pub use reference::{FixedPlan, ACQUISITION_S};
+pub use scheduler::{Component, ComponentError, Rate, Scheduler, Stage};
+pub use state::{Collision, Event, Fleet, State, Tick, UavId, UgvId};
 
 use crate::world::World;
 use skyguide_controllers::flight::{FlightCommand, FlightController, FlightGains, QuadState};

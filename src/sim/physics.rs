@@ -1,9 +1,17 @@
 //! The rapier world of a mission: ground, obstacles (the same geometry the planner
-//! rasterized), quadrotor bodies and the wheeled UGV, inserted in a fixed order.
+//! rasterized), quadrotor bodies and the wheeled UGV, inserted in a fixed order; and the
+//! physics component that steps it on the scheduler.
 
+use super::disturbance::Wind;
+use super::outcome::Stop;
+use super::quad::{quad_state, QuadActuator};
+use super::scheduler::{Component, Rate};
+use super::state::{Collision, Event, Pose, State, UavId, UgvId};
 use crate::world::{Obstacle, World};
 use rapier3d::control::{DynamicRayCastVehicleController, WheelTuning};
 use rapier3d::prelude::*;
+use skyguide_controllers::flight::QuadState;
+use std::sync::mpsc::{channel, Receiver};
 
 /// Collision groups: what may touch what.
 pub const GROUP_GROUND: Group = Group::GROUP_1;
@@ -166,4 +174,164 @@ pub fn build(
             vehicle,
         },
     )
+}
+
+/// The physics component: the motors of every UAV (lag, saturation, rotor forces), the
+/// wind, the UGV's wheels, the rapier step, the copy of every body's true state back into
+/// the state, and the contact events that are collisions.
+pub struct Physics {
+    pw: PhysicsWorld,
+    bodies: Bodies,
+    /// The motors of UAV i (by id).
+    actuators: Vec<QuadActuator>,
+    wind: Option<Wind>,
+    events: Receiver<CollisionEvent>,
+    collector: ChannelEventCollector,
+    dt: f64,
+}
+
+impl Physics {
+    /// Take over a built world; `actuators[i]` drives `bodies.uavs[i]`.
+    pub fn new(
+        pw: PhysicsWorld,
+        bodies: Bodies,
+        actuators: Vec<QuadActuator>,
+        wind: Option<Wind>,
+        dt: f64,
+    ) -> Self {
+        let (tx, events) = channel();
+        let (force_tx, _) = channel();
+        let (contact_tx, _) = channel();
+        Self {
+            pw,
+            bodies,
+            actuators,
+            wind,
+            events,
+            collector: ChannelEventCollector::new(tx, force_tx, contact_tx),
+            dt,
+        }
+    }
+
+    /// The true state of a UAV body as the state holds it.
+    pub fn uav_of(body: &RigidBody) -> (QuadState, Pose) {
+        (quad_state(body), pose_of(body))
+    }
+
+    /// Copy every body's true state into `state` (UAVs by id, then the UGV).
+    pub fn copy_back(&self, state: &mut State) {
+        for ((_, u), &h) in state.uavs.iter_mut().zip(&self.bodies.uavs) {
+            if let Some(b) = self.pw.bodies.get(h) {
+                (u.body, u.pose) = Self::uav_of(b);
+            }
+        }
+        if let (Some(g), Some(b)) = (
+            state.ugvs.get_mut(UgvId(0)),
+            self.pw.bodies.get(self.bodies.ugv),
+        ) {
+            let p = b.translation();
+            let fwd = b.position().rotation * Vector::X;
+            g.position = [p.x as f64, p.y as f64];
+            g.heading = (fwd.y as f64).atan2(fwd.x as f64);
+            g.speed = b.linvel().dot(fwd) as f64;
+            g.mass = b.mass() as f64;
+            g.pose = pose_of(b);
+        }
+    }
+
+    /// The collision a contact between these colliders is, if any.
+    fn classify(&self, a: ColliderHandle, b: ColliderHandle) -> Option<Collision> {
+        let uav = |h: ColliderHandle| {
+            self.bodies
+                .uav_colliders
+                .iter()
+                .position(|&c| c == h)
+                .map(|i| UavId(i as u32))
+        };
+        let ground = |h: ColliderHandle| {
+            self.pw
+                .colliders
+                .get(h)
+                .is_some_and(|c| c.collision_groups().memberships == GROUP_GROUND)
+        };
+        let ugv = |h: ColliderHandle| h == self.bodies.ugv_collider;
+        match (uav(a), uav(b)) {
+            (Some(i), Some(j)) => Some(Collision::UavUav(i, j)),
+            (Some(i), None) | (None, Some(i)) => Some(if ground(a) || ground(b) {
+                Collision::UavGround(i)
+            } else {
+                Collision::UavObstacle(i)
+            }),
+            (None, None) if (ugv(a) || ugv(b)) && !(ground(a) || ground(b)) => {
+                Some(Collision::UgvObstacle(UgvId(0)))
+            }
+            _ => None,
+        }
+    }
+}
+
+impl Component for Physics {
+    fn name(&self) -> &str {
+        "physics"
+    }
+
+    fn rate(&self) -> Rate {
+        Rate::EVERY_TICK
+    }
+
+    fn step(&mut self, state: &mut State) -> Result<(), Stop> {
+        if let Some(w) = &mut self.wind {
+            w.step(self.dt);
+        }
+        for (((_, u), &h), act) in state
+            .uavs
+            .iter()
+            .zip(&self.bodies.uavs)
+            .zip(self.actuators.iter_mut())
+        {
+            let Some(body) = self.pw.bodies.get_mut(h) else {
+                continue;
+            };
+            act.apply(body, u.rotors, self.dt);
+            if let Some(w) = &self.wind {
+                let v = body.linvel();
+                let f = w.force([v.x as f64, v.y as f64]);
+                body.add_force(Vector::new(f[0] as f32, f[1] as f32, 0.0), false);
+            }
+        }
+        if let Some(g) = state.ugvs.get(UgvId(0)) {
+            let d = g.drive;
+            for (i, w) in self.bodies.vehicle.wheels_mut().iter_mut().enumerate() {
+                w.engine_force = d.engine_force as f32;
+                w.steering = if i < 2 { d.steering as f32 } else { 0.0 };
+                w.brake = d.brake as f32;
+            }
+        }
+        let q = self.pw.broad_phase.as_query_pipeline_mut(
+            self.pw.narrow_phase.query_dispatcher(),
+            &mut self.pw.bodies,
+            &mut self.pw.colliders,
+            QueryFilter::exclude_dynamic().exclude_rigid_body(self.bodies.ugv),
+        );
+        self.bodies.vehicle.update_vehicle(self.dt as f32, q);
+        self.pw.step_with_events(&(), &self.collector);
+        self.copy_back(state);
+        while let Ok(ev) = self.events.try_recv() {
+            if let CollisionEvent::Started(a, b, _) = ev {
+                if let Some(c) = self.classify(a, b) {
+                    state.events.push(Event::Collision(c));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn pose_of(b: &RigidBody) -> Pose {
+    let p = b.translation();
+    let q = b.position().rotation;
+    Pose {
+        position: [p.x, p.y, p.z],
+        rotation: [q.x, q.y, q.z, q.w],
+    }
 }

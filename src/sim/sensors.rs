@@ -1,7 +1,12 @@
 //! Position sensor interference (Section IV-B): p_M = p_0 + N(0, σ_s²) + R(t),
 //! R(t) = β·R(t−1) + ε_t, ε_t ~ N(0, σ_ε²), per UAV and axis, from a seeded RNG; and the
-//! optional velocity-aided position filter between the sensor and the formation law.
+//! optional velocity-aided position filter between the sensor and the formation law; and
+//! the sensing component that reads them into the state.
 
+use super::outcome::Stop;
+use super::scheduler::{Component, Rate};
+use super::state::State;
+use crate::world::SensorSpec;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -86,5 +91,61 @@ impl PositionFilter {
             }
         }
         self.started = true;
+    }
+}
+
+/// The sensing component: every UAV's horizontal position read through
+/// [`PositionSensors`] and, when τ > 0, the [`PositionFilter`], into `Uav::measured`.
+pub struct Sensing {
+    sensors: PositionSensors,
+    filter: PositionFilter,
+    rate: Rate,
+    /// Time between readings (s).
+    period: f64,
+    truth: Vec<[f64; 2]>,
+    velocity: Vec<[f64; 2]>,
+    reading: Vec<[f64; 2]>,
+}
+
+impl Sensing {
+    /// The world's `sensors` section for `n` UAVs, read at `rate` (ticks of `dt`).
+    pub fn new(spec: &SensorSpec, n: usize, seed: u64, rate: Rate, dt: f64) -> Self {
+        Self {
+            sensors: PositionSensors::new(n, spec.sigma_s, spec.sigma_eps2, spec.beta, seed),
+            filter: PositionFilter::new(n, spec.filter_tau_s),
+            rate,
+            period: rate.ticks() as f64 * dt,
+            truth: vec![[0.0; 2]; n],
+            velocity: vec![[0.0; 2]; n],
+            reading: vec![[0.0; 2]; n],
+        }
+    }
+}
+
+impl Component for Sensing {
+    fn name(&self) -> &str {
+        "position sensors"
+    }
+
+    fn rate(&self) -> Rate {
+        self.rate
+    }
+
+    fn step(&mut self, state: &mut State) -> Result<(), Stop> {
+        self.truth.clear();
+        self.truth.extend(state.uavs.values().map(|u| u.position()));
+        self.reading.resize(self.truth.len(), [0.0; 2]);
+        self.sensors.measure(&self.truth, &mut self.reading);
+        if self.filter.active() {
+            self.velocity.clear();
+            self.velocity
+                .extend(state.uavs.values().map(|u| u.velocity()));
+            self.filter
+                .update(&mut self.reading, &self.velocity, self.period);
+        }
+        for (u, m) in state.uavs.values_mut().zip(&self.reading) {
+            u.measured = *m;
+        }
+        Ok(())
     }
 }

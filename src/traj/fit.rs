@@ -15,6 +15,18 @@ pub struct Limits {
     pub s: f64,
 }
 
+impl Limits {
+    /// The planner section's v_max, a_max, j_max, s_max.
+    pub fn of(p: &crate::world::PlannerSpec) -> Self {
+        Self {
+            v: p.v_max,
+            a: p.a_max,
+            j: p.j_max,
+            s: p.s_max,
+        }
+    }
+}
+
 /// Largest |v|, |a|, |j|, |s| of a trajectory on a dense sampling (32 points per piece).
 pub fn peaks(traj: &Trajectory) -> [f64; 4] {
     let mut out = [0.0f64; 4];

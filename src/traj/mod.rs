@@ -118,65 +118,86 @@ pub fn formation_params(world: &World) -> FormationParams {
     }
 }
 
-/// Fit a method's plan: the proposed method through gradient-sampled nodes inside its
-/// corridor with F_r(t); the baselines through their own waypoints, unconstrained.
+/// The proposed method's trajectory: T_r(t) fitted inside its corridor, its measures, and
+/// the formation plan F_r(t) that only the proposed method has.
+#[derive(Debug, Clone)]
+pub struct ProposedTrajectory {
+    pub fit: Fit,
+    pub stats: TrajStats,
+    pub formation: FormationPlan,
+}
+
+/// Fit the proposed plan: gradient-sampled nodes on W_fin (`waypoints`), min-snap inside
+/// the corridor, then genFormation on that corridor.
+pub fn fit_proposed(
+    problem: &Problem,
+    world: &World,
+    waypoints: &[[f64; 2]],
+    corridor: &Corridor,
+) -> Result<ProposedTrajectory, TrajError> {
+    let p = &problem.params;
+    // Sample along the polyline of cell centres the planner validated, then pin the end
+    // nodes to the exact start and goal.
+    let mut centres = waypoints.to_vec();
+    let ends = [
+        (0usize, problem.start),
+        (centres.len().saturating_sub(1), problem.goal),
+    ];
+    for (k, exact) in ends {
+        if let (Some(c), Some(q)) = (problem.map.cell_of(exact), centres.get_mut(k)) {
+            *q = problem.map.center(c);
+        }
+    }
+    let mut nodes = gradient_sampling(&centres, &problem.f_o, p.sampling_s);
+    if let Some(first) = nodes.points.first_mut() {
+        *first = problem.start;
+    }
+    if let Some(last) = nodes.points.last_mut() {
+        *last = problem.goal;
+    }
+    let opts = FitOptions {
+        limits: Limits::of(p),
+        start: None,
+        corridor: Some(CorridorFit {
+            corridor,
+            path: &centres,
+            node_s: &nodes.s,
+        }),
+        max_rounds: 64,
+    };
+    let fit = fit(&nodes.points, &opts)?;
+    let formation = gen_formation(&fit.traj, corridor, &formation_params(world))?;
+    let stats = traj_stats(&fit, problem);
+    Ok(ProposedTrajectory {
+        fit,
+        stats,
+        formation,
+    })
+}
+
+/// Fit a method's plan for the comparison: the proposed method as [`fit_proposed`]; the
+/// baselines through their own waypoints, unconstrained, with the corridor eq. (6) grows
+/// around their paths (for its size along them).
 pub fn fit_method(
     problem: &Problem,
     world: &World,
     out: &PlanOutput,
 ) -> Result<MethodTrajectory, TrajError> {
     let p = &problem.params;
-    let limits = Limits {
-        v: p.v_max,
-        a: p.a_max,
-        j: p.j_max,
-        s: p.s_max,
-    };
     match &out.detail {
         Some(d) => {
-            // Sample along the polyline of cell centres the planner validated, then pin
-            // the end nodes to the exact start and goal.
-            let mut centres = out.waypoints.clone();
-            let ends = [
-                (0usize, problem.start),
-                (centres.len().saturating_sub(1), problem.goal),
-            ];
-            for (k, exact) in ends {
-                if let (Some(c), Some(q)) = (problem.map.cell_of(exact), centres.get_mut(k)) {
-                    *q = problem.map.center(c);
-                }
-            }
-            let mut nodes = gradient_sampling(&centres, &problem.f_o, p.sampling_s);
-            if let Some(first) = nodes.points.first_mut() {
-                *first = problem.start;
-            }
-            if let Some(last) = nodes.points.last_mut() {
-                *last = problem.goal;
-            }
-            let opts = FitOptions {
-                limits,
-                start: None,
-                corridor: Some(CorridorFit {
-                    corridor: &d.corridor,
-                    path: &centres,
-                    node_s: &nodes.s,
-                }),
-                max_rounds: 64,
-            };
-            let fit = fit(&nodes.points, &opts)?;
-            let formation = gen_formation(&fit.traj, &d.corridor, &formation_params(world))?;
-            let stats = traj_stats(&fit, problem);
+            let t = fit_proposed(problem, world, &out.waypoints, &d.corridor)?;
             Ok(MethodTrajectory {
                 method: out.method,
-                fit,
-                stats,
+                fit: t.fit,
+                stats: t.stats,
                 corridor: d.corridor.clone(),
-                formation: Some(formation),
+                formation: Some(t.formation),
             })
         }
         None => {
             let opts = FitOptions {
-                limits,
+                limits: Limits::of(p),
                 start: None,
                 corridor: None,
                 max_rounds: 0,

@@ -69,6 +69,17 @@ impl World {
         Self::from_spec(spec, path, src)
     }
 
+    /// The same world with `obstacles.random` redrawn from `seed` (Monte-Carlo's
+    /// `regenerate_forest`); the world itself when it has no random forest.
+    pub fn with_forest_seed(&self, seed: u64) -> Result<World, WorldError> {
+        let mut spec = self.spec.clone();
+        match spec.obstacles.random.as_mut() {
+            Some(r) => r.seed = seed,
+            None => return Ok(self.clone()),
+        }
+        Self::from_spec(spec, &self.source, "")
+    }
+
     /// Load a world by path, or by bare name looked up in `worlds/`.
     pub fn load(name: &str) -> Result<World, WorldError> {
         let path = resolve(name)?;
@@ -88,7 +99,30 @@ pub fn parse(src: &str, path: &Path) -> Result<WorldSpec, WorldError> {
             path: path.to_path_buf(),
             line: e.position.line,
             col: e.position.col,
-            msg: e.code.to_string(),
+            msg: migration_hint(&e.code).unwrap_or_else(|| e.code.to_string()),
+        })
+}
+
+/// The fields that moved when the formation laws became registry plug-ins, with where
+/// they went.
+const MOVED_FIELDS: [(&str, &str); 3] = [
+    ("rgc_k_v", "control: (rgc: (k_v: ...))"),
+    ("rgc_k_heading", "control: (rgc: (k_heading: ...))"),
+    ("apf_k_att", "control: (apf: (k_att: ...))"),
+];
+
+/// A migration message for a field of an older world format.
+fn migration_hint(code: &ron::Error) -> Option<String> {
+    let ron::Error::NoSuchStructField { found, .. } = code else {
+        return None;
+    };
+    MOVED_FIELDS
+        .iter()
+        .find(|(old, _)| found == old)
+        .map(|(old, new)| {
+            format!(
+                "field `control.{old}` has moved (each law has its own section now): write `{new}`"
+            )
         })
 }
 

@@ -273,34 +273,111 @@ impl Default for SimSpec {
     }
 }
 
-/// Gains of the formation laws used in missions. The defaults are each law's best on
-/// forest.ron under the paper's noise through the default position filter (τ = 3 s), with
-/// the acceleration feed-forward on, over seeds 101-102 (a grid over k_v 0.3-1.0,
-/// k_heading 0.1-4 and k_att 1.0-4.0; every reported seed is another). For raw
+/// The formation laws of a mission: which one flies, and one section of configuration
+/// per law of the registry (`skyguide::sim::LawRegistry`). The default gains are each
+/// law's best on forest.ron under the paper's noise through the default position filter
+/// (τ = 3 s), with the acceleration feed-forward on, over seeds 101-102 (a grid over k_v
+/// 0.3-1.0, k_heading 0.1-4 and k_att 1.0-4.0; every reported seed is another). For raw
 /// measurements (`sensors.filter_tau_s: 0`) the best were RGC k_v 0.2, k_heading 1.2 and
 /// APF k_att 0.4.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControlSpec {
-    /// RGC k_v of eq. (15) (1/s): distance errors decay as e^{−2k_v t}.
-    pub rgc_k_v: f64,
-    /// RGC weak heading gain (1/s) that fixes the rotation distances leave free.
-    pub rgc_k_heading: f64,
-    /// APF attraction gain k_att (1/s).
-    pub apf_k_att: f64,
+    /// The law `skyguide world` flies unless `--controller` names another (a registry
+    /// name: `rgc`, `rgc_distributed`, `apf`, or one registered by a program).
+    pub law: String,
+    /// RGC, eq. (15) (R_F⁺ with a virtual leader).
+    pub rgc: RgcSpec,
+    /// RGC in the per-agent gradient form of eq. (20) (Rᵀ in place of R⁺).
+    pub rgc_distributed: RgcDistributedSpec,
+    /// The slot-tracking APF baseline.
+    pub apf: ApfSpec,
     /// Give each flight controller its slot's reference acceleration as feed-forward
-    /// (the same for either law). Off: the flight controllers track the commanded
+    /// (the same for every law). Off: the flight controllers track the commanded
     /// velocity alone, as the paper's velocity-level laws assume.
     pub acceleration_feedforward: bool,
+    /// Configuration of laws a program registers itself, by law name, as RON values
+    /// (read by the law's factory).
+    pub plugins: std::collections::BTreeMap<String, ron::Value>,
 }
 
 impl Default for ControlSpec {
     fn default() -> Self {
         Self {
-            rgc_k_v: 0.5,
-            rgc_k_heading: 2.0,
-            apf_k_att: 1.5,
+            law: "rgc".to_string(),
+            rgc: RgcSpec::default(),
+            rgc_distributed: RgcDistributedSpec::default(),
+            apf: ApfSpec::default(),
             acceleration_feedforward: true,
+            plugins: Default::default(),
+        }
+    }
+}
+
+/// Gains of RGC, eq. (15).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RgcSpec {
+    /// k_v (1/s): distance errors decay as e^{−2k_v t}.
+    pub k_v: f64,
+    /// Weak heading gain (1/s) that fixes the rotation distances leave free; 0 = off.
+    pub k_heading: f64,
+}
+
+impl Default for RgcSpec {
+    fn default() -> Self {
+        Self {
+            k_v: 0.5,
+            k_heading: 2.0,
+        }
+    }
+}
+
+/// Gains of RGC's per-agent form, eq. (20). Its k_v multiplies z_ab·p̄_ab, so it has
+/// units 1/(m²·s) and its effective gain grows with the square of the formation's size.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RgcDistributedSpec {
+    /// k_v (1/(m²·s)).
+    pub k_v: f64,
+    /// Weak heading gain (1/s); 0 = off.
+    pub k_heading: f64,
+}
+
+impl Default for RgcDistributedSpec {
+    fn default() -> Self {
+        Self {
+            k_v: 0.01,
+            k_heading: 2.0,
+        }
+    }
+}
+
+/// Gains of the slot-tracking APF baseline (`controllers/src/apf.rs` has the law).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ApfSpec {
+    /// Attraction gain k_att (1/s).
+    pub k_att: f64,
+    /// Saturation of the attraction error (m).
+    pub e_max: f64,
+    /// Inter-UAV repulsion gain (m³/s) and range (m).
+    pub k_rep: f64,
+    pub rho: f64,
+    /// Obstacle repulsion gain (m³/s) and range (m).
+    pub k_obs: f64,
+    pub rho_obs: f64,
+}
+
+impl Default for ApfSpec {
+    fn default() -> Self {
+        Self {
+            k_att: 1.5,
+            e_max: 5.0,
+            k_rep: 1.0,
+            rho: 2.0,
+            k_obs: 2.0,
+            rho_obs: 3.0,
         }
     }
 }

@@ -271,9 +271,23 @@ pub(super) fn validate(spec: WorldSpec, path: &Path, src: &str) -> Result<World,
     ck.positive("sim.time_limit", sim.time_limit)?;
 
     let c = &spec.control;
-    ck.positive("control.rgc_k_v", c.rgc_k_v)?;
-    ck.non_negative("control.rgc_k_heading", c.rgc_k_heading)?;
-    ck.positive("control.apf_k_att", c.apf_k_att)?;
+    if c.law.trim().is_empty() {
+        return Err(ck.fail("control.law", "expected the name of a formation law"));
+    }
+    ck.positive("control.rgc.k_v", c.rgc.k_v)?;
+    ck.non_negative("control.rgc.k_heading", c.rgc.k_heading)?;
+    ck.positive("control.rgc_distributed.k_v", c.rgc_distributed.k_v)?;
+    ck.non_negative(
+        "control.rgc_distributed.k_heading",
+        c.rgc_distributed.k_heading,
+    )?;
+    let a = &c.apf;
+    ck.positive("control.apf.k_att", a.k_att)?;
+    ck.positive("control.apf.e_max", a.e_max)?;
+    ck.non_negative("control.apf.k_rep", a.k_rep)?;
+    ck.positive("control.apf.rho", a.rho)?;
+    ck.non_negative("control.apf.k_obs", a.k_obs)?;
+    ck.positive("control.apf.rho_obs", a.rho_obs)?;
     if let Some(mc) = &spec.montecarlo {
         ck.within(
             "montecarlo.mass_perturbation",

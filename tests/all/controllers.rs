@@ -11,9 +11,10 @@ use skyguide_controllers::flight::{
     FlightCommand, FlightController, FlightGains, QuadParams, QuadState, GRAVITY,
 };
 use skyguide_controllers::graph::{default_edges, rigidity_matrix, rigidity_rank, Formation};
-use skyguide_controllers::kinematic::{run, FormationLaw, Scenario};
+use skyguide_controllers::kinematic::{run, Scenario};
 use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
 use skyguide_controllers::ugv::{trilaterate, UgvGains, UgvGuidance};
+use skyguide_controllers::FormationLaw;
 use skyguide_controllers::{ControlError, FormationRef, V2};
 
 fn perturbed_slots(f: &Formation, amp: f64, seed: u64) -> Vec<V2> {

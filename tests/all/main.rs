@@ -1,6 +1,7 @@
 //! The integration test binary (one binary with modules links faster than many).
 
 mod cli;
+mod components;
 mod controllers;
 mod log;
 mod map;

@@ -1,24 +1,19 @@
 //! Monte-Carlo sweeps: determinism across thread counts, shards, resume, failure rows.
 
-use skyguide::metrics::MissionResult;
 use skyguide::montecarlo::{
     fly_mission, read_csv, run, run_with, summarise, wilson, RunRow, Sweep,
 };
-use skyguide::plan::{Method, Problem};
-use skyguide::sim::ControllerKind;
-use skyguide::traj::MethodTrajectory;
+use skyguide::pipeline::MissionSetup;
+use skyguide::sim::MissionResult;
 use skyguide::world::World;
 use std::path::{Path, PathBuf};
 
-fn setup(src: Option<&str>) -> (World, MethodTrajectory) {
+fn setup(src: Option<&str>) -> MissionSetup {
     let w = match src {
         Some(s) => World::from_str(s, Path::new("mc.ron")).unwrap(),
         None => World::load("narrow_gap.ron").unwrap(),
     };
-    let pb = Problem::from_world(&w);
-    let plan = Method::Proposed.planner().plan(&pb).unwrap();
-    let tr = skyguide::traj::fit_method(&pb, &w, &plan).unwrap();
-    (w, tr)
+    super::sim::setup(&w)
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -27,21 +22,18 @@ fn tmp(name: &str) -> PathBuf {
         .join("runs.csv")
 }
 
-fn sweep<'a>(
-    w: &'a World,
-    tr: &'a MethodTrajectory,
+fn sweep(
+    setup: &MissionSetup,
     runs: u64,
     jobs: usize,
     shard: (u64, u64),
     csv: PathBuf,
     resume: bool,
-) -> Sweep<'a> {
+) -> Sweep<'_> {
     Sweep {
-        world: w,
-        traj: &tr.fit.traj,
-        formation: tr.formation.as_ref().unwrap(),
+        setup,
         runs,
-        controllers: vec![ControllerKind::Rgc],
+        controllers: vec!["rgc".to_string()],
         seed: 11,
         jobs,
         shard,
@@ -59,14 +51,14 @@ fn sorted(mut v: Vec<RunRow>) -> Vec<String> {
 
 #[test]
 fn rows_do_not_depend_on_the_thread_count_and_shards_merge_to_the_whole() {
-    let (w, tr) = setup(None);
-    let one = run(&sweep(&w, &tr, 4, 1, (0, 1), tmp("j1"), false)).unwrap();
-    let two = run(&sweep(&w, &tr, 4, 2, (0, 1), tmp("j2"), false)).unwrap();
+    let s = setup(None);
+    let one = run(&sweep(&s, 4, 1, (0, 1), tmp("j1"), false)).unwrap();
+    let two = run(&sweep(&s, 4, 2, (0, 1), tmp("j2"), false)).unwrap();
     assert_eq!(one.len(), 4);
     assert_eq!(sorted(one.clone()), sorted(two));
-    let mut shards = run(&sweep(&w, &tr, 4, 2, (0, 2), tmp("s0"), false)).unwrap();
+    let mut shards = run(&sweep(&s, 4, 2, (0, 2), tmp("s0"), false)).unwrap();
     assert!(shards.iter().all(|r| r.run % 2 == 0));
-    shards.extend(run(&sweep(&w, &tr, 4, 2, (1, 2), tmp("s1"), false)).unwrap());
+    shards.extend(run(&sweep(&s, 4, 2, (1, 2), tmp("s1"), false)).unwrap());
     assert_eq!(sorted(shards.clone()), sorted(one.clone()));
     assert_eq!(summarise(&shards), summarise(&one));
     // Rows read back are bit-identical.
@@ -76,8 +68,8 @@ fn rows_do_not_depend_on_the_thread_count_and_shards_merge_to_the_whole() {
 
 #[test]
 fn an_interrupted_sweep_resumes_to_the_full_result() {
-    let (w, tr) = setup(None);
-    let full = run(&sweep(&w, &tr, 3, 2, (0, 1), tmp("full"), false)).unwrap();
+    let s = setup(None);
+    let full = run(&sweep(&s, 3, 2, (0, 1), tmp("full"), false)).unwrap();
     // Interrupted after one row, in the middle of writing the second.
     let csv = tmp("cut");
     std::fs::create_dir_all(csv.parent().unwrap()).unwrap();
@@ -92,7 +84,7 @@ fn an_interrupted_sweep_resumes_to_the_full_result() {
         ),
     )
     .unwrap();
-    let resumed = run(&sweep(&w, &tr, 3, 2, (0, 1), csv, true)).unwrap();
+    let resumed = run(&sweep(&s, 3, 2, (0, 1), csv, true)).unwrap();
     assert_eq!(sorted(resumed), rows);
 }
 
@@ -100,8 +92,8 @@ fn an_interrupted_sweep_resumes_to_the_full_result() {
 fn failed_runs_are_rows_with_a_reason_and_the_sweep_goes_on() {
     let src = std::fs::read_to_string(super::world_path("narrow_gap.ron")).unwrap();
     let src = src.replace("formation: (", "sim: (time_limit: 12.0),\n    formation: (");
-    let (w, tr) = setup(Some(&src));
-    let rows = run(&sweep(&w, &tr, 3, 2, (0, 1), tmp("fail"), false)).unwrap();
+    let s = setup(Some(&src));
+    let rows = run(&sweep(&s, 3, 2, (0, 1), tmp("fail"), false)).unwrap();
     assert_eq!(rows.len(), 3, "every run has its row");
     assert!(
         rows.iter()
@@ -156,11 +148,11 @@ fn failed_runs_are_rows_with_a_reason_and_the_sweep_goes_on() {
 
 #[test]
 fn a_run_that_panics_or_returns_nan_is_a_failure_row_and_the_sweep_goes_on() {
-    let (w, tr) = setup(None);
+    let s = setup(None);
     let csv = tmp("inject");
     // Runs 1 and 3 are sabotaged; 0 and 2 fly the real mission.
     let rows = run_with(
-        &sweep(&w, &tr, 4, 2, (0, 1), csv.clone(), false),
+        &sweep(&s, 4, 2, (0, 1), csv.clone(), false),
         |s, run, kind, seed| match run {
             1 => panic!("injected fault in run {run}"),
             3 => fly_mission(s, run, kind, seed).map(|r| MissionResult {
@@ -196,15 +188,15 @@ fn disturbances_change_the_run_and_are_reproducible() {
         "formation: (",
         "montecarlo: Some((mass_perturbation: 0.2, wind: Some((mean: (2.0, 0.0), gust_std: 1.0)))),\n    formation: (",
     );
-    let (w0, tr0) = setup(Some(&base));
-    let (w1, tr1) = setup(Some(&windy));
+    let s0 = setup(Some(&base));
+    let s1 = setup(Some(&windy));
     let by_run = |mut v: Vec<RunRow>| {
         v.sort_by_key(|r| r.run);
         v
     };
-    let calm = by_run(run(&sweep(&w0, &tr0, 2, 2, (0, 1), tmp("calm"), false)).unwrap());
-    let a = by_run(run(&sweep(&w1, &tr1, 2, 2, (0, 1), tmp("windy-a"), false)).unwrap());
-    let b = by_run(run(&sweep(&w1, &tr1, 2, 1, (0, 1), tmp("windy-b"), false)).unwrap());
+    let calm = by_run(run(&sweep(&s0, 2, 2, (0, 1), tmp("calm"), false)).unwrap());
+    let a = by_run(run(&sweep(&s1, 2, 2, (0, 1), tmp("windy-a"), false)).unwrap());
+    let b = by_run(run(&sweep(&s1, 2, 1, (0, 1), tmp("windy-b"), false)).unwrap());
     assert_eq!(
         sorted(a.clone()),
         sorted(b),
@@ -231,11 +223,8 @@ fn regenerated_forests_give_each_run_its_own_map() {
         "formation: (",
         "montecarlo: Some((regenerate_forest: true)),\n    formation: (",
     );
-    let w = World::from_str(&src, Path::new("mc.ron")).unwrap();
-    let pb = Problem::from_world(&w);
-    let plan = Method::Proposed.planner().plan(&pb).unwrap();
-    let tr = skyguide::traj::fit_method(&pb, &w, &plan).unwrap();
-    let mut sw = sweep(&w, &tr, 2, 2, (0, 1), tmp("forest"), false);
+    let s = setup(Some(&src));
+    let mut sw = sweep(&s, 2, 2, (0, 1), tmp("forest"), false);
     sw.seed = 5;
     // Each run's map is drawn from its seed, so the planned trajectory, and with it the
     // mission time, differs between the two runs (without the redraw both fly the same

@@ -2,12 +2,12 @@
 //! property tests on random seeded maps.
 
 use proptest::prelude::*;
+use skyguide::experiments::table_i::{table_i_world, TABLE_I_MAPS};
 use skyguide::map::DistanceField;
 use skyguide::plan::{
     bresenham, gen_corridor, path_stats, supercover, FieldHeuristic, Method, PlanError, PlanOutput,
     Problem, SearchGrid,
 };
-use skyguide::report::reproduce::{table_i_world, TABLE_I_MAPS};
 use skyguide::world::World;
 use std::path::Path;
 

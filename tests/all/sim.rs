@@ -1,36 +1,31 @@
 //! The simulation: hover, whole missions, determinism.
 
-use skyguide::metrics::MissionResult;
-use skyguide::plan::{Method, Problem};
-use skyguide::sim::{fly_single, ControllerKind, Mission, MissionOptions};
+use skyguide::pipeline::{MissionSetup, SetupOptions};
+use skyguide::sim::{fly_single, FixedPlan, Mission, MissionOptions, MissionResult};
 use skyguide::world::World;
 use skyguide_controllers::flight::FlightCommand;
 
-fn fly(name: &str, controller: ControllerKind, seed: u64) -> MissionResult {
+fn fly(name: &str, controller: &str, seed: u64) -> MissionResult {
     fly_world(&World::load(name).unwrap(), controller, seed)
 }
 
-fn fly_world(w: &World, controller: ControllerKind, seed: u64) -> MissionResult {
-    mission(w, controller, seed).run()
+fn fly_world(w: &World, controller: &str, seed: u64) -> MissionResult {
+    mission(&setup(w), controller, seed).run()
 }
 
-/// The world's mission as `skyguide world` flies it (proposed plan, fitted T_r and F_r).
-fn mission(w: &World, controller: ControllerKind, seed: u64) -> Mission {
-    let pb = Problem::from_world(w);
-    let plan = Method::Proposed.planner().plan(&pb).unwrap();
-    let tr = skyguide::traj::fit_method(&pb, w, &plan).unwrap();
-    Mission::new(
-        w,
-        tr.fit.traj.clone(),
-        tr.formation.clone().unwrap(),
-        MissionOptions {
-            controller,
-            seed,
-            keep_samples: false,
-            disturbed: false,
-        },
-    )
-    .unwrap()
+/// The world's mission as `skyguide world` sets it up (proposed plan, fitted T_r and F_r).
+pub fn setup(w: &World) -> MissionSetup {
+    MissionSetup::from_world(w, &SetupOptions::default()).unwrap()
+}
+
+/// The mission `skyguide world` flies.
+fn mission(s: &MissionSetup, controller: &str, seed: u64) -> Mission {
+    Mission::new(s, &MissionOptions::new(controller, seed)).unwrap()
+}
+
+/// The fixed plan the mission of `s` follows (its reference source).
+fn plan_of(s: &MissionSetup) -> FixedPlan {
+    FixedPlan::new(s.traj().clone(), s.formation_plan().clone(), None)
 }
 
 #[test]
@@ -88,7 +83,7 @@ fn flight_controller_holds_a_hover_under_gravity() {
 
 #[test]
 fn rgc_flies_the_narrow_gap_safely() {
-    let r = fly("narrow_gap.ron", ControllerKind::Rgc, 1);
+    let r = fly("narrow_gap.ron", "rgc", 1);
     assert!(r.reached_goal, "{:?}", r.failure);
     assert_eq!(r.collisions, 0);
     assert!(r.ugv_min_clearance_m > 0.0);
@@ -97,7 +92,7 @@ fn rgc_flies_the_narrow_gap_safely() {
 
 #[test]
 fn rgc_flies_the_forest_safely() {
-    let r = fly("forest.ron", ControllerKind::Rgc, 1);
+    let r = fly("forest.ron", "rgc", 1);
     assert!(r.reached_goal, "{:?}", r.failure);
     assert_eq!(r.collisions, 0);
     assert!(r.ugv_min_clearance_m > 0.0);
@@ -105,7 +100,7 @@ fn rgc_flies_the_forest_safely() {
 
 #[test]
 fn apf_runs_the_same_mission() {
-    let r = fly("narrow_gap.ron", ControllerKind::Apf, 1);
+    let r = fly("narrow_gap.ron", "apf", 1);
     assert!(r.gmae_x.is_finite() && r.fse_x.is_finite());
     assert_eq!(r.controller, "apf");
 }
@@ -126,7 +121,8 @@ fn rgc_tracks_better_than_apf_under_the_papers_noise() {
             (w.spec.sensors.sigma_s, w.spec.sensors.sigma_eps2),
             (0.2, 0.1)
         );
-        let [r, a] = [ControllerKind::Rgc, ControllerKind::Apf].map(|c| fly_world(&w, c, seed));
+        let s = setup(&w);
+        let [r, a] = ["rgc", "apf"].map(|c| mission(&s, c, seed).run());
         for m in [&r, &a] {
             assert!(m.reached_goal && m.collisions == 0, "{name} {seed}: {m:?}");
         }
@@ -142,15 +138,15 @@ fn rgc_tracks_better_than_apf_under_the_papers_noise() {
 
 #[test]
 fn one_seed_gives_the_same_mission_bit_for_bit() {
-    let a = fly("narrow_gap.ron", ControllerKind::Rgc, 7);
-    let b = fly("narrow_gap.ron", ControllerKind::Rgc, 7);
+    let a = fly("narrow_gap.ron", "rgc", 7);
+    let b = fly("narrow_gap.ron", "rgc", 7);
     let strip = |r: &MissionResult| MissionResult {
         real_time_factor: 0.0,
         ..r.clone()
     };
     assert_eq!(strip(&a), strip(&b));
     assert_eq!(a.gmae_x.to_bits(), b.gmae_x.to_bits());
-    let c = fly("narrow_gap.ron", ControllerKind::Rgc, 8);
+    let c = fly("narrow_gap.ron", "rgc", 8);
     assert_ne!(
         a.gmae_x.to_bits(),
         c.gmae_x.to_bits(),
@@ -168,7 +164,7 @@ fn acceleration_feedforward_removes_most_of_the_tracking_lag() {
     let mut err = [0.0; 2];
     for (k, on) in [false, true].into_iter().enumerate() {
         w.spec.control.acceleration_feedforward = on;
-        let r = fly_world(&w, ControllerKind::Rgc, 1);
+        let r = fly_world(&w, "rgc", 1);
         assert!(
             r.reached_goal && r.collisions == 0,
             "feed-forward {on}: {r:?}"
@@ -188,10 +184,12 @@ fn the_ugv_stays_on_its_wheels_under_the_formation() {
     // This seed once flipped the UGV 20 s in (too hard a drive force lifted its nose)
     // and dropped it through the ground (the chassis did not collide with it).
     let w = World::load("forest.ron").unwrap();
-    let mut m = mission(&w, ControllerKind::Rgc, 11982725943593893689);
+    let mut m = mission(&setup(&w), "rgc", 11982725943593893689);
     while m.time() < 40.0 {
-        assert!(m.step().is_none(), "mission stopped at {:.1} s", m.time());
-        let ([_, _, z], [qx, qy, _, _]) = m.ugv_pose3();
+        assert!(m.step().is_ok(), "mission stopped at {:.1} s", m.time());
+        let g = m.state().ugvs.values().next().unwrap();
+        let [_, _, z] = g.pose.position;
+        let [qx, qy, _, _] = g.pose.rotation;
         // Body z axis in the world: its vertical component is 1 − 2(qx² + qy²).
         let up = 1.0 - 2.0 * (qx * qx + qy * qy);
         assert!(
@@ -200,10 +198,14 @@ fn the_ugv_stays_on_its_wheels_under_the_formation() {
             m.time()
         );
     }
-    let (p, _) = m.ugv_pose();
-    let c = m.reference(m.time()).leader;
+    let st = m.state();
+    let p = st.ugvs.values().next().unwrap().position;
+    let c = st.reference.now.leader;
     let off = (p[0] - c[0]).hypot(p[1] - c[1]);
-    assert!(off < m.r_max(), "UGV {off:.1} m from the formation centre");
+    assert!(
+        off < st.formation.r_max,
+        "UGV {off:.1} m from the formation centre"
+    );
 }
 
 #[test]
@@ -211,18 +213,18 @@ fn the_reference_rests_at_the_end_of_the_trajectory() {
     // After T_r ends the slots are held; a turn rate left over from the heading table's
     // last step once kept the formation turning away from its held slots.
     let w = World::load("narrow_gap.ron").unwrap();
-    let m = mission(&w, ControllerKind::Rgc, 1);
-    let end = skyguide::sim::ACQUISITION_S + m.trajectory_duration();
-    let moving = m.reference(end - 5.0);
+    let plan = plan_of(&setup(&w));
+    let end = skyguide::sim::ACQUISITION_S + plan.trajectory_duration();
+    let moving = plan.reference(end - 5.0);
     assert!(moving.velocity[0].hypot(moving.velocity[1]) > 0.0);
     for dt in [0.0, 0.5, 30.0] {
-        let r = m.reference(end + dt);
+        let r = plan.reference(end + dt);
         assert_eq!(
             (r.velocity, r.omega, r.scale_rate),
             ([0.0; 2], 0.0, 0.0),
             "{dt} s after the end"
         );
-        let at_end = m.reference(end);
+        let at_end = plan.reference(end);
         assert_eq!(r.leader, at_end.leader);
         assert!((r.heading - at_end.heading).abs() < 1e-4);
     }
@@ -271,12 +273,13 @@ fn the_mission_gives_the_formation_law_the_filtered_positions() {
     let mut err = [0.0; 2];
     for (k, tau) in [0.0, 3.0].into_iter().enumerate() {
         w.spec.sensors.filter_tau_s = tau;
-        let mut m = mission(&w, ControllerKind::Rgc, 1);
+        let mut m = mission(&setup(&w), "rgc", 1);
         let (mut sum, mut n) = (0.0, 0.0);
         while m.time() < 30.0 {
-            assert!(m.step().is_none(), "mission stopped at {:.1} s", m.time());
+            assert!(m.step().is_ok(), "mission stopped at {:.1} s", m.time());
             if m.time() > 10.0 {
-                for (p, q) in m.measured().iter().zip(m.uav_positions()) {
+                for u in m.state().uavs.values() {
+                    let (p, q) = (u.measured, u.position());
                     sum += (p[0] - q[0]).hypot(p[1] - q[1]);
                     n += 1.0;
                 }

@@ -1,0 +1,88 @@
+//! `skyguide montecarlo`: many missions per formation law with seeded disturbances, in
+//! parallel or as one shard of a cluster sweep.
+
+use super::{check_laws, emit, BadInput};
+use skyguide::montecarlo as mc;
+use skyguide::pipeline::{MissionSetup, SetupOptions};
+use skyguide::World;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct MonteCarloArgs {
+    /// World file, or a bare name looked up in worlds/.
+    pub world: String,
+    /// Missions per controller.
+    #[arg(long)]
+    pub runs: u64,
+    /// Formation laws (registry names), comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "rgc,apf")]
+    pub controller: Vec<String>,
+    /// Sweep seed S; run i uses a seed derived from (S, i).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Run only the K-th of M slices of the run indices (i mod M = K).
+    #[arg(long, default_value = "0/1")]
+    pub shard: String,
+    /// Results folder (default: out/montecarlo-<world>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Keep the rows already in the results CSV and run only the missing ones.
+    #[arg(long)]
+    pub resume: bool,
+    /// Write a rerun recording of every failed run into the results folder.
+    #[arg(long)]
+    pub rrd_failures: bool,
+    /// Print the summary as one JSON document on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: MonteCarloArgs) -> anyhow::Result<ExitCode> {
+    let world = World::load(&a.world)?;
+    let shard =
+        mc::parse_shard(&a.shard).map_err(|e| anyhow::Error::new(BadInput(e.to_string())))?;
+    check_laws(a.controller.iter().map(String::as_str))?;
+    let setup = MissionSetup::from_world(&world, &SetupOptions::default())?;
+    let plots = a.out.is_some();
+    let dir = a
+        .out
+        .unwrap_or_else(|| PathBuf::from("out").join(format!("montecarlo-{}", world.name())));
+    let csv = if shard.1 == 1 {
+        dir.join("runs.csv")
+    } else {
+        dir.join(format!("runs-shard{}-of-{}.csv", shard.0, shard.1))
+    };
+    let jobs = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let sweep = mc::Sweep {
+        setup: &setup,
+        runs: a.runs,
+        controllers: a.controller,
+        seed: a.seed,
+        jobs,
+        shard,
+        csv: csv.clone(),
+        resume: a.resume,
+        rrd_failures: a.rrd_failures.then(|| dir.clone()),
+        progress: true,
+    };
+    let rows = mc::run(&sweep)?;
+    let summary = mc::summarise(&rows);
+    if plots {
+        let png = dir.join("boxplots.png");
+        skyguide::report::sweep_plot::box_plots(&png, &rows)?;
+        eprintln!("box plots: {}", png.display());
+    }
+    if a.json {
+        emit(&format!("{}\n", serde_json::to_string_pretty(&summary)?))?;
+    } else {
+        emit(&mc::table(&summary))?;
+    }
+    eprintln!("results: {}", csv.display());
+    Ok(ExitCode::SUCCESS)
+}

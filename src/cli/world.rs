@@ -1,0 +1,134 @@
+//! `skyguide world`: plan, fit and fly one mission, with a recording and, on request,
+//! its time series and figures.
+
+use super::{check_laws, emit};
+use anyhow::Context as _;
+use skyguide::log::Recorder;
+use skyguide::pipeline::{MissionSetup, SetupOptions};
+use skyguide::sim::{Mission, MissionOptions, MissionResult, Stage};
+use skyguide::World;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct WorldArgs {
+    /// World file, or a bare name looked up in worlds/.
+    pub world: String,
+    /// Formation law by registry name: rgc, rgc_distributed, apf (default: the world's
+    /// `control.law`, rgc unless it says otherwise).
+    #[arg(long)]
+    pub controller: Option<String>,
+    /// Seed of the sensor noise and the initial positions (default: the world's sim.seed).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Write the rerun recording here (default: out/<world>-<controller>-<seed>.rrd).
+    #[arg(long, conflicts_with = "no_rrd")]
+    pub rrd: Option<PathBuf>,
+    /// Do not write a recording.
+    #[arg(long)]
+    pub no_rrd: bool,
+    /// Open the recording in a rerun viewer found on PATH when the mission ends.
+    #[arg(long, conflicts_with = "no_rrd")]
+    pub spawn: bool,
+    /// Write the mission's time series (CSV) and Fig. 7-9-style PNGs into this folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print one JSON document on stdout instead of the summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: WorldArgs) -> anyhow::Result<ExitCode> {
+    let world = World::load(&a.world)?;
+    let law = a
+        .controller
+        .clone()
+        .unwrap_or_else(|| world.spec.control.law.clone());
+    check_laws([law.as_str()])?;
+    let setup = MissionSetup::from_world(&world, &SetupOptions::default())?;
+    let seed = a.seed.unwrap_or(world.spec.sim.seed);
+    if !a.json {
+        eprintln!(
+            "planned {:.0} m, trajectory {:.1} s, F_r min {:.2}; flying with {law} (seed {seed})...",
+            skyguide::plan::path_stats(&setup.output().waypoints, &setup.problem.f_o).length_m,
+            setup.trajectory.stats.traj_duration_s,
+            setup.formation_plan().min(),
+        );
+    }
+    let opts = MissionOptions {
+        keep_samples: a.out.is_some(),
+        ..MissionOptions::new(&law, seed)
+    };
+    let rrd = (!a.no_rrd).then(|| {
+        a.rrd.clone().unwrap_or_else(|| {
+            PathBuf::from("out").join(format!("{}-{law}-{seed}.rrd", world.name()))
+        })
+    });
+    let mut builder = Mission::builder(&setup, &opts);
+    if let Some(path) = &rrd {
+        builder = builder.add(Stage::Log, Recorder::create(path, &setup)?);
+    }
+    let mut mission = builder.build()?;
+    let result = mission.run();
+    let recorded = mission.finish();
+    if let Some(dir) = &a.out {
+        let files = skyguide::report::mission_report::write_mission(
+            dir,
+            &world,
+            setup.traj(),
+            &mission.state().metrics.samples,
+            &law,
+        )
+        .with_context(|| format!("writing results to {}", dir.display()))?;
+        eprintln!("wrote {} files to {}", files.len(), dir.display());
+    }
+    recorded.context("the recording is incomplete")?;
+    if let Some(path) = &rrd {
+        announce_recording(path, a.spawn)?;
+    }
+    if a.json {
+        emit(&format!("{}\n", serde_json::to_string_pretty(&result)?))?;
+    } else {
+        emit(&summary(world.name(), &result))?;
+    }
+    Ok(if result.reached_goal {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+fn announce_recording(path: &Path, spawn: bool) -> anyhow::Result<()> {
+    eprintln!(
+        "recording: {} (view it: pip install rerun-sdk==0.36.3, then rerun {})",
+        path.display(),
+        path.display()
+    );
+    if spawn {
+        std::process::Command::new("rerun")
+            .arg(path)
+            .spawn()
+            .context("--spawn: no `rerun` viewer on PATH (pip install rerun-sdk==0.36.3)")?;
+    }
+    Ok(())
+}
+
+fn summary(world: &str, r: &MissionResult) -> String {
+    format!(
+        "world {world}: {} with {}, seed {}\n  reached goal: {}\n  collisions: {}\n  GMAE x/y: {:.3} / {:.3} m\n  FSE  x/y: {:.3} / {:.3} m\n  UGV min clearance: {:.2} m\n  mission time: {:.1} s (simulated/wall {:.0}x)\n  rotation drift: {:.2} deg\n{}",
+        if r.reached_goal { "mission complete" } else { "mission FAILED" },
+        r.controller,
+        r.seed,
+        r.reached_goal,
+        r.collisions,
+        r.gmae_x,
+        r.gmae_y,
+        r.fse_x,
+        r.fse_y,
+        r.ugv_min_clearance_m,
+        r.mission_time_s,
+        r.real_time_factor,
+        r.rotation_drift_deg,
+        r.failure.as_ref().map(|f| format!("  failure: {f}\n")).unwrap_or_default(),
+    )
+}

@@ -1,0 +1,39 @@
+//! The paper's experiments as data: Table I (planning time on five map sizes), Table II
+//! (controller time), Section IV-A (plans and trajectories of the three methods) and
+//! Section IV-B (formation accuracy of RGC against APF under sensor noise). Each returns
+//! its numbers; `report/` writes them as Markdown and figures.
+
+pub mod iv_a;
+pub mod iv_b;
+pub mod table_i;
+pub mod table_ii;
+
+use crate::pipeline::SetupError;
+use crate::plan::PlanError;
+use crate::sim::SimError;
+use crate::traj::TrajError;
+use crate::world::WorldError;
+use skyguide_controllers::ControlError;
+
+/// What can stop an experiment.
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    #[error(transparent)]
+    World(#[from] WorldError),
+    #[error("planning: {0}")]
+    Plan(#[from] PlanError),
+    #[error("trajectory: {0}")]
+    Traj(#[from] TrajError),
+    #[error("set-up: {0}")]
+    Setup(#[from] SetupError),
+    #[error("simulation: {0}")]
+    Sim(#[from] SimError),
+    #[error("controller: {0}")]
+    Control(#[from] ControlError),
+}
+
+/// The median of `v` (the upper one of an even count; NaN when empty).
+pub fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+}

@@ -1,0 +1,106 @@
+//! The observing components: [`Derive`] computes the per-tick quantities that
+//! `metrics/` defines (slot errors, sizes, UGV clearance) into the state once, and
+//! [`Accumulate`] adds them to the mission's metrics.
+
+use super::outcome::Stop;
+use super::scheduler::{Component, Rate};
+use super::state::State;
+use crate::metrics::{Sample, Snapshot};
+use crate::world::Obstacle;
+use skyguide_controllers::V2;
+
+/// Fills `State::derived` from the true state and the reference.
+pub struct Derive {
+    rate: Rate,
+    obstacles: Vec<Obstacle>,
+    positions: Vec<V2>,
+    offsets: Vec<V2>,
+    ugvs: Vec<V2>,
+}
+
+impl Derive {
+    /// At `rate`: every rate that reads the derived quantities must be a multiple of it.
+    pub fn new(rate: Rate, obstacles: Vec<Obstacle>) -> Self {
+        Self {
+            rate,
+            obstacles,
+            positions: Vec::new(),
+            offsets: Vec::new(),
+            ugvs: Vec::new(),
+        }
+    }
+}
+
+impl Component for Derive {
+    fn name(&self) -> &str {
+        "derived quantities"
+    }
+
+    fn rate(&self) -> Rate {
+        self.rate
+    }
+
+    fn step(&mut self, state: &mut State) -> Result<(), Stop> {
+        self.positions.clear();
+        self.positions
+            .extend(state.members().map(|(_, u)| u.position()));
+        self.offsets.clear();
+        self.offsets
+            .extend(state.formation.template.slots.iter().skip(1).copied());
+        self.ugvs.clear();
+        self.ugvs.extend(state.ugvs.values().map(|g| g.position));
+        let t = state.time();
+        state.derived.update(&Snapshot {
+            t,
+            reference: &state.reference.now,
+            r_max: state.formation.r_max,
+            positions: &self.positions,
+            offsets: &self.offsets,
+            ugvs: &self.ugvs,
+            obstacles: &self.obstacles,
+        });
+        Ok(())
+    }
+}
+
+/// Adds each tick's derived quantities to `State::metrics` (and keeps the sample when
+/// the metrics keep samples).
+pub struct Accumulate {
+    rate: Rate,
+}
+
+impl Accumulate {
+    pub fn new(rate: Rate) -> Self {
+        Self { rate }
+    }
+}
+
+impl Component for Accumulate {
+    fn name(&self) -> &str {
+        "metrics"
+    }
+
+    fn rate(&self) -> Rate {
+        self.rate
+    }
+
+    fn step(&mut self, state: &mut State) -> Result<(), Stop> {
+        let after = state.reference.acquisition_over;
+        state.metrics.record(&state.derived, after);
+        if state.metrics.keep_samples {
+            let truth: Vec<V2> = state.members().map(|(_, u)| u.position()).collect();
+            let measured: Vec<V2> = state.members().map(|(_, u)| u.measured).collect();
+            let ugv = state.ugvs.values().next().map_or([0.0; 2], |g| g.position);
+            let s = Sample::of(
+                &state.derived,
+                after,
+                state.reference.now.leader,
+                &truth,
+                &measured,
+                ugv,
+            );
+            state.metrics.samples.push(s);
+        }
+        Ok(())
+    }
+}

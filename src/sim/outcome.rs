@@ -1,0 +1,149 @@
+//! How a mission ends: the typed stop and failure reasons, the mission monitor that
+//! raises them (collisions, the goal, the time limit), and the [`MissionResult`] that
+//! `skyguide world --json` prints.
+
+use super::scheduler::{Component, Rate};
+use super::state::{Collision, Event, State, UavId};
+use serde::Serialize;
+use skyguide_controllers::{ControlError, V2};
+
+/// Why a mission failed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Failure {
+    Collision(Collision),
+    TimeLimit { limit_s: f64 },
+    NonFinite(NonFinite),
+    Controller(ControlError),
+}
+
+/// What became non-finite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NonFinite {
+    UavState(UavId),
+}
+
+impl std::fmt::Display for NonFinite {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            NonFinite::UavState(id) => write!(f, "{id} state"),
+        }
+    }
+}
+
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Failure::Collision(c) => write!(f, "collision: {c}"),
+            Failure::TimeLimit { limit_s } => {
+                write!(f, "time limit of {limit_s} s reached before the goal")
+            }
+            Failure::NonFinite(w) => write!(f, "non-finite {w}"),
+            Failure::Controller(e) => write!(f, "controller: {e}"),
+        }
+    }
+}
+
+/// How a mission ended: what a component returns to stop it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Stop {
+    GoalReached,
+    Failed(Failure),
+}
+
+impl From<Failure> for Stop {
+    fn from(f: Failure) -> Self {
+        Stop::Failed(f)
+    }
+}
+
+/// Ends the mission, first thing in a tick, on what the last tick left: on a collision its
+/// physics raised, when its reference had arrived and every UGV and the formation centre
+/// are within the goal tolerance, or at the time limit (in that order).
+pub struct MissionMonitor {
+    goal: V2,
+    tolerance: f64,
+    time_limit: f64,
+}
+
+impl MissionMonitor {
+    pub fn new(goal: V2, tolerance: f64, time_limit: f64) -> Self {
+        Self {
+            goal,
+            tolerance,
+            time_limit,
+        }
+    }
+
+    fn near(&self, p: V2) -> bool {
+        (p[0] - self.goal[0]).hypot(p[1] - self.goal[1]) <= self.tolerance
+    }
+}
+
+impl Component for MissionMonitor {
+    fn name(&self) -> &str {
+        "mission monitor"
+    }
+
+    fn rate(&self) -> Rate {
+        Rate::EVERY_TICK
+    }
+
+    fn step(&mut self, state: &mut State) -> Result<(), Stop> {
+        let collision = state
+            .events
+            .iter()
+            .map(|e| match e {
+                Event::Collision(c) => *c,
+            })
+            .next();
+        if let Some(c) = collision {
+            return Err(Failure::Collision(c).into());
+        }
+        state.events.clear();
+        if state.reference.arrived {
+            let n = state.formation.members.len() as f64;
+            let centre = state.members().fold([0.0, 0.0], |a, (_, u)| {
+                let p = u.position();
+                [a[0] + p[0] / n, a[1] + p[1] / n]
+            });
+            if state.ugvs.values().all(|g| self.near(g.position)) && self.near(centre) {
+                return Err(Stop::GoalReached);
+            }
+        }
+        if state.time() >= self.time_limit {
+            return Err(Failure::TimeLimit {
+                limit_s: self.time_limit,
+            }
+            .into());
+        }
+        Ok(())
+    }
+}
+
+/// The outcome of one mission (the `--json` document of `skyguide world`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MissionResult {
+    pub reached_goal: bool,
+    pub collisions: usize,
+    pub gmae_x: f64,
+    pub gmae_y: f64,
+    pub fse_x: f64,
+    pub fse_y: f64,
+    pub ugv_min_clearance_m: f64,
+    pub mission_time_s: f64,
+    /// Simulated time over wall time (the only wall-clock number; not used in results).
+    pub real_time_factor: f64,
+    pub controller: String,
+    pub seed: u64,
+    pub rotation_drift_deg: f64,
+    /// Why the mission failed, if it did (its `Display` text in JSON).
+    #[serde(serialize_with = "display_or_null")]
+    pub failure: Option<Failure>,
+}
+
+fn display_or_null<S: serde::Serializer>(f: &Option<Failure>, s: S) -> Result<S::Ok, S::Error> {
+    match f {
+        Some(f) => s.collect_str(f),
+        None => s.serialize_none(),
+    }
+}

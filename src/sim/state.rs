@@ -1,0 +1,274 @@
+//! The mission's state: one plain struct that every component reads and writes, with the
+//! vehicles keyed by stable ids. The physics component copies the true state of every
+//! body into it after each step; the other components fill in measurements, the
+//! reference, commands and the per-tick derived quantities.
+
+use crate::metrics::{Derived, Metrics};
+use skyguide_controllers::flight::{FlightCommand, QuadState};
+use skyguide_controllers::graph::Formation;
+use skyguide_controllers::{FormationRef, V2};
+use std::marker::PhantomData;
+
+/// The scheduler's integer clock: physics steps since the start.
+pub type Tick = u64;
+
+/// A UAV's id: the order it was inserted in (stable for the whole mission; never reused).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct UavId(pub u32);
+
+/// A UGV's id, as [`UavId`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct UgvId(pub u32);
+
+impl std::fmt::Display for UavId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "UAV {}", self.0)
+    }
+}
+
+impl std::fmt::Display for UgvId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "UGV {}", self.0)
+    }
+}
+
+/// An id handed out by a [`Fleet`].
+pub trait VehicleId: Copy {
+    fn from_index(i: usize) -> Self;
+    fn index(self) -> usize;
+}
+
+impl VehicleId for UavId {
+    fn from_index(i: usize) -> Self {
+        UavId(i as u32)
+    }
+    fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+impl VehicleId for UgvId {
+    fn from_index(i: usize) -> Self {
+        UgvId(i as u32)
+    }
+    fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// Vehicles keyed by id. Ids are issued in insertion order by [`Fleet::insert`] and
+/// never reused, so a vehicle keeps its id when others fail or leave the formation.
+#[derive(Debug, Clone)]
+pub struct Fleet<I, T> {
+    items: Vec<T>,
+    _id: PhantomData<I>,
+}
+
+impl<I: VehicleId, T> Default for Fleet<I, T> {
+    fn default() -> Self {
+        Self {
+            items: Vec::new(),
+            _id: PhantomData,
+        }
+    }
+}
+
+impl<I: VehicleId, T> Fleet<I, T> {
+    /// Add a vehicle; returns its id.
+    pub fn insert(&mut self, item: T) -> I {
+        self.items.push(item);
+        I::from_index(self.items.len() - 1)
+    }
+
+    pub fn get(&self, id: I) -> Option<&T> {
+        self.items.get(id.index())
+    }
+
+    pub fn get_mut(&mut self, id: I) -> Option<&mut T> {
+        self.items.get_mut(id.index())
+    }
+
+    pub fn len(&self) -> usize {
+        self.items.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+
+    /// Vehicles in id order.
+    pub fn iter(&self) -> impl Iterator<Item = (I, &T)> {
+        self.items
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (I::from_index(i), v))
+    }
+
+    /// Vehicles in id order, mutably.
+    pub fn iter_mut(&mut self) -> impl Iterator<Item = (I, &mut T)> {
+        self.items
+            .iter_mut()
+            .enumerate()
+            .map(|(i, v)| (I::from_index(i), v))
+    }
+
+    /// The vehicles alone, in id order.
+    pub fn values(&self) -> impl Iterator<Item = &T> {
+        self.items.iter()
+    }
+
+    pub fn values_mut(&mut self) -> impl Iterator<Item = &mut T> {
+        self.items.iter_mut()
+    }
+}
+
+/// A pose as the physics holds it (single precision): position and attitude quaternion
+/// (x, y, z, w).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Pose {
+    pub position: [f32; 3],
+    pub rotation: [f32; 4],
+}
+
+/// One quadrotor.
+#[derive(Debug, Clone)]
+pub struct Uav {
+    /// True state (from the physics after each step; what an ideal IMU reads).
+    pub body: QuadState,
+    pub pose: Pose,
+    /// Horizontal position as the formation law and the UGV may read it: the sensor's
+    /// reading, through the position filter when there is one.
+    pub measured: V2,
+    /// What the flight controller is asked to do (velocity from the formation law,
+    /// acceleration feed-forward from the reference, altitude, yaw).
+    pub command: FlightCommand,
+    /// Rotor thrusts the flight controller asks of the motors (N).
+    pub rotors: [f64; 4],
+}
+
+impl Uav {
+    /// True horizontal position.
+    pub fn position(&self) -> V2 {
+        [self.body.position.x, self.body.position.y]
+    }
+
+    /// True horizontal velocity.
+    pub fn velocity(&self) -> V2 {
+        [self.body.velocity.x, self.body.velocity.y]
+    }
+}
+
+/// What the UGV's drive is asked for, held between guidance steps.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DriveCommand {
+    /// Engine force per wheel (N).
+    pub engine_force: f64,
+    /// Front-wheel steering angle (rad).
+    pub steering: f64,
+    /// Brake per wheel.
+    pub brake: f64,
+}
+
+/// One ground vehicle.
+#[derive(Debug, Clone)]
+pub struct Ugv {
+    /// True horizontal position, heading and speed along the heading.
+    pub position: V2,
+    pub heading: f64,
+    pub speed: f64,
+    pub mass: f64,
+    pub pose: Pose,
+    pub drive: DriveCommand,
+}
+
+/// The formation: its template and which UAV flies which node.
+#[derive(Debug, Clone)]
+pub struct FormationState {
+    /// Slots (node 0 = the virtual leader) and the rigid graph.
+    pub template: Formation,
+    /// Node i + 1 of the template is flown by `members[i]`.
+    pub members: Vec<UavId>,
+    /// Radius at full size (m).
+    pub r_max: f64,
+}
+
+impl FormationState {
+    /// The members with their template offsets c_i, in node order.
+    pub fn slots(&self) -> impl Iterator<Item = (UavId, V2)> + '_ {
+        self.members
+            .iter()
+            .zip(self.template.slots.iter().skip(1))
+            .map(|(&id, &c)| (id, c))
+    }
+}
+
+/// The reference the formation follows now.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Reference {
+    /// Leader state on T_r, heading, F_r and their rates.
+    pub now: FormationRef,
+    /// Formation acquisition is over: errors count from here on.
+    pub acquisition_over: bool,
+    /// The reference has come to rest at the goal (T_r has ended).
+    pub arrived: bool,
+}
+
+/// What made contact with what.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Collision {
+    UavUav(UavId, UavId),
+    UavGround(UavId),
+    UavObstacle(UavId),
+    UgvObstacle(UgvId),
+}
+
+impl std::fmt::Display for Collision {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Collision::UavUav(a, b) => write!(f, "{a} hit {b}"),
+            Collision::UavGround(a) => write!(f, "{a} hit the ground"),
+            Collision::UavObstacle(a) => write!(f, "{a} hit an obstacle"),
+            Collision::UgvObstacle(g) => write!(f, "{g} hit an obstacle"),
+        }
+    }
+}
+
+/// Something that happened, raised by one component for others to act on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Event {
+    Collision(Collision),
+}
+
+/// The whole mission state at tick `tick`.
+#[derive(Debug, Clone)]
+pub struct State {
+    pub tick: Tick,
+    /// Physics step (s).
+    pub dt: f64,
+    pub uavs: Fleet<UavId, Uav>,
+    pub ugvs: Fleet<UgvId, Ugv>,
+    pub formation: FormationState,
+    pub reference: Reference,
+    /// Slot errors, sizes and clearance of this tick, defined in `metrics/`.
+    pub derived: Derived,
+    /// The running mission metrics.
+    pub metrics: Metrics,
+    /// Events raised since the mission monitor last looked.
+    pub events: Vec<Event>,
+}
+
+impl State {
+    /// Simulated time of this tick (s).
+    pub fn time(&self) -> f64 {
+        self.tick as f64 * self.dt
+    }
+
+    /// The formation members' states in node order (a member missing from the fleet is
+    /// skipped).
+    pub fn members(&self) -> impl Iterator<Item = (UavId, &Uav)> + '_ {
+        self.formation
+            .members
+            .iter()
+            .filter_map(|&id| self.uavs.get(id).map(|u| (id, u)))
+    }
+}
