@@ -3,6 +3,7 @@
 //! the paper's milliseconds.
 
 use criterion::{criterion_group, BenchmarkId, Criterion};
+use skyguide::experiments::median;
 use skyguide::experiments::table_ii::{
     table_ii_controller_ms, table_ii_start, PAPER_TABLE_II_APF as PAPER_APF,
     PAPER_TABLE_II_RGC as PAPER_RGC, TABLE_II_DT as DT, TABLE_II_STEPS as STEPS,
@@ -58,11 +59,6 @@ fn bench(c: &mut Criterion) {
         }
     }
     g.finish();
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 fn table() {

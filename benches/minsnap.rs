@@ -3,6 +3,7 @@
 //! whole optWP + genFormation of the proposed method on forest.ron.
 
 use criterion::{criterion_group, BenchmarkId, Criterion};
+use skyguide::experiments::median;
 use skyguide::pipeline::{MissionSetup, SetupOptions};
 use skyguide::traj::{allocate_times, fit_proposed, solve, Limits, PointConstraint, SolveInput};
 use skyguide::world::World;
@@ -95,11 +96,6 @@ fn bench(c: &mut Criterion) {
         }
     }
     g.finish();
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 fn table() {

@@ -79,7 +79,7 @@ fn table() {
     let rl = logged.run();
     logged.finish().expect("recording");
     let with_log = t.elapsed().as_secs_f64();
-    let without = r.mission_time_s / r.real_time_factor;
+    let without = r.numbers.mission_time_s / r.real_time_factor;
     let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
     if let Err(e) = std::fs::remove_file(&path) {
         eprintln!("{}: {e}", path.display());
@@ -97,7 +97,7 @@ fn table() {
     );
     println!(
         "  whole mission: {:.1} s simulated, real-time factor {:.0}x (reached goal: {})",
-        r.mission_time_s, r.real_time_factor, r.reached_goal
+        r.numbers.mission_time_s, r.real_time_factor, r.reached_goal
     );
     println!(
         "  with a rerun recording at {} Hz: {:.2} s wall vs {:.2} s without: logging costs {:.0} % of the simulation ({} MB, reached goal: {})",

@@ -84,20 +84,7 @@ impl Apf {
         obstacles: &[&[ObstacleSense]],
         out: &mut [V2],
     ) -> Result<(), ControlError> {
-        let nf = self.formation.followers();
-        if followers.len() != nf || out.len() != nf {
-            return Err(ControlError::WrongAgentCount {
-                expected: nf,
-                got: followers.len().min(out.len()),
-            });
-        }
-        if !r.is_finite()
-            || followers
-                .iter()
-                .any(|p| !(p[0].is_finite() && p[1].is_finite()))
-        {
-            return Err(ControlError::NonFinite("APF"));
-        }
+        crate::check_inputs("APF", self.formation.followers(), followers, r, out)?;
         let g = self.gains;
         for (a, o) in out.iter_mut().enumerate() {
             let slot = self.formation.slots[a + 1];

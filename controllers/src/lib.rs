@@ -129,6 +129,31 @@ pub enum ControlError {
     BadParameter { what: &'static str, value: f64 },
 }
 
+/// The checks every formation law makes of its inputs: one position and one command per
+/// follower, everything finite. `law` names the law in the error.
+pub(crate) fn check_inputs(
+    law: &'static str,
+    followers_expected: usize,
+    followers: &[V2],
+    r: &FormationRef,
+    out: &[V2],
+) -> Result<(), ControlError> {
+    if followers.len() != followers_expected || out.len() != followers_expected {
+        return Err(ControlError::WrongAgentCount {
+            expected: followers_expected,
+            got: followers.len().min(out.len()),
+        });
+    }
+    if !r.is_finite()
+        || followers
+            .iter()
+            .any(|p| !(p[0].is_finite() && p[1].is_finite()))
+    {
+        return Err(ControlError::NonFinite(law));
+    }
+    Ok(())
+}
+
 #[inline]
 pub(crate) fn sub(a: V2, b: V2) -> V2 {
     [a[0] - b[0], a[1] - b[1]]

@@ -191,20 +191,7 @@ impl Rgc {
         r: &FormationRef,
         out: &mut [V2],
     ) -> Result<(), ControlError> {
-        let nf = self.formation.followers();
-        if followers.len() != nf || out.len() != nf {
-            return Err(ControlError::WrongAgentCount {
-                expected: nf,
-                got: followers.len().min(out.len()),
-            });
-        }
-        if !r.is_finite()
-            || followers
-                .iter()
-                .any(|p| !(p[0].is_finite() && p[1].is_finite()))
-        {
-            return Err(ControlError::NonFinite("RGC"));
-        }
+        crate::check_inputs("RGC", self.formation.followers(), followers, r, out)?;
         self.pos[0] = r.leader;
         self.pos[1..].copy_from_slice(followers);
         let g = self.gains;

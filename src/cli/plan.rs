@@ -2,7 +2,6 @@
 
 use super::emit;
 use anyhow::Context as _;
-use skyguide::plan::Problem;
 use skyguide::report::plan_report;
 use skyguide::World;
 use std::path::PathBuf;
@@ -22,29 +21,14 @@ pub struct PlanArgs {
 
 pub fn run(a: PlanArgs) -> anyhow::Result<ExitCode> {
     let world = World::load(&a.world)?;
-    let problem = Problem::from_world(&world);
-    let plans = plan_report::run_all(&problem)?;
-    let trajs = plans
-        .iter()
-        .map(|out| {
-            skyguide::traj::fit_method(&problem, &world, out)
-                .with_context(|| format!("fitting the {} trajectory", out.method.name()))
-        })
-        .collect::<anyhow::Result<Vec<_>>>()?;
-    let report = plan_report::evaluate(
-        world.name(),
-        world.obstacles.len(),
-        &problem,
-        &plans,
-        &trajs,
-    );
+    let c = plan_report::compare(&world)?;
     if a.json {
-        emit(&format!("{}\n", serde_json::to_string_pretty(&report)?))?;
+        emit(&format!("{}\n", serde_json::to_string_pretty(&c.report)?))?;
     } else {
-        emit(&report.table())?;
+        emit(&c.report.table())?;
     }
     if let Some(dir) = a.out {
-        let files = plan_report::write_files(&dir, &problem, &plans, &trajs)
+        let files = plan_report::write_files(&dir, &c.problem, &c.plans, &c.trajs)
             .with_context(|| format!("writing results to {}", dir.display()))?;
         eprintln!("wrote {} files to {}", files.len(), dir.display());
     }

@@ -3,19 +3,11 @@
 //! Theta*'s, and has the largest corridor).
 
 use super::ExperimentError;
-use crate::plan::{PlanOutput, Problem};
-use crate::report::plan_report::{self, MethodReport, PlanReport};
-use crate::traj::MethodTrajectory;
+use crate::report::plan_report::{compare, Comparison, MethodReport};
 use crate::world::World;
 
 /// The comparison on one world.
-pub struct IvA {
-    pub world: World,
-    pub problem: Problem,
-    pub plans: Vec<PlanOutput>,
-    pub trajs: Vec<MethodTrajectory>,
-    pub report: PlanReport,
-}
+pub type IvA = Comparison;
 
 /// The paper's claims, checked on one world.
 #[derive(Debug, Clone, Copy)]
@@ -42,32 +34,17 @@ impl IvAClaims {
 
 /// Plan and fit the three methods on the world `name`.
 pub fn iv_a(name: &str) -> Result<IvA, ExperimentError> {
-    let world = World::load(name)?;
-    let problem = Problem::from_world(&world);
-    let plans = plan_report::run_all(&problem)?;
-    let trajs = plans
-        .iter()
-        .map(|o| crate::traj::fit_method(&problem, &world, o))
-        .collect::<Result<Vec<_>, _>>()?;
-    let report = plan_report::evaluate(
-        world.name(),
-        world.obstacles.len(),
-        &problem,
-        &plans,
-        &trajs,
-    );
-    Ok(IvA {
-        world,
-        problem,
-        plans,
-        trajs,
-        report,
-    })
+    Ok(compare(&World::load(name)?)?)
 }
 
-impl IvA {
+/// The paper's claims on a comparison.
+pub trait Claims {
     /// The claims, when all three methods are in the report.
-    pub fn claims(&self) -> Option<IvAClaims> {
+    fn claims(&self) -> Option<IvAClaims>;
+}
+
+impl Claims for Comparison {
+    fn claims(&self) -> Option<IvAClaims> {
         let get = |n: &str| self.report.methods.iter().find(|m| m.name == n);
         let (p, a, t) = (get("proposed")?, get("astar")?, get("theta_star")?);
         let jerk = |m: &MethodReport| m.traj.map_or(f64::NAN, |t| t.jerk_integral);

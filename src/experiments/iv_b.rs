@@ -24,8 +24,7 @@ pub struct IvBRun {
 impl IvBRun {
     /// GMAE x/y, FSE x/y.
     pub fn numbers(&self) -> [f64; 4] {
-        let r = &self.result;
-        [r.gmae_x, r.gmae_y, r.fse_x, r.fse_y]
+        self.result.numbers.accuracy()
     }
 }
 

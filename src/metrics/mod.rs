@@ -5,6 +5,10 @@
 //! formation acquisition: GMAE (mean |e|), FSE (mean over t of the spread of e over the
 //! UAVs), the UGV's smallest clearance, rotation drift.
 
+mod numbers;
+
+pub use numbers::MissionNumbers;
+
 use crate::world::Obstacle;
 use serde::Serialize;
 use skyguide_controllers::{rotate, FormationRef, V2};

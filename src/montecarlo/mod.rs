@@ -7,6 +7,7 @@ mod stats;
 
 pub use stats::{summarise, table, wilson, ControllerSummary, MetricStats};
 
+use crate::metrics::MissionNumbers;
 use crate::pipeline::{MissionSetup, SetupError, SetupOptions};
 use crate::sim::{Mission, MissionOptions, MissionResult, SimError};
 use std::borrow::Cow;
@@ -49,18 +50,21 @@ pub struct RunRow {
     pub controller: String,
     pub reached_goal: bool,
     pub collisions: usize,
-    pub gmae_x: f64,
-    pub gmae_y: f64,
-    pub fse_x: f64,
-    pub fse_y: f64,
-    pub ugv_min_clearance_m: f64,
-    pub mission_time_s: f64,
+    pub numbers: MissionNumbers,
     /// Empty when the mission succeeded.
     pub failure: String,
 }
 
-/// The CSV header.
-pub const HEADER: &str = "run,seed,controller,reached_goal,collisions,gmae_x,gmae_y,fse_x,fse_y,ugv_min_clearance_m,mission_time_s,failure";
+/// The columns before and after the numbers.
+const ID_COLUMNS: [&str; 5] = ["run", "seed", "controller", "reached_goal", "collisions"];
+
+/// The CSV header: the id columns, [`MissionNumbers::NAMES`], `failure`.
+pub fn header() -> String {
+    let mut cols: Vec<&str> = ID_COLUMNS.to_vec();
+    cols.extend(MissionNumbers::NAMES);
+    cols.push("failure");
+    cols.join(",")
+}
 
 impl RunRow {
     /// Success: goal reached, no collision, every metric finite.
@@ -70,17 +74,7 @@ impl RunRow {
 
     /// The row of a finished mission; a non-finite metric makes it a failure.
     pub fn from_result(run: u64, r: &MissionResult) -> Self {
-        let finite = [
-            r.gmae_x,
-            r.gmae_y,
-            r.fse_x,
-            r.fse_y,
-            r.ugv_min_clearance_m,
-            r.mission_time_s,
-        ]
-        .iter()
-        .all(|v| v.is_finite());
-        let failure = match (&r.failure, finite) {
+        let failure = match (&r.failure, r.numbers.all_finite()) {
             (Some(f), _) => f.to_string(),
             (None, false) => "non-finite metric".to_string(),
             (None, true) => String::new(),
@@ -91,12 +85,7 @@ impl RunRow {
             controller: r.controller.clone(),
             reached_goal: r.reached_goal,
             collisions: r.collisions,
-            gmae_x: r.gmae_x,
-            gmae_y: r.gmae_y,
-            fse_x: r.fse_x,
-            fse_y: r.fse_y,
-            ugv_min_clearance_m: r.ugv_min_clearance_m,
-            mission_time_s: r.mission_time_s,
+            numbers: r.numbers,
             failure,
         }
     }
@@ -108,60 +97,94 @@ impl RunRow {
             controller: controller.to_string(),
             reached_goal: false,
             collisions: 0,
-            gmae_x: f64::NAN,
-            gmae_y: f64::NAN,
-            fse_x: f64::NAN,
-            fse_y: f64::NAN,
-            ugv_min_clearance_m: f64::NAN,
-            mission_time_s: f64::NAN,
+            numbers: MissionNumbers::missing(),
             failure: why,
         }
     }
 
-    /// The CSV line (no newline). Floats use Rust's shortest round-trip form, so a
-    /// row read back is bit-identical.
+    /// The CSV line (no newline), in the order of [`header`]. Floats use Rust's shortest
+    /// round-trip form, so a row read back is bit-identical.
     pub fn to_csv(&self) -> String {
-        let failure = self.failure.replace([',', '\n', '\r'], ";");
-        format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
-            self.run,
-            self.seed,
-            self.controller,
-            self.reached_goal,
-            self.collisions,
-            self.gmae_x,
-            self.gmae_y,
-            self.fse_x,
-            self.fse_y,
-            self.ugv_min_clearance_m,
-            self.mission_time_s,
-            failure
-        )
+        let mut f: Vec<String> = vec![
+            self.run.to_string(),
+            self.seed.to_string(),
+            self.controller.clone(),
+            self.reached_goal.to_string(),
+            self.collisions.to_string(),
+        ];
+        f.extend(self.numbers.values().iter().map(f64::to_string));
+        f.push(self.failure.replace([',', '\n', '\r'], ";"));
+        f.join(",")
     }
 
-    /// Parse a CSV line written by [`RunRow::to_csv`].
+    /// Parse a line written by [`RunRow::to_csv`] under the header [`header`].
     pub fn from_csv(line: &str) -> Result<Self, String> {
-        let f: Vec<&str> = line.splitn(12, ',').collect();
-        if f.len() != 12 {
-            return Err(format!("expected 12 fields, got {}", f.len()));
+        Columns::current().row(line)
+    }
+}
+
+/// Where each field of a row stands in a CSV's header: the current one, or an older one
+/// with fewer numbers (the missing ones read as NaN).
+struct Columns {
+    count: usize,
+    /// Column of each of [`MissionNumbers::NAMES`].
+    numbers: Vec<Option<usize>>,
+}
+
+impl Columns {
+    fn current() -> Self {
+        let n = MissionNumbers::NAMES.len();
+        Self {
+            count: ID_COLUMNS.len() + n + 1,
+            numbers: (0..n).map(|i| Some(ID_COLUMNS.len() + i)).collect(),
         }
-        let num = |i: usize| {
-            f[i].parse::<f64>()
-                .map_err(|e| format!("field {}: {e}", i + 1))
-        };
-        Ok(Self {
-            run: f[0].parse().map_err(|e| format!("run: {e}"))?,
-            seed: f[1].parse().map_err(|e| format!("seed: {e}"))?,
-            controller: f[2].to_string(),
-            reached_goal: f[3].parse().map_err(|e| format!("reached_goal: {e}"))?,
-            collisions: f[4].parse().map_err(|e| format!("collisions: {e}"))?,
-            gmae_x: num(5)?,
-            gmae_y: num(6)?,
-            fse_x: num(7)?,
-            fse_y: num(8)?,
-            ugv_min_clearance_m: num(9)?,
-            mission_time_s: num(10)?,
-            failure: f[11].to_string(),
+    }
+
+    /// The layout of `header`: the id columns first and `failure` last, numbers between.
+    fn of(header: &str) -> Option<Self> {
+        let cols: Vec<&str> = header.split(',').collect();
+        let (ids, rest) = cols.split_at_checked(ID_COLUMNS.len())?;
+        let (failure, numbers) = rest.split_last()?;
+        if ids != ID_COLUMNS || *failure != "failure" {
+            return None;
+        }
+        Some(Self {
+            count: cols.len(),
+            numbers: MissionNumbers::NAMES
+                .iter()
+                .map(|n| {
+                    numbers
+                        .iter()
+                        .position(|c| c == n)
+                        .map(|i| i + ID_COLUMNS.len())
+                })
+                .collect(),
+        })
+    }
+
+    fn row(&self, line: &str) -> Result<RunRow, String> {
+        let f: Vec<&str> = line.splitn(self.count, ',').collect();
+        if f.len() != self.count {
+            return Err(format!("expected {} fields, got {}", self.count, f.len()));
+        }
+        let field = |i: usize| f.get(i).copied().unwrap_or_default();
+        let mut values = Vec::with_capacity(self.numbers.len());
+        for (name, col) in MissionNumbers::NAMES.iter().zip(&self.numbers) {
+            values.push(match col {
+                Some(i) => field(*i)
+                    .parse::<f64>()
+                    .map_err(|e| format!("{name}: {e}"))?,
+                None => f64::NAN,
+            });
+        }
+        Ok(RunRow {
+            run: field(0).parse().map_err(|e| format!("run: {e}"))?,
+            seed: field(1).parse().map_err(|e| format!("seed: {e}"))?,
+            controller: field(2).to_string(),
+            reached_goal: field(3).parse().map_err(|e| format!("reached_goal: {e}"))?,
+            collisions: field(4).parse().map_err(|e| format!("collisions: {e}"))?,
+            numbers: MissionNumbers::from_values(&values),
+            failure: field(self.count - 1).to_string(),
         })
     }
 }
@@ -213,13 +236,15 @@ pub fn read_csv(path: &Path) -> Result<Vec<RunRow>, SweepError> {
         msg: e.to_string(),
     })?;
     let mut rows = Vec::new();
+    let mut columns = None;
     for (n, line) in text.lines().enumerate() {
         if n == 0 {
-            if line != HEADER {
+            columns = Columns::of(line);
+            if columns.is_none() {
                 return Err(SweepError::BadRow {
                     path: path.display().to_string(),
                     line: 1,
-                    msg: format!("expected the header `{HEADER}`"),
+                    msg: format!("expected the header `{}`", header()),
                 });
             }
             continue;
@@ -227,8 +252,12 @@ pub fn read_csv(path: &Path) -> Result<Vec<RunRow>, SweepError> {
         if line.trim().is_empty() {
             continue;
         }
+        let parsed = match &columns {
+            Some(c) => c.row(line),
+            None => Err("no header".to_string()),
+        };
         // A line cut by an interrupted write is dropped; the run is simply redone.
-        match RunRow::from_csv(line) {
+        match parsed {
             Ok(r) => rows.push(r),
             // The last line alone may be cut short: its run is simply redone.
             Err(_) if n + 1 == text.lines().count() => {}
@@ -368,7 +397,7 @@ where
         .collect();
     // Rewrite the kept rows (drops a line cut by an interruption), then append.
     let mut file = std::fs::File::create(&s.csv).map_err(io)?;
-    writeln!(file, "{HEADER}").map_err(io)?;
+    writeln!(file, "{}", header()).map_err(io)?;
     for r in &existing {
         writeln!(file, "{}", r.to_csv()).map_err(io)?;
     }

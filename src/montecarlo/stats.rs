@@ -2,6 +2,7 @@
 //! deviation, median and 95th percentile of each metric over the successful runs.
 
 use super::RunRow;
+use crate::metrics::MissionNumbers;
 use serde::Serialize;
 
 /// Statistics of one metric.
@@ -22,12 +23,38 @@ pub struct ControllerSummary {
     pub success_rate: f64,
     /// 95 % Wilson score interval of the success rate.
     pub success_ci95: [f64; 2],
-    pub gmae_x: MetricStats,
-    pub gmae_y: MetricStats,
-    pub fse_x: MetricStats,
-    pub fse_y: MetricStats,
-    pub ugv_min_clearance_m: MetricStats,
-    pub mission_time_s: MetricStats,
+    /// Statistics of each of `MissionNumbers::NAMES` over the successful runs, flattened
+    /// into the JSON under their names.
+    #[serde(flatten)]
+    pub metrics: MetricsStats,
+}
+
+/// Statistics per metric, in the order of [`MissionNumbers::NAMES`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct MetricsStats(pub Vec<MetricStats>);
+
+impl MetricsStats {
+    /// The statistics of the metric `name`.
+    pub fn get(&self, name: &str) -> Option<&MetricStats> {
+        let i = MissionNumbers::NAMES.iter().position(|n| *n == name)?;
+        self.0.get(i)
+    }
+
+    /// (name, statistics) in column order.
+    pub fn iter(&self) -> impl Iterator<Item = (&'static str, &MetricStats)> {
+        MissionNumbers::NAMES.iter().copied().zip(&self.0)
+    }
+}
+
+impl Serialize for MetricsStats {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap as _;
+        let mut m = s.serialize_map(Some(self.0.len()))?;
+        for (name, st) in self.iter() {
+            m.serialize_entry(name, st)?;
+        }
+        m.end()
+    }
 }
 
 fn quantile(sorted: &[f64], q: f64) -> f64 {
@@ -91,19 +118,22 @@ pub fn summarise(rows: &[RunRow]) -> Vec<ControllerSummary> {
                 .map(|(_, r)| *r)
                 .collect();
             let ok: Vec<&RunRow> = rs.iter().copied().filter(|r| r.succeeded()).collect();
-            let col = |f: fn(&RunRow) -> f64| stats(ok.iter().map(|r| f(r)).collect());
+            let metrics = (0..MissionNumbers::NAMES.len())
+                .map(|k| {
+                    stats(
+                        ok.iter()
+                            .filter_map(|r| r.numbers.values().get(k).copied())
+                            .collect(),
+                    )
+                })
+                .collect();
             ControllerSummary {
                 controller: c,
                 runs: rs.len(),
                 successes: ok.len(),
                 success_rate: ok.len() as f64 / rs.len().max(1) as f64,
                 success_ci95: wilson(ok.len(), rs.len()),
-                gmae_x: col(|r| r.gmae_x),
-                gmae_y: col(|r| r.gmae_y),
-                fse_x: col(|r| r.fse_x),
-                fse_y: col(|r| r.fse_y),
-                ugv_min_clearance_m: col(|r| r.ugv_min_clearance_m),
-                mission_time_s: col(|r| r.mission_time_s),
+                metrics: MetricsStats(metrics),
             }
         })
         .collect()
@@ -114,6 +144,8 @@ pub fn table(s: &[ControllerSummary]) -> String {
     use std::fmt::Write as _;
     let mut out = String::new();
     for c in s {
+        // `write!` into a `String` cannot fail (`fmt::Write for String` never errors); so
+        // here and below in this file its result is discarded.
         let _ = writeln!(
             out,
             "{}: {}/{} succeeded ({:.1} %, 95 % CI {:.1}–{:.1} %)",
@@ -129,14 +161,7 @@ pub fn table(s: &[ControllerSummary]) -> String {
             "  {:<20} {:>9} {:>9} {:>9} {:>9}",
             "metric (successes)", "mean", "std", "median", "p95"
         );
-        for (name, m) in [
-            ("gmae_x", &c.gmae_x),
-            ("gmae_y", &c.gmae_y),
-            ("fse_x", &c.fse_x),
-            ("fse_y", &c.fse_y),
-            ("ugv_min_clearance_m", &c.ugv_min_clearance_m),
-            ("mission_time_s", &c.mission_time_s),
-        ] {
+        for (name, m) in c.metrics.iter() {
             let _ = writeln!(
                 out,
                 "  {:<20} {:>9.4} {:>9.4} {:>9.4} {:>9.4}",

@@ -16,6 +16,11 @@ pub enum SetupError {
     Plan(#[from] PlanError),
     #[error("trajectory: {0}")]
     Traj(#[from] TrajError),
+    #[error("fitting the {method} trajectory: {source}")]
+    Fit {
+        method: &'static str,
+        source: TrajError,
+    },
 }
 
 /// How to set a mission up.

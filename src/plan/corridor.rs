@@ -51,26 +51,8 @@ impl Corridor {
 pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: usize) -> Corridor {
     let (nx, ny) = (f_o.nx, f_o.ny);
     let n = nx * ny;
-    let mut grown = Growth::new(f_o, d_min as f32);
-    match w_opt {
-        [] => {}
-        [only] => grown.seed(only % nx, only / nx),
-        _ => {
-            for w in w_opt.windows(2) {
-                bresenham((w[0] % nx, w[0] / nx), (w[1] % nx, w[1] / nx), |c| {
-                    grown.seed(c.0, c.1);
-                    true
-                });
-            }
-        }
-    }
-    grown.seeded();
     let layers = layers.min(u16::MAX as usize - 1);
-    for _ in 1..=layers {
-        if !grown.next_layer() {
-            break;
-        }
-    }
+    let grown = grow_layers(w_opt, f_o, d_min, layers);
     let r_s = grown.visited();
     // Zeroed allocation: only the pages the corridor touches are ever written.
     let mut mask = vec![false; n];
@@ -152,6 +134,36 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
         bbox: (cells > 0).then_some([bx0, by0, bx1, by1]),
         row_spans,
     }
+}
+
+/// B_0 = the cells of the W_opt polyline, then up to `layers` layers of eq. (6).
+fn grow_layers<'a>(
+    w_opt: &[usize],
+    f_o: &'a DistanceField,
+    d_min: f64,
+    layers: usize,
+) -> Growth<'a> {
+    let nx = f_o.nx;
+    let mut grown = Growth::new(f_o, d_min as f32);
+    match w_opt {
+        [] => {}
+        [only] => grown.seed(only % nx, only / nx),
+        _ => {
+            for w in w_opt.windows(2) {
+                bresenham((w[0] % nx, w[0] / nx), (w[1] % nx, w[1] / nx), |c| {
+                    grown.seed(c.0, c.1);
+                    true
+                });
+            }
+        }
+    }
+    grown.seeded();
+    for _ in 1..=layers {
+        if !grown.next_layer() {
+            break;
+        }
+    }
+    grown
 }
 
 /// The first and last set bit of a non-zero word `w` of a row, as columns.

@@ -1,7 +1,7 @@
 //! `skyguide world ... --out DIR`: the mission's time series as CSV (every reported metric
 //! can be recomputed from it) and Fig. 7–9-style PNGs.
 
-use super::plot::{draw_err, ensure_font};
+use super::plot::{draw_err, ensure_font, labelled_line, legend, map_chart, Chart};
 use super::{io_err, ReportError};
 use crate::metrics::Sample;
 use crate::traj::Trajectory;
@@ -19,6 +19,8 @@ pub fn series_csv(samples: &[Sample]) -> String {
     let n = samples.first().map_or(0, |s| s.uavs.len());
     let mut s = String::from("t,after_acquisition,leader_x,leader_y");
     for i in 0..n {
+        // `write!` into a `String` cannot fail (`fmt::Write for String` never errors); so
+        // here and below in this file its result is discarded.
         let _ = write!(
             s,
             ",uav{i}_x,uav{i}_y,meas{i}_x,meas{i}_y,slot{i}_x,slot{i}_y"
@@ -113,25 +115,36 @@ fn fig7(
     )
     .into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            format!("Formation trajectories, ideal vs actual ({controller}; cf. Fig. 7)"),
-            ("sans-serif", 22),
-        )
-        .margin(10)
-        .x_label_area_size(35)
-        .y_label_area_size(45)
-        .build_cartesian_2d(0.0..w, 0.0..h)
-        .map_err(|x| e(x.to_string()))?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
+    let title = format!("Formation trajectories, ideal vs actual ({controller}; cf. Fig. 7)");
+    let mut chart = map_chart(&root, &title, (w, h), &e)?;
+    draw_obstacles(&mut chart, &world.obstacles, &e)?;
+    let ideal = traj.sample_times(0.5).into_iter().map(|t| {
+        let p = traj.position(t);
+        (p[0], p[1])
+    });
+    labelled_line(&mut chart, ideal, BLACK, 2, "ideal T_r(t)", &e)?;
+    let n = samples.first().map_or(0, |s| s.uavs.len());
+    for i in 0..n {
+        let track = samples
+            .iter()
+            .filter_map(|s| s.uavs.get(i).map(|p| (p[0], p[1])));
+        labelled_line(&mut chart, track, color(i), 1, &format!("UAV {i}"), &e)?;
+    }
+    let ugv = samples.iter().map(|s| (s.ugv[0], s.ugv[1]));
+    labelled_line(&mut chart, ugv, RGBColor(230, 160, 20), 2, "UGV", &e)?;
+    legend(&mut chart, SeriesLabelPosition::UpperLeft, &e)?;
+    root.present().map_err(|x| e(x.to_string()))?;
+    Ok(())
+}
+
+/// Axis-aligned boxes as rectangles, everything else as a 16-gon of its radius.
+fn draw_obstacles<'a, 'b: 'a>(
+    chart: &mut Chart<'a, 'b>,
+    obstacles: &[Obstacle],
+    e: &dyn Fn(String) -> ReportError,
+) -> Result<(), ReportError> {
     let grey = RGBColor(70, 70, 70);
-    for o in &world.obstacles {
+    for o in obstacles {
         let c = o.center();
         let r = match *o {
             Obstacle::Cylinder { radius, .. } => radius,
@@ -168,50 +181,6 @@ fn fig7(
             }
         }
     }
-    let ideal: Vec<(f64, f64)> = traj
-        .sample_times(0.5)
-        .into_iter()
-        .map(|t| {
-            let p = traj.position(t);
-            (p[0], p[1])
-        })
-        .collect();
-    chart
-        .draw_series(LineSeries::new(ideal, BLACK.stroke_width(2)))
-        .map_err(|x| e(x.to_string()))?
-        .label("ideal T_r(t)")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(2)));
-    let n = samples.first().map_or(0, |s| s.uavs.len());
-    for i in 0..n {
-        let c = color(i);
-        chart
-            .draw_series(LineSeries::new(
-                samples
-                    .iter()
-                    .filter_map(|s| s.uavs.get(i).map(|p| (p[0], p[1]))),
-                c.stroke_width(1),
-            ))
-            .map_err(|x| e(x.to_string()))?
-            .label(format!("UAV {i}"))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2)));
-    }
-    let ugv = RGBColor(230, 160, 20);
-    chart
-        .draw_series(LineSeries::new(
-            samples.iter().map(|s| (s.ugv[0], s.ugv[1])),
-            ugv.stroke_width(2),
-        ))
-        .map_err(|x| e(x.to_string()))?
-        .label("UGV")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], ugv.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
-    root.present().map_err(|x| e(x.to_string()))?;
     Ok(())
 }
 
@@ -251,22 +220,9 @@ fn panels(path: &Path, title: &str, series: &[(&str, Vec<Line>)]) -> Result<(), 
             .draw()
             .map_err(|x| e(x.to_string()))?;
         for (label, c, pts) in lines {
-            let c = *c;
-            chart
-                .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(1)))
-                .map_err(|x| e(x.to_string()))?
-                .label(label.as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2))
-                });
+            labelled_line(&mut chart, pts.iter().copied(), *c, 1, label, &e)?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(|x| e(x.to_string()))?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight, &e)?;
     }
     root.present().map_err(|x| e(x.to_string()))?;
     Ok(())

@@ -2,8 +2,10 @@
 //! table, a JSON document, and files (figure, `.npy` grids, waypoint CSVs).
 
 use super::{io_err, npy, plot, ReportError};
+use crate::pipeline::SetupError;
 use crate::plan::{gen_corridor, path_stats, Method, PlanError, PlanOutput, Problem};
-use crate::traj::{MethodTrajectory, TrajStats, SAMPLE_HZ};
+use crate::traj::{fit_method, MethodTrajectory, TrajStats, SAMPLE_HZ};
+use crate::world::World;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -53,6 +55,45 @@ pub fn run_all(problem: &Problem) -> Result<Vec<PlanOutput>, PlanError> {
         .iter()
         .map(|m| m.planner().plan(problem))
         .collect()
+}
+
+/// The three methods on one world: their plans, their fitted trajectories and the report.
+pub struct Comparison {
+    pub world: World,
+    pub problem: Problem,
+    pub plans: Vec<PlanOutput>,
+    pub trajs: Vec<MethodTrajectory>,
+    pub report: PlanReport,
+}
+
+/// Plan with every method, fit every plan, and evaluate them (`skyguide plan`, Section
+/// IV-A).
+pub fn compare(world: &World) -> Result<Comparison, SetupError> {
+    let problem = Problem::from_world(world);
+    let plans = run_all(&problem)?;
+    let trajs = plans
+        .iter()
+        .map(|out| {
+            fit_method(&problem, world, out).map_err(|source| SetupError::Fit {
+                method: out.method.name(),
+                source,
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let report = evaluate(
+        world.name(),
+        world.obstacles.len(),
+        &problem,
+        &plans,
+        &trajs,
+    );
+    Ok(Comparison {
+        world: world.clone(),
+        problem,
+        plans,
+        trajs,
+        report,
+    })
 }
 
 /// Evaluate plans into a report.
@@ -146,6 +187,8 @@ impl PlanReport {
     /// The human-readable comparison table.
     pub fn table(&self) -> String {
         let mut s = String::new();
+        // `write!` into a `String` cannot fail (`fmt::Write for String` never errors); so
+        // here and below in this file its result is discarded.
         let _ = writeln!(
             s,
             "world {}: {}x{} cells of {} m, {} obstacles, raster + F_o {:.2} ms",

@@ -3,6 +3,7 @@
 use super::ReportError;
 use crate::plan::{Method, PlanOutput, Problem};
 use crate::traj::{corridor_size, MethodTrajectory};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::OnceLock;
@@ -52,6 +53,67 @@ pub fn method_color(m: Method) -> RGBColor {
     }
 }
 
+/// A chart in metres on a bitmap.
+pub(crate) type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A map-shaped chart of a `w` × `h` m area titled `title`, axes in metres, no grid.
+pub(crate) fn map_chart<'a, 'b>(
+    root: &'a DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
+    title: &str,
+    (w, h): (f64, f64),
+    e: &dyn Fn(String) -> ReportError,
+) -> Result<Chart<'a, 'b>, ReportError> {
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 22))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(45)
+        .build_cartesian_2d(0.0..w, 0.0..h)
+        .map_err(|x| e(x.to_string()))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .draw()
+        .map_err(|x| e(x.to_string()))?;
+    Ok(chart)
+}
+
+/// A line of `width` px with a legend entry `label`.
+pub(crate) fn labelled_line<'a, 'b: 'a>(
+    chart: &mut Chart<'a, 'b>,
+    points: impl IntoIterator<Item = (f64, f64)>,
+    color: RGBColor,
+    width: u32,
+    label: &str,
+    e: &dyn Fn(String) -> ReportError,
+) -> Result<(), ReportError> {
+    chart
+        .draw_series(LineSeries::new(points, color.stroke_width(width)))
+        .map_err(|x| e(x.to_string()))?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2)));
+    Ok(())
+}
+
+/// The legend box at `position`.
+pub(crate) fn legend<'a, 'b: 'a>(
+    chart: &mut Chart<'a, 'b>,
+    position: SeriesLabelPosition,
+    e: &dyn Fn(String) -> ReportError,
+) -> Result<(), ReportError> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(position)
+        .draw()
+        .map_err(|x| e(x.to_string()))?;
+    Ok(())
+}
+
 /// Fig. 3/5-style map: obstacles, the explored region of the first A*, the proposed
 /// safe corridor, and the three paths.
 pub fn plan_figure(
@@ -70,88 +132,23 @@ pub fn plan_figure(
     let px_h = ((px_w as f64 - 80.0) * h / w + 110.0).clamp(300.0, 1600.0) as u32;
     let root = BitMapBackend::new(path, (px_w, px_h)).into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            if trajs.is_empty() {
-                "Safe corridor and paths (proposed, A*, Theta*)"
-            } else {
-                "Fitted trajectories T_r(t) over the safe corridor (cf. Fig. 5)"
-            },
-            ("sans-serif", 22),
-        )
-        .margin(10)
-        .x_label_area_size(35)
-        .y_label_area_size(45)
-        .build_cartesian_2d(0.0..w, 0.0..h)
-        .map_err(|x| e(x.to_string()))?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
-    let cell = pb.map.cell;
-    let rect = |i: usize, color: RGBColor| {
-        let (x, y) = pb.map.cell_at(i);
-        let (x0, y0) = (x as f64 * cell, y as f64 * cell);
-        Rectangle::new([(x0, y0), (x0 + cell, y0 + cell)], color.filled())
+    let title = if trajs.is_empty() {
+        "Safe corridor and paths (proposed, A*, Theta*)"
+    } else {
+        "Fitted trajectories T_r(t) over the safe corridor (cf. Fig. 5)"
     };
-    if let Some(first) = plans.iter().find(|p| p.method == Method::Proposed) {
-        let explored = RGBColor(205, 225, 245);
-        chart
-            .draw_series(
-                first
-                    .explored
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, &e)| e)
-                    .map(|(i, _)| rect(i, explored)),
-            )
-            .map_err(|x| e(x.to_string()))?
-            .label("explored by genAStar")
-            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], explored.filled()));
-        if let Some(d) = &first.detail {
-            let sc = RGBColor(190, 235, 190);
-            chart
-                .draw_series(
-                    d.corridor
-                        .mask
-                        .iter()
-                        .enumerate()
-                        .filter(|(_, &m)| m)
-                        .map(|(i, _)| rect(i, sc)),
-                )
-                .map_err(|x| e(x.to_string()))?
-                .label("safe corridor R_s")
-                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], sc.filled()));
-        }
-    }
-    let obstacle = RGBColor(60, 60, 60);
-    chart
-        .draw_series(
-            pb.map
-                .occupied
-                .iter()
-                .enumerate()
-                .filter(|(_, &o)| o)
-                .map(|(i, _)| rect(i, obstacle)),
-        )
-        .map_err(|x| e(x.to_string()))?
-        .label("obstacles")
-        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], obstacle.filled()));
+    let mut chart = map_chart(&root, title, (w, h), &e)?;
+    draw_cells(&mut chart, pb, plans, &e)?;
     for out in plans.iter().filter(|_| trajs.is_empty()) {
-        let color = method_color(out.method);
-        chart
-            .draw_series(LineSeries::new(
-                out.waypoints.iter().map(|p| (p[0], p[1])),
-                color.stroke_width(2),
-            ))
-            .map_err(|x| e(x.to_string()))?
-            .label(out.method.name())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
-            });
+        let pts = out.waypoints.iter().map(|p| (p[0], p[1]));
+        labelled_line(
+            &mut chart,
+            pts,
+            method_color(out.method),
+            2,
+            out.method.name(),
+            &e,
+        )?;
     }
     for tr in trajs {
         let color = method_color(tr.method);
@@ -160,13 +157,8 @@ pub fn plan_figure(
             let p = traj.position(t);
             (p[0], p[1])
         });
-        chart
-            .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-            .map_err(|x| e(x.to_string()))?
-            .label(format!("{} T_r(t)", tr.method.name()))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
-            });
+        let label = format!("{} T_r(t)", tr.method.name());
+        labelled_line(&mut chart, pts, color, 2, &label, &e)?;
         if tr.method == Method::Proposed {
             chart
                 .draw_series(
@@ -185,15 +177,54 @@ pub fn plan_figure(
                 .map(|p| Circle::new((p[0], p[1]), 5, BLACK.filled())),
         )
         .map_err(|x| e(x.to_string()))?;
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
+    legend(&mut chart, SeriesLabelPosition::UpperLeft, &e)?;
     root.present().map_err(|x| e(x.to_string()))?;
     Ok(())
+}
+
+/// The grid cells of the plan figure: the region genAStar explored, the corridor, the
+/// obstacles.
+fn draw_cells<'a, 'b: 'a>(
+    chart: &mut Chart<'a, 'b>,
+    pb: &Problem,
+    plans: &[PlanOutput],
+    e: &dyn Fn(String) -> ReportError,
+) -> Result<(), ReportError> {
+    let cell = pb.map.cell;
+    let rect = |i: usize, color: RGBColor| {
+        let (x, y) = pb.map.cell_at(i);
+        let (x0, y0) = (x as f64 * cell, y as f64 * cell);
+        Rectangle::new([(x0, y0), (x0 + cell, y0 + cell)], color.filled())
+    };
+    let mut layer = |cells: &[bool], color: RGBColor, label: &str| -> Result<(), ReportError> {
+        chart
+            .draw_series(
+                cells
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, &c)| c)
+                    .map(|(i, _)| rect(i, color)),
+            )
+            .map_err(|x| e(x.to_string()))?
+            .label(label)
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], color.filled()));
+        Ok(())
+    };
+    if let Some(first) = plans.iter().find(|p| p.method == Method::Proposed) {
+        layer(
+            &first.explored,
+            RGBColor(205, 225, 245),
+            "explored by genAStar",
+        )?;
+        if let Some(d) = &first.detail {
+            layer(
+                &d.corridor.mask,
+                RGBColor(190, 235, 190),
+                "safe corridor R_s",
+            )?;
+        }
+    }
+    layer(&pb.map.occupied, RGBColor(60, 60, 60), "obstacles")
 }
 
 /// Fig. 6-style profiles: |v|, |a|, |j| and the corridor size along each method's
@@ -254,22 +285,9 @@ pub fn profiles_figure(path: &Path, trajs: &[MethodTrajectory]) -> Result<(), Re
             .draw()
             .map_err(|x| e(x.to_string()))?;
         for (m, pts) in series {
-            let color = method_color(m);
-            chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                .map_err(|x| e(x.to_string()))?
-                .label(m.name())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
-                });
+            labelled_line(&mut chart, pts, method_color(m), 2, m.name(), &e)?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(|x| e(x.to_string()))?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight, &e)?;
     }
     root.present().map_err(|x| e(x.to_string()))?;
     Ok(())

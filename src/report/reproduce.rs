@@ -3,7 +3,7 @@
 //! they differ, and the figures and data behind them.
 
 use super::{io_err, min_max, mission_report, plan_report, ReportError};
-use crate::experiments::iv_a::{iv_a, IvA};
+use crate::experiments::iv_a::{iv_a, Claims as _, IvA};
 use crate::experiments::iv_b::{iv_b, IvB, PAPER_IV_B_APF, PAPER_IV_B_RGC};
 use crate::experiments::table_i::{table_i_row, PAPER_TABLE_I, TABLE_I_MAPS, TABLE_I_SIZES};
 use crate::experiments::table_ii::{table_ii, TableIICell};
@@ -236,20 +236,11 @@ fn iv_b_section(md: &mut String, b: &IvB) {
     );
     for run in &b.runs {
         let (r, p) = (&run.result, run.paper);
+        let [gx, gy, fx, fy] = r.numbers.accuracy();
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
-            run.law,
-            r.reached_goal,
-            r.collisions,
-            r.gmae_x,
-            r.gmae_y,
-            r.fse_x,
-            r.fse_y,
-            p[0],
-            p[1],
-            p[2],
-            p[3]
+            "| {} | {} | {} | {gx:.3} | {gy:.3} | {fx:.3} | {fy:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            run.law, r.reached_goal, r.collisions, p[0], p[1], p[2], p[3]
         );
     }
     if let [rgc, apf] = b.runs.as_slice() {

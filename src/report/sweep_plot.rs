@@ -12,12 +12,12 @@ use std::path::Path;
 type Metric = fn(&RunRow) -> f64;
 
 const METRICS: [(&str, Metric); 6] = [
-    ("GMAE x (m)", |r| r.gmae_x),
-    ("GMAE y (m)", |r| r.gmae_y),
-    ("FSE x (m)", |r| r.fse_x),
-    ("FSE y (m)", |r| r.fse_y),
-    ("UGV min clearance (m)", |r| r.ugv_min_clearance_m),
-    ("mission time (s)", |r| r.mission_time_s),
+    ("GMAE x (m)", |r| r.numbers.gmae_x),
+    ("GMAE y (m)", |r| r.numbers.gmae_y),
+    ("FSE x (m)", |r| r.numbers.fse_x),
+    ("FSE y (m)", |r| r.numbers.fse_y),
+    ("UGV min clearance (m)", |r| r.numbers.ugv_min_clearance_m),
+    ("mission time (s)", |r| r.numbers.mission_time_s),
 ];
 
 /// Write the box plots of `rows` to `path` (PNG).

@@ -28,12 +28,13 @@ use super::scheduler::{Component, ComponentError, Rate, Scheduler, Stage};
 use super::sensors::Sensing;
 use super::state::{DriveCommand, Fleet, FormationState, Pose, Reference, State, Uav, Ugv, UgvId};
 use super::ugv::UgvDriver;
-use crate::metrics::{Derived, Metrics};
+use crate::metrics::{Derived, Metrics, MissionNumbers};
 use crate::pipeline::MissionSetup;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use skyguide_controllers::flight::{FlightCommand, FlightController, FlightGains};
 use skyguide_controllers::ugv::{UgvGains, UgvGuidance};
+use skyguide_controllers::{FormationRef, V2};
 
 /// What can stop a mission from being set up.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -100,16 +101,13 @@ impl<'a> MissionBuilder<'a> {
         self
     }
 
-    /// Set the mission up: UAVs hovering at altitude around the start, each displaced
+    /// Set up the mission: UAVs hovering at altitude around the start, each displaced
     /// from its slot by up to 15 % of the formation radius (seeded), the UGV at the start.
     pub fn build(self) -> Result<Mission, SimError> {
         let (setup, opts) = (self.setup, self.opts);
-        let w = &setup.world;
-        let s = &w.spec;
-        let physics_hz = s.sim.physics_hz;
-        let dt = 1.0 / physics_hz as f64;
-        let control = Rate::hz(s.sim.control_hz, physics_hz);
-        let log = Rate::hz(s.sim.log_hz, physics_hz);
+        let s = &setup.world.spec;
+        let dt = 1.0 / s.sim.physics_hz as f64;
+        let control = Rate::hz(s.sim.control_hz, s.sim.physics_hz);
         let standard;
         let laws = match self.laws {
             Some(l) => l,
@@ -118,7 +116,7 @@ impl<'a> MissionBuilder<'a> {
                 &standard
             }
         };
-        let law = laws.build(&opts.law, w)?;
+        let law = laws.build(&opts.law, &setup.world)?;
         let feedforward = s.control.acceleration_feedforward.then_some(control);
         let plan = FixedPlan::new(
             setup.traj().clone(),
@@ -126,83 +124,27 @@ impl<'a> MissionBuilder<'a> {
             feedforward,
         );
         let r0 = plan.reference(0.0);
-        let followers = &w.formation.slots[1..];
-        let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x005e_ed0f_1417);
-        let amp = 0.15 * s.formation.r_max * r0.scale;
-        let start: Vec<[f64; 3]> = followers
-            .iter()
-            .map(|c| {
-                let p = r0.slot(*c);
-                [
-                    p[0] + rng.random_range(-amp..=amp),
-                    p[1] + rng.random_range(-amp..=amp),
-                    s.mission.altitude,
-                ]
-            })
-            .collect();
-        let n = start.len();
-        let mc = s.montecarlo.as_ref().filter(|_| opts.disturbed);
-        let factors = mc.map_or_else(
-            || vec![1.0; n],
-            |m| mass_factors(m.mass_perturbation, n, opts.seed),
-        );
-        let wind = mc
-            .and_then(|m| m.wind.as_ref())
-            .map(|spec| Wind::new(spec, opts.seed));
-        let (pw, bodies) = physics::build(w, &start, &factors, r0.leader, r0.heading, dt);
-        let u = &s.vehicles.uav;
-        let flight = FlightController::new(quad_params(w), FlightGains::default());
-        let actuators = (0..n)
-            .map(|_| {
-                QuadActuator::new(
-                    flight.mixer,
-                    u.motor_tau,
-                    u.rotor_thrust_max,
-                    u.rotor_inertia,
-                    flight.hover_rotor_thrust(),
-                )
-            })
-            .collect();
-        let physics = Physics::new(pw, bodies, actuators, wind, dt);
-        let mut state = initial_state(setup, opts, dt, n);
+        let start = start_positions(setup, &r0, opts.seed);
+        let flight = FlightController::new(quad_params(&setup.world), FlightGains::default());
+        let physics = physics_of(setup, opts, &start, &r0, &flight);
+        let mut state = initial_state(setup, opts, dt, start.len());
         physics.copy_back(&mut state);
-
-        let g = &s.vehicles.ugv;
-        let guidance = UgvGuidance::new(UgvGains {
-            max_speed: g.max_speed,
-            max_steer: g.max_steer,
-            ..UgvGains::default()
-        });
-        let goal = [s.mission.goal.0, s.mission.goal.1];
-        let derive = Rate::every(gcd(control.ticks(), log.ticks()));
-        let sense = Rate::hz(s.sim.sensor_hz, physics_hz);
         let mut scheduler = Scheduler::new();
-        scheduler.add(
-            Stage::Monitor,
-            Box::new(MissionMonitor::new(
-                goal,
-                s.mission.goal_tolerance,
-                s.sim.time_limit,
-            )),
-        );
+        scheduler.add(Stage::Monitor, Box::new(monitor(setup)));
         scheduler.add(Stage::Reference, Box::new(plan));
-        scheduler.add(
-            Stage::Sense,
-            Box::new(Sensing::new(&s.sensors, n, opts.seed, sense, dt)),
+        let sense = Rate::hz(s.sim.sensor_hz, s.sim.physics_hz);
+        let sensing = Sensing::new(&s.sensors, start.len(), opts.seed, sense, dt);
+        scheduler.add(Stage::Sense, Box::new(sensing));
+        let log = Rate::hz(s.sim.log_hz, s.sim.physics_hz);
+        let derive = Derive::new(
+            Rate::every(gcd(control.ticks(), log.ticks())),
+            setup.world.obstacles.clone(),
         );
-        scheduler.add(
-            Stage::Derive,
-            Box::new(Derive::new(derive, w.obstacles.clone())),
-        );
-        scheduler.add(
-            Stage::Control,
-            Box::new(FormationControl::new(law, control)),
-        );
+        scheduler.add(Stage::Derive, Box::new(derive));
+        let control_law = FormationControl::new(law, control);
+        scheduler.add(Stage::Control, Box::new(control_law));
         scheduler.add(Stage::Flight, Box::new(FlightControl::new(flight)));
-        scheduler.add(
-            Stage::Drive,
-            Box::new(UgvDriver::new(UgvId(0), guidance, r0.leader, control, dt)),
-        );
+        scheduler.add(Stage::Drive, Box::new(driver(setup, r0.leader, control)));
         scheduler.add(Stage::Metrics, Box::new(Accumulate::new(control)));
         scheduler.add(Stage::Physics, Box::new(physics));
         for e in self.edits {
@@ -220,6 +162,90 @@ impl<'a> MissionBuilder<'a> {
             finished: false,
         })
     }
+}
+
+/// Each follower's start: its slot at the reference's start, pushed by up to 15 % of the
+/// formation radius per axis (seeded), at the flight altitude.
+fn start_positions(setup: &MissionSetup, r0: &FormationRef, seed: u64) -> Vec<[f64; 3]> {
+    let s = &setup.world.spec;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x005e_ed0f_1417);
+    let amp = 0.15 * s.formation.r_max * r0.scale;
+    setup.world.formation.slots[1..]
+        .iter()
+        .map(|c| {
+            let p = r0.slot(*c);
+            [
+                p[0] + rng.random_range(-amp..=amp),
+                p[1] + rng.random_range(-amp..=amp),
+                s.mission.altitude,
+            ]
+        })
+        .collect()
+}
+
+/// The rapier world with the UAVs at `start` and the UGV at the reference's start, their
+/// motors, and (with `opts.disturbed`) the world's mass perturbation and wind.
+fn physics_of(
+    setup: &MissionSetup,
+    opts: &MissionOptions,
+    start: &[[f64; 3]],
+    r0: &FormationRef,
+    flight: &FlightController,
+) -> Physics {
+    let w = &setup.world;
+    let s = &w.spec;
+    let dt = 1.0 / s.sim.physics_hz as f64;
+    let n = start.len();
+    let mc = s.montecarlo.as_ref().filter(|_| opts.disturbed);
+    let factors = mc.map_or_else(
+        || vec![1.0; n],
+        |m| mass_factors(m.mass_perturbation, n, opts.seed),
+    );
+    let wind = mc
+        .and_then(|m| m.wind.as_ref())
+        .map(|spec| Wind::new(spec, opts.seed));
+    let (pw, bodies) = physics::build(w, start, &factors, r0.leader, r0.heading, dt);
+    let u = &s.vehicles.uav;
+    let actuators = (0..n)
+        .map(|_| {
+            QuadActuator::new(
+                flight.mixer,
+                u.motor_tau,
+                u.rotor_thrust_max,
+                u.rotor_inertia,
+                flight.hover_rotor_thrust(),
+            )
+        })
+        .collect();
+    Physics::new(pw, bodies, actuators, wind, dt)
+}
+
+/// The mission monitor of the world's `mission` and `sim.time_limit`.
+fn monitor(setup: &MissionSetup) -> MissionMonitor {
+    let s = &setup.world.spec;
+    MissionMonitor::new(
+        [s.mission.goal.0, s.mission.goal.1],
+        s.mission.goal_tolerance,
+        s.sim.time_limit,
+    )
+}
+
+/// The UGV's driver from the world's `vehicles.ugv`, its estimate starting at `start`.
+fn driver(setup: &MissionSetup, start: V2, rate: Rate) -> UgvDriver {
+    let s = &setup.world.spec;
+    let g = &s.vehicles.ugv;
+    let guidance = UgvGuidance::new(UgvGains {
+        max_speed: g.max_speed,
+        max_steer: g.max_steer,
+        ..UgvGains::default()
+    });
+    UgvDriver::new(
+        UgvId(0),
+        guidance,
+        start,
+        rate,
+        1.0 / s.sim.physics_hz as f64,
+    )
 }
 
 /// The state before the first tick: every UAV a formation member, in slot order, one
@@ -367,16 +393,18 @@ impl Mission {
         MissionResult {
             reached_goal: matches!(stop, Stop::GoalReached),
             collisions: usize::from(matches!(failure, Some(Failure::Collision(_)))),
-            gmae_x,
-            gmae_y,
-            fse_x,
-            fse_y,
-            ugv_min_clearance_m: m.ugv_min_clearance,
-            mission_time_s: self.time(),
+            numbers: MissionNumbers {
+                gmae_x,
+                gmae_y,
+                fse_x,
+                fse_y,
+                ugv_min_clearance_m: m.ugv_min_clearance,
+                mission_time_s: self.time(),
+                rotation_drift_deg: m.rotation_drift_deg(),
+            },
             real_time_factor,
             controller: self.law.clone(),
             seed: self.seed,
-            rotation_drift_deg: m.rotation_drift_deg(),
             failure,
         }
     }

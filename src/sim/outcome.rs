@@ -4,6 +4,7 @@
 
 use super::scheduler::{Component, Rate};
 use super::state::{Collision, Event, State, UavId};
+use crate::metrics::MissionNumbers;
 use serde::Serialize;
 use skyguide_controllers::{ControlError, V2};
 
@@ -125,17 +126,13 @@ impl Component for MissionMonitor {
 pub struct MissionResult {
     pub reached_goal: bool,
     pub collisions: usize,
-    pub gmae_x: f64,
-    pub gmae_y: f64,
-    pub fse_x: f64,
-    pub fse_y: f64,
-    pub ugv_min_clearance_m: f64,
-    pub mission_time_s: f64,
+    /// GMAE, FSE, clearance, time, ... (`MissionNumbers::NAMES`), flattened into the JSON.
+    #[serde(flatten)]
+    pub numbers: MissionNumbers,
     /// Simulated time over wall time (the only wall-clock number; not used in results).
     pub real_time_factor: f64,
     pub controller: String,
     pub seed: u64,
-    pub rotation_drift_deg: f64,
     /// Why the mission failed, if it did (its `Display` text in JSON).
     #[serde(serialize_with = "display_or_null")]
     pub failure: Option<Failure>,

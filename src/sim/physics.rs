@@ -44,8 +44,25 @@ pub fn build(
     let mut pw = PhysicsWorld::new();
     pw.gravity = Vector::new(0.0, 0.0, -9.81);
     pw.integration_parameters.dt = dt as f32;
+    insert_scene(&mut pw, world);
+    let (uavs, uav_colliders) = insert_uavs(&mut pw, world, uav_start, mass_factor);
+    let (ugv, ugv_collider, vehicle) = insert_ugv(&mut pw, world, ugv_start, ugv_heading);
+    (
+        pw,
+        Bodies {
+            uavs,
+            uav_colliders,
+            ugv,
+            ugv_collider,
+            vehicle,
+        },
+    )
+}
+
+/// The ground (a slab under the map with 100 m of margin, top face at z = 0) and the
+/// obstacles, in file order.
+fn insert_scene(pw: &mut PhysicsWorld, world: &World) {
     let (w, h) = world.spec.map.size;
-    // Ground: a slab under the map with 100 m of margin, top face at z = 0.
     let ground = ColliderBuilder::cuboid(w as f32 / 2.0 + 100.0, h as f32 / 2.0 + 100.0, 0.5)
         .translation(Vector::new(w as f32 / 2.0, h as f32 / 2.0, -0.5))
         .friction(1.0)
@@ -91,6 +108,16 @@ pub fn build(
         };
         pw.insert_collider(c.collision_groups(obstacle_groups), None);
     }
+}
+
+/// The quadrotor bodies at their start positions; `mass_factor[i]` scales UAV i's mass and
+/// inertia (missing = 1).
+fn insert_uavs(
+    pw: &mut PhysicsWorld,
+    world: &World,
+    uav_start: &[[f64; 3]],
+    mass_factor: &[f64],
+) -> (Vec<RigidBodyHandle>, Vec<ColliderHandle>) {
     let u = &world.spec.vehicles.uav;
     let mut uavs = Vec::with_capacity(uav_start.len());
     let mut uav_colliders = Vec::with_capacity(uav_start.len());
@@ -116,6 +143,20 @@ pub fn build(
         uavs.push(bh);
         uav_colliders.push(ch);
     }
+    (uavs, uav_colliders)
+}
+
+/// The UGV chassis and its ray-cast vehicle controller with four wheels.
+fn insert_ugv(
+    pw: &mut PhysicsWorld,
+    world: &World,
+    ugv_start: [f64; 2],
+    ugv_heading: f64,
+) -> (
+    RigidBodyHandle,
+    ColliderHandle,
+    DynamicRayCastVehicleController,
+) {
     let g = &world.spec.vehicles.ugv;
     let (hx, hy, hz) = (g.length as f32 / 2.0, g.width as f32 / 2.0, 0.15f32);
     let chassis = RigidBodyBuilder::dynamic()
@@ -164,16 +205,7 @@ pub fn build(
             &tuning,
         );
     }
-    (
-        pw,
-        Bodies {
-            uavs,
-            uav_colliders,
-            ugv,
-            ugv_collider,
-            vehicle,
-        },
-    )
+    (ugv, ugv_collider, vehicle)
 }
 
 /// The physics component: the motors of every UAV (lag, saturation, rotor forces), the

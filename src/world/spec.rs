@@ -370,14 +370,16 @@ pub struct ApfSpec {
 }
 
 impl Default for ApfSpec {
+    /// The law's own defaults, with the attraction tuned for missions (1.5 /s).
     fn default() -> Self {
+        let g = skyguide_controllers::apf::ApfGains::default();
         Self {
             k_att: 1.5,
-            e_max: 5.0,
-            k_rep: 1.0,
-            rho: 2.0,
-            k_obs: 2.0,
-            rho_obs: 3.0,
+            e_max: g.e_max,
+            k_rep: g.k_rep,
+            rho: g.rho,
+            k_obs: g.k_obs,
+            rho_obs: g.rho_obs,
         }
     }
 }

@@ -103,6 +103,25 @@ pub(crate) fn locate(src: &str, dotted: &str) -> usize {
 
 pub(super) fn validate(spec: WorldSpec, path: &Path, src: &str) -> Result<World, WorldError> {
     let ck = Checker { path, src };
+    check_map(&ck, &spec)?;
+    check_mission(&ck, &spec)?;
+    check_planner(&ck, &spec)?;
+    let formation = check_formation(&ck, &spec)?;
+    check_vehicles(&ck, &spec)?;
+    check_sensors(&ck, &spec)?;
+    check_sim(&ck, &spec)?;
+    check_control(&ck, &spec)?;
+    check_montecarlo(&ck, &spec)?;
+    let obstacles = obstacles(&ck, &spec)?;
+    Ok(World {
+        source: path.to_path_buf(),
+        spec,
+        obstacles,
+        formation,
+    })
+}
+
+fn check_map(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
     let m = &spec.map;
     ck.positive("map.size", m.size.0)?;
     ck.positive("map.size", m.size.1)?;
@@ -120,13 +139,20 @@ pub(super) fn validate(spec: WorldSpec, path: &Path, src: &str) -> Result<World,
             "the map must be at least two cells wide and high",
         ));
     }
+    Ok(())
+}
 
+fn check_mission(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
+    let m = &spec.map;
     let mi = &spec.mission;
     ck.inside_map("mission.start", mi.start, m.size)?;
     ck.inside_map("mission.goal", mi.goal, m.size)?;
     ck.positive("mission.altitude", mi.altitude)?;
     ck.positive("mission.goal_tolerance", mi.goal_tolerance)?;
+    Ok(())
+}
 
+fn check_planner(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
     let p = &spec.planner;
     ck.non_negative("planner.k", p.k)?;
     ck.positive("planner.q", p.q)?;
@@ -161,7 +187,10 @@ pub(super) fn validate(spec: WorldSpec, path: &Path, src: &str) -> Result<World,
     }
     ck.positive("planner.sampling_s", p.sampling_s)?;
     ck.positive("planner.formation_rate", p.formation_rate)?;
+    Ok(())
+}
 
+fn check_formation(ck: &Checker<'_>, spec: &WorldSpec) -> Result<Formation, WorldError> {
     let f = &spec.formation;
     if f.followers < 2 {
         return Err(ck.fail(
@@ -215,7 +244,10 @@ pub(super) fn validate(spec: WorldSpec, path: &Path, src: &str) -> Result<World,
             "UAVs are closer than the safety distance even at full size",
         ));
     }
+    Ok(formation)
+}
 
+fn check_vehicles(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
     let u = &spec.vehicles.uav;
     ck.positive("vehicles.uav.mass", u.mass)?;
     ck.positive("vehicles.uav.inertia", u.inertia.0)?;
@@ -239,13 +271,19 @@ pub(super) fn validate(spec: WorldSpec, path: &Path, src: &str) -> Result<World,
     ck.positive("vehicles.ugv.width", g.width)?;
     ck.positive("vehicles.ugv.max_speed", g.max_speed)?;
     ck.positive("vehicles.ugv.max_steer", g.max_steer)?;
+    Ok(())
+}
 
+fn check_sensors(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
     let s = &spec.sensors;
     ck.non_negative("sensors.sigma_s", s.sigma_s)?;
     ck.non_negative("sensors.sigma_eps2", s.sigma_eps2)?;
     ck.within("sensors.beta", s.beta, 0.0, 0.999_999)?;
     ck.non_negative("sensors.filter_tau_s", s.filter_tau_s)?;
+    Ok(())
+}
 
+fn check_sim(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
     let sim = &spec.sim;
     if sim.physics_hz < 100 || sim.physics_hz > 20_000 {
         return Err(ck.fail(
@@ -269,7 +307,10 @@ pub(super) fn validate(spec: WorldSpec, path: &Path, src: &str) -> Result<World,
         }
     }
     ck.positive("sim.time_limit", sim.time_limit)?;
+    Ok(())
+}
 
+fn check_control(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
     let c = &spec.control;
     if c.law.trim().is_empty() {
         return Err(ck.fail("control.law", "expected the name of a formation law"));
@@ -288,6 +329,10 @@ pub(super) fn validate(spec: WorldSpec, path: &Path, src: &str) -> Result<World,
     ck.positive("control.apf.rho", a.rho)?;
     ck.non_negative("control.apf.k_obs", a.k_obs)?;
     ck.positive("control.apf.rho_obs", a.rho_obs)?;
+    Ok(())
+}
+
+fn check_montecarlo(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
     if let Some(mc) = &spec.montecarlo {
         ck.within(
             "montecarlo.mass_perturbation",
@@ -309,7 +354,13 @@ pub(super) fn validate(spec: WorldSpec, path: &Path, src: &str) -> Result<World,
             ck.non_negative("montecarlo.wind.drag", w.drag)?;
         }
     }
+    Ok(())
+}
 
+/// The obstacles: the explicit ones in file order, then the random forest; the start
+/// and goal must lie outside all of them.
+fn obstacles(ck: &Checker<'_>, spec: &WorldSpec) -> Result<Vec<Obstacle>, WorldError> {
+    let (m, mi) = (&spec.map, &spec.mission);
     let mut obstacles = Vec::new();
     for (i, c) in spec.obstacles.cylinders.iter().enumerate() {
         let field = format!("obstacles.cylinders[{i}]");
@@ -373,12 +424,7 @@ pub(super) fn validate(spec: WorldSpec, path: &Path, src: &str) -> Result<World,
             ));
         }
     }
-    Ok(World {
-        source: path.to_path_buf(),
-        spec,
-        obstacles,
-        formation,
-    })
+    Ok(obstacles)
 }
 
 /// Draw the seeded random forest: uniform positions and sizes, rejection around

@@ -137,7 +137,7 @@ fn a_toy_law_and_a_toy_sensor_from_outside_fly_narrow_gap() {
     assert_eq!(r.controller, "hold");
     // Exact positions and a slot-tracking law: what is left is the flight lag, well
     // below the noisy mission's 0.04 m.
-    assert!(r.gmae_x < 0.03 && r.gmae_y < 0.03, "{r:?}");
+    assert!(r.numbers.gmae_x < 0.03 && r.numbers.gmae_y < 0.03, "{r:?}");
 }
 
 #[test]
@@ -174,5 +174,5 @@ fn the_distributed_form_of_eq_20_flies_the_narrow_gap() {
     .run();
     assert!(r.reached_goal && r.collisions == 0, "{r:?}");
     assert_eq!(r.controller, "rgc_distributed");
-    assert!(r.gmae_x < 0.2 && r.gmae_y < 0.2, "{r:?}");
+    assert!(r.numbers.gmae_x < 0.2 && r.numbers.gmae_y < 0.2, "{r:?}");
 }

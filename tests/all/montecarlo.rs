@@ -1,5 +1,6 @@
 //! Monte-Carlo sweeps: determinism across thread counts, shards, resume, failure rows.
 
+use skyguide::metrics::MissionNumbers;
 use skyguide::montecarlo::{
     fly_mission, read_csv, run, run_with, summarise, wilson, RunRow, Sweep,
 };
@@ -78,7 +79,7 @@ fn an_interrupted_sweep_resumes_to_the_full_result() {
         &csv,
         format!(
             "{}\n{}\n{}",
-            skyguide::montecarlo::HEADER,
+            skyguide::montecarlo::header(),
             rows[0],
             &rows[1][..rows[1].len() / 2]
         ),
@@ -107,16 +108,18 @@ fn failed_runs_are_rows_with_a_reason_and_the_sweep_goes_on() {
     let nan = MissionResult {
         reached_goal: true,
         collisions: 0,
-        gmae_x: f64::NAN,
-        gmae_y: 0.1,
-        fse_x: 0.1,
-        fse_y: 0.1,
-        ugv_min_clearance_m: 1.0,
-        mission_time_s: 10.0,
+        numbers: MissionNumbers {
+            gmae_x: f64::NAN,
+            gmae_y: 0.1,
+            fse_x: 0.1,
+            fse_y: 0.1,
+            ugv_min_clearance_m: 1.0,
+            mission_time_s: 10.0,
+            rotation_drift_deg: 0.0,
+        },
         real_time_factor: 1.0,
         controller: "rgc".into(),
         seed: 1,
-        rotation_drift_deg: 0.0,
         failure: None,
     };
     let row = RunRow::from_result(7, &nan);
@@ -127,13 +130,16 @@ fn failed_runs_are_rows_with_a_reason_and_the_sweep_goes_on() {
     // And it survives the CSV round trip as a failure.
     let back = RunRow::from_csv(&row.to_csv()).unwrap();
     assert_eq!(back.failure, "non-finite metric");
-    assert!(back.gmae_x.is_nan());
+    assert!(back.numbers.gmae_x.is_nan());
     let with_ok = [
         row,
         RunRow::from_result(
             8,
             &MissionResult {
-                gmae_x: 0.1,
+                numbers: MissionNumbers {
+                    gmae_x: 0.1,
+                    ..nan.numbers
+                },
                 ..nan.clone()
             },
         ),
@@ -141,7 +147,7 @@ fn failed_runs_are_rows_with_a_reason_and_the_sweep_goes_on() {
     let s = summarise(&with_ok);
     assert_eq!(s[0].successes, 1);
     assert!(
-        (s[0].gmae_x.mean - 0.1).abs() < 1e-12,
+        (s[0].metrics.get("gmae_x").unwrap().mean - 0.1).abs() < 1e-12,
         "the NaN run is not averaged in"
     );
 }
@@ -156,7 +162,10 @@ fn a_run_that_panics_or_returns_nan_is_a_failure_row_and_the_sweep_goes_on() {
         |s, run, kind, seed| match run {
             1 => panic!("injected fault in run {run}"),
             3 => fly_mission(s, run, kind, seed).map(|r| MissionResult {
-                gmae_y: f64::NAN,
+                numbers: MissionNumbers {
+                    gmae_y: f64::NAN,
+                    ..r.numbers
+                },
                 ..r
             }),
             _ => fly_mission(s, run, kind, seed),
@@ -173,7 +182,7 @@ fn a_run_that_panics_or_returns_nan_is_a_failure_row_and_the_sweep_goes_on() {
     assert_eq!(by_run(3).failure, "non-finite metric");
     for i in [0, 2] {
         assert!(by_run(i).succeeded(), "{:?}", by_run(i));
-        assert!(by_run(i).gmae_x > 0.0 && by_run(i).gmae_x < 1.0);
+        assert!(by_run(i).numbers.gmae_x > 0.0 && by_run(i).numbers.gmae_x < 1.0);
     }
     // The file holds the same four rows.
     assert_eq!(sorted(read_csv(&csv).unwrap()), sorted(rows.clone()));
@@ -209,10 +218,18 @@ fn disturbances_change_the_run_and_are_reproducible() {
             "the same run, calm and disturbed"
         );
         assert!(c.succeeded() && d.succeeded(), "{c:?} {d:?}");
-        assert_ne!(c.gmae_x, d.gmae_x, "wind and mass change the flight");
+        assert_ne!(
+            c.numbers.gmae_x, d.numbers.gmae_x,
+            "wind and mass change the flight"
+        );
     }
     // A steady 2 m/s crosswind on top of the noise costs accuracy on average.
-    let mean = |v: &[RunRow]| v.iter().map(|r| r.gmae_x + r.gmae_y).sum::<f64>() / v.len() as f64;
+    let mean = |v: &[RunRow]| {
+        v.iter()
+            .map(|r| r.numbers.gmae_x + r.numbers.gmae_y)
+            .sum::<f64>()
+            / v.len() as f64
+    };
     assert!(mean(&a) > mean(&calm), "{} vs {}", mean(&a), mean(&calm));
 }
 
@@ -233,7 +250,7 @@ fn regenerated_forests_give_each_run_its_own_map() {
     run_with(&sw, |s, run, kind, seed| {
         let r = fly_mission(s, run, kind, seed);
         if let Ok(r) = &r {
-            times.lock().unwrap().push(r.mission_time_s);
+            times.lock().unwrap().push(r.numbers.mission_time_s);
         }
         r
     })

@@ -86,8 +86,8 @@ fn rgc_flies_the_narrow_gap_safely() {
     let r = fly("narrow_gap.ron", "rgc", 1);
     assert!(r.reached_goal, "{:?}", r.failure);
     assert_eq!(r.collisions, 0);
-    assert!(r.ugv_min_clearance_m > 0.0);
-    assert!(r.gmae_x.is_finite() && r.gmae_x > 0.0 && r.fse_y.is_finite());
+    assert!(r.numbers.ugv_min_clearance_m > 0.0);
+    assert!(r.numbers.gmae_x.is_finite() && r.numbers.gmae_x > 0.0 && r.numbers.fse_y.is_finite());
 }
 
 #[test]
@@ -95,13 +95,13 @@ fn rgc_flies_the_forest_safely() {
     let r = fly("forest.ron", "rgc", 1);
     assert!(r.reached_goal, "{:?}", r.failure);
     assert_eq!(r.collisions, 0);
-    assert!(r.ugv_min_clearance_m > 0.0);
+    assert!(r.numbers.ugv_min_clearance_m > 0.0);
 }
 
 #[test]
 fn apf_runs_the_same_mission() {
     let r = fly("narrow_gap.ron", "apf", 1);
-    assert!(r.gmae_x.is_finite() && r.fse_x.is_finite());
+    assert!(r.numbers.gmae_x.is_finite() && r.numbers.fse_x.is_finite());
     assert_eq!(r.controller, "apf");
 }
 
@@ -126,7 +126,14 @@ fn rgc_tracks_better_than_apf_under_the_papers_noise() {
         for m in [&r, &a] {
             assert!(m.reached_goal && m.collisions == 0, "{name} {seed}: {m:?}");
         }
-        let nums = |m: &MissionResult| [m.gmae_x, m.gmae_y, m.fse_x, m.fse_y];
+        let nums = |m: &MissionResult| {
+            [
+                m.numbers.gmae_x,
+                m.numbers.gmae_y,
+                m.numbers.fse_x,
+                m.numbers.fse_y,
+            ]
+        };
         for (k, (rv, av)) in nums(&r).into_iter().zip(nums(&a)).enumerate() {
             assert!(
                 rv < av,
@@ -145,11 +152,11 @@ fn one_seed_gives_the_same_mission_bit_for_bit() {
         ..r.clone()
     };
     assert_eq!(strip(&a), strip(&b));
-    assert_eq!(a.gmae_x.to_bits(), b.gmae_x.to_bits());
+    assert_eq!(a.numbers.gmae_x.to_bits(), b.numbers.gmae_x.to_bits());
     let c = fly("narrow_gap.ron", "rgc", 8);
     assert_ne!(
-        a.gmae_x.to_bits(),
-        c.gmae_x.to_bits(),
+        a.numbers.gmae_x.to_bits(),
+        c.numbers.gmae_x.to_bits(),
         "another seed gives other noise"
     );
 }
@@ -169,7 +176,7 @@ fn acceleration_feedforward_removes_most_of_the_tracking_lag() {
             r.reached_goal && r.collisions == 0,
             "feed-forward {on}: {r:?}"
         );
-        err[k] = 0.5 * (r.gmae_x + r.gmae_y);
+        err[k] = 0.5 * (r.numbers.gmae_x + r.numbers.gmae_y);
     }
     assert!(
         err[1] < 0.6 * err[0],

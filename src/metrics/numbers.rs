@@ -1,0 +1,68 @@
+//! The numbers one mission reports, by name, declared once: the fields of `skyguide world
+//! --json`, the columns of a sweep's `runs.csv` and the metrics a sweep summarises all come
+//! from [`MissionNumbers::NAMES`]. Adding a metric is one line here.
+
+use serde::Serialize;
+
+macro_rules! mission_numbers {
+    ($($(#[doc = $doc:literal])* $name:ident,)*) => {
+        /// The numbers of one mission (NaN where a run recorded none).
+        #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+        pub struct MissionNumbers {
+            $($(#[doc = $doc])* pub $name: f64,)*
+        }
+
+        impl MissionNumbers {
+            /// Their names, in column order.
+            pub const NAMES: [&'static str; [$(stringify!($name)),*].len()] =
+                [$(stringify!($name)),*];
+
+            /// Their values, in the order of [`MissionNumbers::NAMES`].
+            pub fn values(&self) -> [f64; Self::NAMES.len()] {
+                [$(self.$name),*]
+            }
+
+            /// From values in the order of [`MissionNumbers::NAMES`]; a missing one is NaN.
+            pub fn from_values(v: &[f64]) -> Self {
+                let mut it = v.iter().copied();
+                Self {
+                    $($name: it.next().unwrap_or(f64::NAN),)*
+                }
+            }
+        }
+    };
+}
+
+mission_numbers! {
+    /// Mean |e_x| over the UAVs and the steps after acquisition (m).
+    gmae_x,
+    /// Mean |e_y| (m).
+    gmae_y,
+    /// Mean over the steps of the spread of e_x over the UAVs (m).
+    fse_x,
+    /// The same for e_y (m).
+    fse_y,
+    /// Smallest distance of the UGV centre to an obstacle surface (m).
+    ugv_min_clearance_m,
+    /// Simulated time at the end (s).
+    mission_time_s,
+    /// Mean |rotation| of the formation against its slots after acquisition (deg).
+    rotation_drift_deg,
+}
+
+impl MissionNumbers {
+    /// Every number as NaN (a run that recorded nothing).
+    pub fn missing() -> Self {
+        Self::from_values(&[])
+    }
+
+    /// GMAE x, GMAE y, FSE x, FSE y: the accuracy numbers of Section IV-B.
+    pub fn accuracy(&self) -> [f64; 4] {
+        [self.gmae_x, self.gmae_y, self.fse_x, self.fse_y]
+    }
+
+    /// Whether every number is finite.
+    pub fn all_finite(&self) -> bool {
+        self.values().iter().all(|v| v.is_finite())
+    }
+}
