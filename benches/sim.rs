@@ -6,7 +6,7 @@ use criterion::{criterion_group, Criterion};
 use skyguide::pipeline::{MissionSetup, SetupOptions};
 use skyguide::sim::{physics, Mission, MissionOptions, Stage};
 use skyguide::world::World;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 fn setup() -> MissionSetup {
     let w = World::load("forest.ron").expect("forest.ron");
@@ -41,11 +41,36 @@ fn into_flight(m: &mut Mission) {
     }
 }
 
+/// Steps timed in one stretch of a mission (short of its end, so that every timed step
+/// is a step of a flying mission, not of one that has stopped).
+const CHUNK: u64 = 10_000;
+
 fn bench(c: &mut Criterion) {
     let s = setup();
     let mut m = mission(&s);
     into_flight(&mut m);
-    c.bench_function("sim/mission_step_forest", |b| b.iter(|| m.step()));
+    let end = s.traj().duration();
+    c.bench_function("sim/mission_step_forest", |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            let mut left = iters;
+            while left > 0 {
+                let n = left.min(CHUNK);
+                if m.time() + (n as f64 + 1.0) * m.state().dt > end {
+                    // Untimed: a fresh mission, back into the flight.
+                    m = mission(&s);
+                    into_flight(&mut m);
+                }
+                let t = Instant::now();
+                for _ in 0..n {
+                    let _flying = std::hint::black_box(m.step());
+                }
+                total += t.elapsed();
+                left -= n;
+            }
+            total
+        })
+    });
     let mut pw = bare(&s.world);
     c.bench_function("sim/bare_rapier_step_forest", |b| b.iter(|| pw.step()));
 }
