@@ -76,7 +76,7 @@ fn bench(c: &mut Criterion) {
     g.sample_size(30);
     for pieces in [10usize, 60, 200] {
         let n = nodes(pieces);
-        let times = allocate_times(&n, &LIM);
+        let times = allocate_times(&n, 0.0, &LIM, &[]);
         for (label, cons) in [
             ("free", Vec::new()),
             ("corridor_all", slabs(&n, 1)),
@@ -106,7 +106,7 @@ fn table() {
     );
     for pieces in [10usize, 60, 200] {
         let n = nodes(pieces);
-        let times = allocate_times(&n, &LIM);
+        let times = allocate_times(&n, 0.0, &LIM, &[]);
         let mut row = Vec::new();
         for cons in [Vec::new(), slabs(&n, 1), slabs(&n, 5)] {
             row.push(median(

@@ -16,10 +16,10 @@ pub enum SetupError {
     Plan(#[from] PlanError),
     #[error("trajectory: {0}")]
     Traj(#[from] TrajError),
-    #[error("fitting the {method} trajectory: {source}")]
+    #[error("fitting the {method} trajectory: {reason}")]
     Fit {
         method: &'static str,
-        source: TrajError,
+        reason: TrajError,
     },
 }
 

@@ -21,7 +21,7 @@ pub struct CorridorGrid {
     rows: Vec<Row>,
     /// Layout row of each cell.
     row_of: Vec<u32>,
-    /// In R_s, per layout cell (false on the padding).
+    /// In R_s with F_u at or above the floor, per layout cell (false on the padding).
     pub passable: Vec<bool>,
     /// F_u per layout cell.
     pub f_u: Vec<f32>,
@@ -37,8 +37,9 @@ struct Row {
 }
 
 impl CorridorGrid {
-    /// The layout of `c` (`None` for an empty corridor).
-    pub fn new(c: &Corridor) -> Option<Self> {
+    /// The layout of `c` with the cells of F_u ≥ `floor` enterable (`None` for an empty
+    /// corridor).
+    pub fn new(c: &Corridor, floor: f32) -> Option<Self> {
         let [x0, y0, x1, y1] = c.bbox?;
         let nx = c.f_u.nx;
         // Corridor columns per box row, shifted by one: [lo, hi] inclusive.
@@ -101,7 +102,13 @@ impl CorridorGrid {
             passable
                 .get_mut(dst.clone())?
                 .copy_from_slice(c.mask.get(src.clone())?);
-            f_u.get_mut(dst)?.copy_from_slice(c.f_u.values.get(src)?);
+            f_u.get_mut(dst.clone())?
+                .copy_from_slice(c.f_u.values.get(src)?);
+            if floor > 0.0 {
+                for (p, f) in passable.get_mut(dst.clone())?.iter_mut().zip(f_u.get(dst)?) {
+                    *p &= *f >= floor;
+                }
+            }
         }
         Some(Self {
             cell: c.f_u.cell,

@@ -517,3 +517,91 @@ pub fn supercover(
     }
     true
 }
+
+/// The widest route from `start` to `goal` over the free cells (8-connected): the path
+/// that maximises its smallest F_o. Returns that bottleneck and the cell where the path
+/// attains it (`None` when the goal cannot be reached at all). A maximum-bottleneck
+/// Dijkstra: cells leave the heap widest first, each with the best bottleneck of any
+/// path to it. Used to say where a planning problem is too narrow.
+pub fn widest_path(
+    occupied: &[bool],
+    f_o: &crate::map::DistanceField,
+    start: usize,
+    goal: usize,
+) -> Option<(f64, usize)> {
+    let (nx, ny) = (f_o.nx, f_o.ny);
+    let n = nx * ny;
+    let free = |i: usize| !occupied.get(i).copied().unwrap_or(true);
+    if start >= n || goal >= n || !free(start) || !free(goal) {
+        return None;
+    }
+    let width = |i: usize| f_o.values.get(i).copied().unwrap_or(0.0).max(0.0);
+    let mut best = vec![-1.0f32; n];
+    let mut parent = vec![u32::MAX; n];
+    let mut done = vec![false; n];
+    // Max-heap on (bottleneck bits, cell): non-negative f32 bits order as the values.
+    let key = |b: f32, i: usize| (u64::from(b.to_bits()) << 32) | i as u64;
+    let mut heap = QuaternaryHeap::with_capacity(4096);
+    best[start] = width(start);
+    parent[start] = start as u32;
+    heap.push(key(best[start], start));
+    while let Some(k) = heap.pop() {
+        let i = (k & 0xffff_ffff) as usize;
+        if done[i] {
+            continue;
+        }
+        done[i] = true;
+        if i == goal {
+            break;
+        }
+        let (x, y) = ((i % nx) as isize, (i / nx) as isize);
+        for (dx, dy) in [
+            (1, 0),
+            (-1, 0),
+            (0, 1),
+            (0, -1),
+            (1, 1),
+            (-1, 1),
+            (1, -1),
+            (-1, -1),
+        ] {
+            let (xn, yn) = (x + dx, y + dy);
+            if xn < 0 || yn < 0 || xn >= nx as isize || yn >= ny as isize {
+                continue;
+            }
+            let j = yn as usize * nx + xn as usize;
+            if done[j] || !free(j) {
+                continue;
+            }
+            // As the searches: a diagonal step passes both side cells.
+            let mut b = best[i].min(width(j));
+            if dx != 0 && dy != 0 {
+                let (sa, sb) = (y as usize * nx + xn as usize, yn as usize * nx + x as usize);
+                if !(free(sa) && free(sb)) {
+                    continue;
+                }
+                b = b.min(width(sa)).min(width(sb));
+            }
+            if b > best[j] {
+                best[j] = b;
+                parent[j] = i as u32;
+                heap.push(key(b, j));
+            }
+        }
+    }
+    if !done[goal] {
+        return None;
+    }
+    // Walk back to the cell where the path is narrowest.
+    let (mut at, mut narrowest) = (goal, goal);
+    while at != start {
+        if width(at) < width(narrowest) {
+            narrowest = at;
+        }
+        at = parent[at] as usize;
+    }
+    if width(start) < width(narrowest) {
+        narrowest = start;
+    }
+    Some((f64::from(best[goal]), narrowest))
+}

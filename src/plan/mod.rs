@@ -12,7 +12,9 @@ mod stats;
 
 pub use corridor::{gen_corridor, prune_in_corridor, Corridor};
 pub use corridor_grid::CorridorGrid;
-pub use grid_search::{bresenham, supercover, FieldHeuristic, SearchGrid, SearchResult};
+pub use grid_search::{
+    bresenham, supercover, widest_path, FieldHeuristic, SearchGrid, SearchResult,
+};
 pub use recon::{explored_ratio, opt_recon, turning_points, ReconParams};
 pub use stats::{path_stats, PathStats};
 
@@ -69,6 +71,17 @@ pub enum PlanError {
         clearance: f64,
         explored: usize,
     },
+    #[error("no route leaves room for the formation: the widest route from start to goal narrows to {room:.2} m beyond d_min at ({x:.1}, {y:.1}), and the smallest formation the safety distance allows needs {needed:.2} m there (a corridor half-width of {width:.2} m, plus the grid's margin)")]
+    TooNarrow {
+        /// F_o − d_min at the narrowest place of the widest route.
+        room: f64,
+        /// d_min + this is the clearance the proposed searches require.
+        needed: f64,
+        /// F_u the smallest formation needs (`Problem::formation_width`).
+        width: f64,
+        x: f64,
+        y: f64,
+    },
 }
 
 /// One planning problem: the map, its obstacle distance field F_o, the parameters.
@@ -83,7 +96,23 @@ pub struct Problem {
     pub build_time: Duration,
     /// Formation radius at full size (for F_r of the baselines' corridors).
     pub r_max: f64,
+    /// The corridor half-width F_u the smallest formation needs: at its smallest scale
+    /// (the UAVs' safety distance over the closest pair at full size) its radius is
+    /// scale·r_max, and genFormation's F_r = c·F_u/r_max reaches that scale at
+    /// F_u = scale·r_max/c. The proposed method only returns routes that leave it.
+    pub formation_width: f64,
 }
+
+/// Margins (in cells) that keep each stage of the proposed method consistent with the
+/// next. The fitted trajectory is checked at points at most a quarter cell apart, so it
+/// keeps F_u ≥ formation width + [`FIT_MARGIN_CELLS`] there and no point between dips
+/// below the width. W_fin keeps [`W_FIN_MARGIN_CELLS`] (its nodes are fitting nodes).
+/// Since F_u of a cell is more than F_o − d_min − √2 cells (the boundary lies next to a
+/// cell with F_o < d_min), genAStar and optRecon keep F_o ≥ d_min + width +
+/// [`ROUTE_MARGIN_CELLS`], and the corridor they seed always has room for W_fin.
+pub const FIT_MARGIN_CELLS: f64 = 0.2;
+const W_FIN_MARGIN_CELLS: f64 = 0.3;
+const ROUTE_MARGIN_CELLS: f64 = W_FIN_MARGIN_CELLS + std::f64::consts::SQRT_2;
 
 impl Problem {
     /// Rasterize the world and compute F_o (clamped at r_F).
@@ -98,6 +127,8 @@ impl Problem {
             &map.occupied,
         );
         let m = &world.spec.mission;
+        let f = &world.spec.formation;
+        let smallest_scale = f.safety_distance / world.formation.min_follower_distance();
         Self {
             map,
             f_o,
@@ -105,7 +136,49 @@ impl Problem {
             start: [m.start.0, m.start.1],
             goal: [m.goal.0, m.goal.1],
             build_time: t0.elapsed(),
-            r_max: world.spec.formation.r_max,
+            r_max: f.r_max,
+            formation_width: smallest_scale * f.r_max / world.spec.planner.c,
+        }
+    }
+
+    /// The clearance from obstacles genAStar and optRecon keep: d_min, the smallest
+    /// formation's corridor half-width, and the grid margin.
+    pub fn route_clearance(&self) -> f64 {
+        self.params.d_min + self.formation_width + ROUTE_MARGIN_CELLS * self.map.cell
+    }
+
+    /// The F_u floor of W_fin.
+    pub fn w_fin_floor(&self) -> f64 {
+        self.formation_width + W_FIN_MARGIN_CELLS * self.map.cell
+    }
+
+    /// The F_u floor of the fitted trajectory's checked points.
+    pub fn fit_floor(&self) -> f64 {
+        self.formation_width + FIT_MARGIN_CELLS * self.map.cell
+    }
+
+    /// Why no route clears `route_clearance`: the widest route's narrowest place (or
+    /// plain `NoPath` when not even d_min can be kept).
+    fn too_narrow(&self, s: usize, g: usize, explored: usize) -> PlanError {
+        let no_path = PlanError::NoPath {
+            method: "proposed",
+            clearance: self.params.d_min,
+            explored,
+        };
+        let Some((room, at)) = grid_search::widest_path(&self.map.occupied, &self.f_o, s, g) else {
+            return no_path;
+        };
+        let room = room - self.params.d_min;
+        if room < 0.0 {
+            return no_path;
+        }
+        let [x, y] = self.map.center(self.map.cell_at(at));
+        PlanError::TooNarrow {
+            room,
+            needed: self.route_clearance() - self.params.d_min,
+            width: self.formation_width,
+            x,
+            y,
         }
     }
 
@@ -163,7 +236,7 @@ impl Problem {
     /// in map cell indices.
     fn search_in_corridor(&self, c: &Corridor, s: usize, goal: usize) -> Option<Vec<usize>> {
         let nx = self.map.nx;
-        let grid = CorridorGrid::new(c)?;
+        let grid = CorridorGrid::new(c, self.w_fin_floor() as f32)?;
         let (ls, lg) = (
             grid.index(s % nx, s / nx)?,
             grid.index(goal % nx, goal / nx)?,
@@ -401,23 +474,20 @@ impl Proposed {
             });
             clock = now;
         };
-        // genAStar: W_ini and the explored region M_k.
-        let s = pb.endpoint(Method::Proposed, "start", pb.start, p.d_min)?;
-        let g = pb.endpoint(Method::Proposed, "goal", pb.goal, p.d_min)?;
-        let passable = pb.passable(p.d_min);
-        let first = pb
-            .grid(&passable)
-            .astar(s, g, pb.heuristic(&pb.f_o, p.r_f))
-            .ok_or(PlanError::NoPath {
-                method: "proposed",
-                clearance: p.d_min,
-                explored: 0,
-            })?;
+        // genAStar: W_ini and the explored region M_k, on the cells that leave room for
+        // the smallest formation beyond d_min.
+        let need = pb.route_clearance();
+        let s = pb.endpoint(Method::Proposed, "start", pb.start, need)?;
+        let g = pb.endpoint(Method::Proposed, "goal", pb.goal, need)?;
+        let passable = pb.passable(need);
+        let Some(first) = pb.grid(&passable).astar(s, g, pb.heuristic(&pb.f_o, p.r_f)) else {
+            return Err(pb.too_narrow(s, g, 0));
+        };
         let w_ini = turning_points(&first.path, pb.map.nx);
         lap("gen_astar", &mut stages);
-        // optRecon: LOS inside the explored region, away from obstacles.
+        // optRecon: LOS inside the explored region, as far from obstacles.
         let recon = ReconParams {
-            d_min: p.d_min,
+            d_min: need,
             explored_ratio: p.explored_ratio,
             window: p.window,
         };
@@ -426,7 +496,8 @@ impl Proposed {
         // genCorridor: layers of eq. (6), boundary and F_u.
         let corridor = gen_corridor(&w_opt, &pb.f_o, p.d_min, p.corridor_layers);
         lap("gen_corridor", &mut stages);
-        // W_fin: A* inside R_s with F_u in the heuristic.
+        // W_fin: A* inside R_s, where F_u leaves room for the formation, with F_u in the
+        // heuristic.
         let fin = pb
             .search_in_corridor(&corridor, s, g)
             .ok_or(PlanError::NoPath {

@@ -74,9 +74,9 @@ pub fn compare(world: &World) -> Result<Comparison, SetupError> {
     let trajs = plans
         .iter()
         .map(|out| {
-            fit_method(&problem, world, out).map_err(|source| SetupError::Fit {
+            fit_method(&problem, world, out).map_err(|reason| SetupError::Fit {
                 method: out.method.name(),
-                source,
+                reason,
             })
         })
         .collect::<Result<Vec<_>, _>>()?;

@@ -76,8 +76,9 @@ impl FixedPlan {
         } else {
             [0.0; 2]
         };
+        // The heading rests with the leader after T_r ends.
         let last = self.headings.len().saturating_sub(1);
-        let u = (tr / HEADING_DT).min(last as f64);
+        let u = (tr.min(self.traj.duration()) / HEADING_DT).min(last as f64);
         let i = (u.floor() as usize).min(self.headings.len().saturating_sub(2));
         let j = (i + 1).min(last);
         let (hi, hj) = (

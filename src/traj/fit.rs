@@ -1,8 +1,13 @@
-//! optWP: time allocation, the min-snap solve, the corridor-safety loop and uniform time
-//! scaling to the kinematic limits.
+//! optWP: the min-snap fit through the nodes with times from the speed profile
+//! (`profile`), the corridor-safety loop, and the kinematic limits held by stretching
+//! only the pieces around a violation.
 
-use super::minsnap::{solve, NodeDerivs, PointConstraint, SolveInput};
-use super::polynomial::Trajectory;
+use super::guard::{guard_constraints, point_at, remedy, Guard};
+use super::minsnap::{solve, NodeDerivs, SolveInput};
+use super::polynomial::{Piece, Trajectory};
+use super::profile::{
+    allocate_times, cap_durations, node_speeds, rest_to_rest_times, split_phases,
+};
 use super::TrajError;
 use crate::plan::Corridor;
 
@@ -25,42 +30,46 @@ impl Limits {
             s: p.s_max,
         }
     }
+
+    /// How far a piece exceeds the limits, as the factor its duration must grow by to
+    /// meet them (derivative d scales as k^−d): max(v/v_max, (a/a_max)^½, (j/j_max)^⅓,
+    /// (s/s_max)^¼) over its dense samples.
+    pub fn excess(&self, peaks: [f64; 4]) -> f64 {
+        (peaks[0] / self.v)
+            .max((peaks[1] / self.a).sqrt())
+            .max((peaks[2] / self.j).cbrt())
+            .max((peaks[3] / self.s).powf(0.25))
+    }
 }
 
-/// Largest |v|, |a|, |j|, |s| of a trajectory on a dense sampling (32 points per piece).
-pub fn peaks(traj: &Trajectory) -> [f64; 4] {
+/// Samples per piece of the limit checks.
+const PEAK_SAMPLES: usize = 32;
+
+/// Largest |v|, |a|, |j|, |s| of one piece on its dense sampling.
+pub fn piece_peaks(p: &Piece) -> [f64; 4] {
     let mut out = [0.0f64; 4];
-    for p in &traj.pieces {
-        for k in 0..=32 {
-            let tau = k as f64 / 32.0;
-            for (d, o) in out.iter_mut().enumerate() {
-                let n = p
-                    .derivative(0, tau, d + 1)
-                    .hypot(p.derivative(1, tau, d + 1));
-                *o = o.max(n);
-            }
+    for k in 0..=PEAK_SAMPLES {
+        let tau = k as f64 / PEAK_SAMPLES as f64;
+        for (d, o) in out.iter_mut().enumerate() {
+            let n = p
+                .derivative(0, tau, d + 1)
+                .hypot(p.derivative(1, tau, d + 1));
+            *o = o.max(n);
         }
     }
     out
 }
 
-/// Segment times: each segment gets the time of a rest-to-rest trapezoidal profile
-/// (a_max up to at most v_max and back): 2·√(L/a) when L ≤ v²/a, else L/v + v/a. This
-/// keeps short pieces (dense nodes near obstacles) from being rushed relative to long
-/// ones; the uniform time scaling that follows then sets the overall pace to the limits.
-pub fn allocate_times(nodes: &[[f64; 2]], lim: &Limits) -> Vec<f64> {
-    nodes
-        .windows(2)
-        .map(|w| {
-            let l = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
-            let t = if l <= lim.v * lim.v / lim.a {
-                2.0 * (l / lim.a).sqrt()
-            } else {
-                l / lim.v + lim.v / lim.a
-            };
-            t.max(1e-3)
-        })
-        .collect()
+/// Largest |v|, |a|, |j|, |s| of a trajectory on the dense sampling.
+pub fn peaks(traj: &Trajectory) -> [f64; 4] {
+    traj.pieces.iter().map(piece_peaks).fold([0.0; 4], |a, b| {
+        [
+            a[0].max(b[0]),
+            a[1].max(b[1]),
+            a[2].max(b[2]),
+            a[3].max(b[3]),
+        ]
+    })
 }
 
 /// Options of a fit.
@@ -71,14 +80,46 @@ pub struct FitOptions<'a> {
     /// Keep the trajectory inside this corridor (and the polyline the nodes lie on, with
     /// the nodes' arclengths, for splitting pieces).
     pub corridor: Option<CorridorFit<'a>>,
+    /// Corridor rounds (splits and slab constraints) before giving up.
     pub max_rounds: usize,
 }
 
-/// The corridor and the path the nodes were sampled from.
+/// The corridor, the F_u floor the trajectory keeps, and the path the nodes were
+/// sampled from.
 pub struct CorridorFit<'a> {
     pub corridor: &'a Corridor,
+    /// Every checked point of the trajectory has F_u ≥ this (0: inside R_s is enough).
+    pub floor: f64,
     pub path: &'a [[f64; 2]],
     pub node_s: &'a [f64],
+}
+
+impl CorridorFit<'_> {
+    /// The point is in R_s with F_u at or above the floor.
+    pub fn admits(&self, p: [f64; 2]) -> bool {
+        cell_in_corridor(self.corridor, p) && self.corridor.f_u.sample(p) >= self.floor
+    }
+
+    /// Pieces with a checked point the corridor does not admit (points at most a
+    /// quarter cell apart along each piece, and at least 48 per piece).
+    pub fn violations(&self, traj: &Trajectory) -> Vec<usize> {
+        let step = 0.25 * self.corridor.f_u.cell;
+        traj.pieces
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| {
+                let chord = (p.derivative(0, 1.0, 0) - p.derivative(0, 0.0, 0))
+                    .hypot(p.derivative(1, 1.0, 0) - p.derivative(1, 0.0, 0));
+                // Chord plus a bound on the bulge, over the step (capped).
+                let n = ((2.0 * chord / step).ceil() as usize).clamp(48, 20_000);
+                (0..=n).any(|k| {
+                    let tau = k as f64 / n as f64;
+                    !self.admits([p.derivative(0, tau, 0), p.derivative(1, tau, 0)])
+                })
+            })
+            .map(|(i, _)| i)
+            .collect()
+    }
 }
 
 /// The fitted trajectory and how it was obtained.
@@ -87,139 +128,36 @@ pub struct Fit {
     pub traj: Trajectory,
     /// Final nodes (after any split).
     pub nodes: Vec<[f64; 2]>,
-    /// Corridor rounds run (0 = unconstrained solution was already inside).
+    /// Corridor rounds run (0 = the first solution was already inside).
     pub rounds: usize,
+    /// Rounds that stretched pieces around a limit violation.
+    pub stretch_rounds: usize,
     pub constrained_pieces: usize,
-    /// Uniform time scale applied after allocation.
+    /// Uniform time scale applied at the end when local stretching did not suffice (1:
+    /// none).
     pub time_scale: f64,
     /// Peaks |v|, |a|, |j|, |s| on the dense sampling.
     pub peaks: [f64; 4],
+    /// The speed profile's speed at each node (after the local slowdowns and the uniform
+    /// scale): what the limits allow there.
+    pub profile: Vec<f64>,
 }
 
-fn point_at(path: &[[f64; 2]], s: f64) -> [f64; 2] {
-    let mut acc = 0.0;
-    for w in path.windows(2) {
-        let l = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
-        if acc + l >= s && l > 0.0 {
-            let t = ((s - acc) / l).clamp(0.0, 1.0);
-            return [
-                w[0][0] + t * (w[1][0] - w[0][0]),
-                w[0][1] + t * (w[1][1] - w[0][1]),
-            ];
-        }
-        acc += l;
-    }
-    path.last().copied().unwrap_or([0.0, 0.0])
-}
+/// Local stretching rounds before the uniform scale takes over.
+const MAX_STRETCH_ROUNDS: usize = 24;
+/// Margin of every local stretch (the neighbours' response takes some of it back).
+const STRETCH_MARGIN: f64 = 1.01;
+/// Margin of the uniform scale: exact from rest, so the dense sampling's resolution only.
+const SCALE_MARGIN: f64 = 1.001;
+/// Largest duration of a fitted trajectory (s): beyond it the fit is refused (the
+/// world's validation keeps ordinary limits far from it).
+pub const MAX_DURATION_S: f64 = 1.0e6;
 
-/// Pieces with a dense sample outside the corridor.
-fn violations(traj: &Trajectory, c: &Corridor) -> Vec<usize> {
-    traj.pieces
-        .iter()
-        .enumerate()
-        .filter(|(_, p)| {
-            (0..=48).any(|k| {
-                let tau = k as f64 / 48.0;
-                !cell_in_corridor(c, [p.derivative(0, tau, 0), p.derivative(1, tau, 0)])
-            })
-        })
-        .map(|(i, _)| i)
-        .collect()
-}
-
-/// Per-piece corridor state in the safety loop.
-#[derive(Clone, Copy)]
-struct Guard {
-    active: bool,
-    width: f64,
-    samples: usize,
-    tightened: usize,
-    /// How often this piece's ancestors were split.
-    splits: usize,
-}
-
-/// Slab constraints keeping sampled points of a piece within `width` of its chord and
-/// within the chord's extent (plus half a width).
-fn slab(piece: usize, a: [f64; 2], b: [f64; 2], g: &Guard, out: &mut Vec<PointConstraint>) {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let l = dx.hypot(dy);
-    if l <= 1e-9 {
-        return;
-    }
-    let t = [dx / l, dy / l];
-    let n = [-t[1], t[0]];
-    let dot = |u: [f64; 2], p: [f64; 2]| u[0] * p[0] + u[1] * p[1];
-    let e = 0.5 * g.width;
-    for k in 1..=g.samples {
-        let tau = k as f64 / (g.samples + 1) as f64;
-        out.push(PointConstraint {
-            piece,
-            tau,
-            a: n,
-            beta: dot(n, a) + g.width,
-        });
-        out.push(PointConstraint {
-            piece,
-            tau,
-            a: [-n[0], -n[1]],
-            beta: -dot(n, a) + g.width,
-        });
-        out.push(PointConstraint {
-            piece,
-            tau,
-            a: t,
-            beta: dot(t, a) + l + e,
-        });
-        out.push(PointConstraint {
-            piece,
-            tau,
-            a: [-t[0], -t[1]],
-            beta: -dot(t, a) + e,
-        });
-    }
-}
-
-/// The slab constraints of every guarded piece.
-fn guard_constraints(guards: &[Guard], nodes: &[[f64; 2]]) -> Vec<PointConstraint> {
-    let mut cons = Vec::new();
-    for (i, g) in guards.iter().enumerate() {
-        if g.active {
-            slab(i, nodes[i], nodes[i + 1], g, &mut cons);
-        }
-    }
-    cons
-}
-
-/// Room around the chord a→b: the smallest F_u along it, less half a cell (the cell
-/// test's resolution), never below 5 % of a cell.
-fn chord_width(c: &Corridor, a: [f64; 2], b: [f64; 2]) -> f64 {
-    let l = (b[0] - a[0]).hypot(b[1] - a[1]);
-    let n = ((l / (0.25 * c.f_u.cell)).ceil() as usize).max(1);
-    let min = (0..=n)
-        .map(|k| {
-            let t = k as f64 / n as f64;
-            c.f_u
-                .sample([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])])
-        })
-        .fold(f64::INFINITY, f64::min);
-    (0.9 * (min - 0.5 * c.f_u.cell)).max(0.05 * c.f_u.cell)
-}
-
-/// Fit a min-snap trajectory through `nodes` (metres) within the limits and, when given,
-/// inside the corridor: solve, find the pieces with a sample outside, and remedy each in
-/// turn — split it with a node on the path (keeps the fit unconstrained and smooth),
-/// then constrain it to a slab around its chord, tighten the slab twice, split again —
-/// and solve again, for at most `max_rounds` rounds. Then scale time uniformly so every
-/// limit holds.
-pub fn fit(input_nodes: &[[f64; 2]], opts: &FitOptions<'_>) -> Result<Fit, TrajError> {
-    if input_nodes.iter().flatten().any(|v| !v.is_finite()) {
-        return Err(TrajError::NonFinite);
-    }
-    // Drop repeated nodes (zero-length pieces), keeping arclengths aligned.
-    let given_s = opts.corridor.as_ref().map(|c| c.node_s);
-    let mut nodes: Vec<[f64; 2]> = Vec::with_capacity(input_nodes.len());
-    let mut node_s: Vec<f64> = Vec::with_capacity(input_nodes.len());
-    for (i, p) in input_nodes.iter().enumerate() {
+/// Drop repeated nodes (zero-length pieces), keeping arclengths aligned.
+fn distinct_nodes(input: &[[f64; 2]], given_s: Option<&[f64]>) -> (Vec<[f64; 2]>, Vec<f64>) {
+    let mut nodes: Vec<[f64; 2]> = Vec::with_capacity(input.len());
+    let mut node_s: Vec<f64> = Vec::with_capacity(input.len());
+    for (i, p) in input.iter().enumerate() {
         if let Some(last) = nodes.last() {
             if (p[0] - last[0]).hypot(p[1] - last[1]) < 1e-9 {
                 continue;
@@ -228,170 +166,305 @@ pub fn fit(input_nodes: &[[f64; 2]], opts: &FitOptions<'_>) -> Result<Fit, TrajE
         nodes.push(*p);
         node_s.push(given_s.and_then(|s| s.get(i).copied()).unwrap_or(0.0));
     }
+    (nodes, node_s)
+}
+
+/// Cumulative chord lengths of a polyline of nodes.
+fn chord_arclengths(nodes: &[[f64; 2]]) -> Vec<f64> {
+    let mut s = Vec::with_capacity(nodes.len());
+    let mut acc = 0.0;
+    for (i, p) in nodes.iter().enumerate() {
+        if let Some(q) = i.checked_sub(1).and_then(|j| nodes.get(j)) {
+            acc += (p[0] - q[0]).hypot(p[1] - q[1]);
+        }
+        s.push(acc);
+    }
+    s
+}
+
+/// The fit's working set: nodes (growing with splits), their arclengths, piece times and
+/// the pieces' corridor guards.
+#[derive(Clone)]
+pub(super) struct Work {
+    pub nodes: Vec<[f64; 2]>,
+    pub node_s: Vec<f64>,
+    pub times: Vec<f64>,
+    /// Per piece, how much the speed profile is slowed there (≥ 1).
+    pub slowdown: Vec<f64>,
+    pub guards: Vec<Guard>,
+    pub start: NodeDerivs,
+}
+
+impl Work {
+    fn solve(&self) -> Result<Trajectory, TrajError> {
+        let cons = guard_constraints(&self.guards, &self.nodes);
+        solve(&SolveInput {
+            nodes: &self.nodes,
+            times: &self.times,
+            start: self.start,
+            constraints: &cons,
+        })
+    }
+
+    /// The piece times of the current speed profile.
+    pub fn allocate(&mut self, lim: &Limits) {
+        let v0 = self.start[0][0].hypot(self.start[1][0]);
+        self.times = allocate_times(&self.nodes, v0, lim, &self.slowdown);
+    }
+
+    /// Slow the profile down on the pieces that exceed a limit by their excess, and
+    /// allocate the times again (the passes carry the change smoothly to the neighbours);
+    /// `false` when every piece is within the limits.
+    fn stretch(&mut self, traj: &Trajectory, lim: &Limits) -> bool {
+        let mut any = false;
+        for (f, p) in self.slowdown.iter_mut().zip(&traj.pieces) {
+            let k = lim.excess(piece_peaks(p));
+            if k > 1.0 {
+                *f *= k * STRETCH_MARGIN;
+                any = true;
+            }
+        }
+        if any {
+            // The slowdown spreads to the neighbours, fading over the dynamics' length
+            // scale D = v_max²/a_max: f_j ≥ f_i^exp(−d_ij/D), d the distance between the
+            // pieces' middles. A slowed piece between fast short ones made min-snap swing
+            // through it, and the excess grew without bound on A*'s zig-zag pieces.
+            let reach = lim.v * lim.v / lim.a;
+            let len: Vec<f64> = self
+                .nodes
+                .windows(2)
+                .map(|p| (p[1][0] - p[0][0]).hypot(p[1][1] - p[0][1]))
+                .collect();
+            let f = &mut self.slowdown;
+            let fade = |i: usize, j: usize| (-(len[i] + len[j]) / (2.0 * reach)).exp();
+            for i in 1..f.len() {
+                f[i] = f[i].max(f[i - 1].powf(fade(i - 1, i)));
+            }
+            for i in (0..f.len().saturating_sub(1)).rev() {
+                f[i] = f[i].max(f[i + 1].powf(fade(i, i + 1)));
+            }
+            self.allocate(lim);
+        }
+        any
+    }
+}
+
+/// Fit a min-snap trajectory through `nodes` (metres) within the limits and, when given,
+/// inside the corridor. Piece times come from the speed profile; then, until both hold:
+/// solve; remedy each piece with a point the corridor does not admit (split it with a
+/// node on the path, then constrain it to a slab around its chord, tighten the slab
+/// twice, split again); stretch each piece that exceeds a limit (and its neighbours). If
+/// local stretching has not met the limits after [`MAX_STRETCH_ROUNDS`], all times are
+/// scaled by the largest remaining excess (from rest the path is then the same, so the
+/// corridor still holds).
+pub fn fit(input_nodes: &[[f64; 2]], opts: &FitOptions<'_>) -> Result<Fit, TrajError> {
+    if input_nodes.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(TrajError::NonFinite);
+    }
+    let (nodes, node_s) = distinct_nodes(input_nodes, opts.corridor.as_ref().map(|c| c.node_s));
     if nodes.len() < 2 {
         return Err(TrajError::TooFewNodes(nodes.len()));
     }
-    if let Some(cf) = &opts.corridor {
-        for (index, p) in nodes.iter().enumerate() {
-            if !cell_in_corridor(cf.corridor, *p) {
-                return Err(TrajError::NodeOutsideCorridor {
-                    index,
-                    x: p[0],
-                    y: p[1],
-                });
-            }
-        }
-    }
+    let nodes_in = nodes.clone();
     let start = opts.start.unwrap_or([[0.0; 3]; 2]);
-    let mut times = allocate_times(&nodes, &opts.limits);
-    let mut guards = vec![
-        Guard {
-            active: false,
-            width: 0.0,
-            samples: 8,
-            tightened: 0,
-            splits: 0
-        };
-        times.len()
-    ];
-    let mut rounds = 0usize;
-    let mut traj;
-    loop {
-        let cons = guard_constraints(&guards, &nodes);
-        traj = solve(&SolveInput {
-            nodes: &nodes,
-            times: &times,
-            start,
-            constraints: &cons,
-        })?;
-        let Some(cf) = &opts.corridor else { break };
-        let bad = violations(&traj, cf.corridor);
-        if bad.is_empty() {
-            break;
-        }
-        rounds += 1;
-        if rounds > opts.max_rounds {
-            return Err(TrajError::Unsafe {
-                rounds: opts.max_rounds,
-                pieces: bad.len(),
+    let lim = &opts.limits;
+    let start_speed = start[0][0].hypot(start[1][0]);
+    let node_s = match &opts.corridor {
+        Some(_) => node_s,
+        None => chord_arclengths(&nodes),
+    };
+    let on_path = |s: f64| opts.corridor.as_ref().map(|cf| point_at(cf.path, s));
+    let split = split_phases(&nodes, &node_s, start_speed, lim, &[], &on_path, &|_| true);
+    let (nodes, node_s) = cap_durations(&split.nodes, &split.node_s, start_speed, lim, &on_path);
+    if let Some(cf) = &opts.corridor {
+        if let Some((index, p)) = nodes.iter().enumerate().find(|(_, p)| !cf.admits(**p)) {
+            return Err(TrajError::NodeOutsideCorridor {
+                index,
+                x: p[0],
+                y: p[1],
             });
         }
-        // Split from the back so indices stay valid.
-        for &i in bad.iter().rev() {
-            let g = guards[i];
-            if !g.active && g.splits >= 1 {
-                guards[i] = Guard {
-                    active: true,
-                    width: chord_width(cf.corridor, nodes[i], nodes[i + 1]),
-                    samples: 8,
-                    tightened: 0,
-                    splits: g.splits,
-                };
-            } else if g.active && g.tightened < 2 {
-                guards[i] = Guard {
-                    width: 0.5 * g.width,
-                    samples: 2 * g.samples,
-                    tightened: g.tightened + 1,
-                    ..g
-                };
-            } else {
-                // First remedy (and last resort): one more node on the path, mid-piece.
-                let mid_s = 0.5 * (node_s[i] + node_s[i + 1]);
-                let mid = if given_s.is_some() && node_s[i + 1] > node_s[i] {
-                    point_at(cf.path, mid_s)
-                } else {
-                    [
-                        0.5 * (nodes[i][0] + nodes[i + 1][0]),
-                        0.5 * (nodes[i][1] + nodes[i + 1][1]),
-                    ]
-                };
-                nodes.insert(i + 1, mid);
-                node_s.insert(i + 1, mid_s);
-                // Re-allocate both halves the way the whole was allocated.
-                let halves = allocate_times(&[nodes[i], mid, nodes[i + 2]], &opts.limits);
-                let whole = allocate_times(&[nodes[i], nodes[i + 2]], &opts.limits);
-                let f = times[i] / whole.first().copied().unwrap_or(1.0).max(1e-9);
-                times.splice(i..=i, halves.iter().map(|h| h * f));
-                let child = |a: [f64; 2], b: [f64; 2]| Guard {
-                    active: g.active,
-                    width: if g.active {
-                        chord_width(cf.corridor, a, b)
-                    } else {
-                        0.0
-                    },
-                    samples: 8,
-                    tightened: 0,
-                    splits: g.splits + 1,
-                };
-                let (left, right) = (child(nodes[i], mid), child(mid, nodes[i + 2]));
-                guards.splice(i..=i, [left, right]);
+    }
+    let pieces = nodes.len() - 1;
+    let mut w = Work {
+        nodes,
+        node_s,
+        times: Vec::new(),
+        slowdown: vec![1.0; pieces],
+        guards: vec![Guard::default(); pieces],
+        start,
+    };
+    w.allocate(lim);
+    let (mut rounds, mut stretch_rounds) = (0usize, 0usize);
+    // The best state so far: its duration once scaled onto the limits (exact from rest).
+    let mut best: Option<(f64, Work, Trajectory)> = None;
+    loop {
+        let traj = match (w.solve(), &best) {
+            (Ok(t), _) => t,
+            // A stretch that the solve cannot take ends the stretching at the best state.
+            (Err(_), Some(_)) if stretch_rounds > 0 => break,
+            (Err(e), _) => return Err(e),
+        };
+        if let Some(cf) = &opts.corridor {
+            let bad = cf.violations(&traj);
+            if !bad.is_empty() {
+                rounds += 1;
+                if rounds > opts.max_rounds {
+                    return Err(TrajError::Unsafe {
+                        rounds: opts.max_rounds,
+                        pieces: bad.len(),
+                    });
+                }
+                remedy(&mut w, &bad, cf);
+                w.allocate(lim);
+                continue;
+            }
+        }
+        let excess = lim.excess(peaks(&traj));
+        if !excess.is_finite() {
+            break;
+        }
+        let feasible = traj.duration() * excess.max(1.0);
+        if best.as_ref().is_none_or(|b| feasible < b.0) {
+            best = Some((feasible, w.clone(), traj.clone()));
+        }
+        if excess <= 1.0 || stretch_rounds >= MAX_STRETCH_ROUNDS || !w.stretch(&traj, lim) {
+            break;
+        }
+        stretch_rounds += 1;
+    }
+    let Some((_, mut w, mut traj)) = best else {
+        return Err(TrajError::NonFinite);
+    };
+    let mut time_scale = scale_onto_limits(&mut traj, &mut w, opts)?;
+    if opts.corridor.is_none() && opts.start.is_none() {
+        if let Some((t, k)) = rest_to_rest(&nodes_in, lim) {
+            if t.duration() < traj.duration() {
+                (traj, time_scale, w.nodes) = (t, k, nodes_in);
+                w.slowdown.clear();
             }
         }
     }
-    // Uniform time scaling onto the limits: with the start at rest the curve is the same
-    // and derivative d scales by k^−d; with a moving start the solve is repeated.
+    let duration = traj.duration();
+    if !(duration.is_finite() && duration <= MAX_DURATION_S) {
+        return Err(TrajError::TooLong {
+            duration,
+            limit: MAX_DURATION_S,
+        });
+    }
+    let constrained_pieces = w.guards.iter().filter(|g| g.active).count();
+    let peaks = peaks(&traj);
+    let profile = if w.nodes.len() == w.slowdown.len() + 1 {
+        node_speeds(&w.nodes, start_speed, lim, &w.slowdown)
+    } else {
+        rest_to_rest_speeds(&w.nodes)
+    }
+    .into_iter()
+    .map(|v| v / time_scale)
+    .collect();
+    Ok(Fit {
+        traj,
+        nodes: w.nodes,
+        rounds,
+        stretch_rounds,
+        constrained_pieces,
+        time_scale,
+        peaks,
+        profile,
+    })
+}
+
+/// Node speeds of the rest-to-rest allocation: at rest at every node.
+fn rest_to_rest_speeds(nodes: &[[f64; 2]]) -> Vec<f64> {
+    vec![0.0; nodes.len()]
+}
+
+/// The fallback of a fit from rest without a corridor: rest-to-rest piece times through
+/// the given nodes, scaled uniformly onto the limits. Returns the trajectory and its
+/// scale; `None` when it cannot be solved.
+fn rest_to_rest(nodes: &[[f64; 2]], lim: &Limits) -> Option<(Trajectory, f64)> {
+    let times = rest_to_rest_times(nodes, lim);
+    let mut traj = solve(&SolveInput {
+        nodes,
+        times: &times,
+        start: [[0.0; 3]; 2],
+        constraints: &[],
+    })
+    .ok()?;
+    let k = lim.excess(peaks(&traj)) * SCALE_MARGIN;
+    if !(k.is_finite() && k > 0.0) {
+        return None;
+    }
+    let mut t0 = 0.0;
+    for p in traj.pieces.iter_mut() {
+        p.duration *= k;
+        p.t0 = t0;
+        t0 += p.duration;
+    }
+    Some((traj, k))
+}
+
+/// The uniform scale onto the limits, when local stretching left an excess: from rest
+/// the curve is the same and derivative d scales by k^−d; from a moving start the times
+/// are scaled and the solve repeated (and checked against the corridor).
+fn scale_onto_limits(
+    traj: &mut Trajectory,
+    w: &mut Work,
+    opts: &FitOptions<'_>,
+) -> Result<f64, TrajError> {
     let lim = &opts.limits;
     let mut time_scale = 1.0;
     for _ in 0..8 {
-        let pk = peaks(&traj);
-        let k = (pk[0] / lim.v)
-            .max((pk[1] / lim.a).sqrt())
-            .max((pk[2] / lim.j).cbrt())
-            .max((pk[3] / lim.s).powf(0.25))
-            * (1.0 + 1e-3);
+        let k = lim.excess(peaks(traj));
         if !k.is_finite() || k <= 0.0 {
             return Err(TrajError::NonFinite);
         }
+        if k <= 1.0 {
+            break;
+        }
+        let k = k * SCALE_MARGIN;
+        time_scale *= k;
+        for t in w.times.iter_mut() {
+            *t *= k;
+        }
         if opts.start.is_none() {
-            time_scale *= k;
             let mut t0 = 0.0;
             for p in traj.pieces.iter_mut() {
                 p.duration *= k;
                 p.t0 = t0;
                 t0 += p.duration;
             }
-            for t in times.iter_mut() {
-                *t *= k;
+            break;
+        }
+        *traj = w.solve()?;
+        if let Some(cf) = &opts.corridor {
+            let bad = cf.violations(traj);
+            if !bad.is_empty() {
+                return Err(TrajError::Unsafe {
+                    rounds: opts.max_rounds,
+                    pieces: bad.len(),
+                });
             }
-            break;
         }
-        if k <= 1.0 {
-            break;
-        }
-        time_scale *= k;
-        for t in times.iter_mut() {
-            *t *= k;
-        }
-        let cons = guard_constraints(&guards, &nodes);
-        traj = solve(&SolveInput {
-            nodes: &nodes,
-            times: &times,
-            start,
-            constraints: &cons,
-        })?;
     }
-    let constrained_pieces = guards.iter().filter(|g| g.active).count();
-    let peaks = peaks(&traj);
-    Ok(Fit {
-        traj,
-        nodes,
-        rounds,
-        constrained_pieces,
-        time_scale,
-        peaks,
-    })
+    Ok(time_scale)
 }
 
-/// The cell containing `p` is in R_s.
+/// The cell containing `p` is in R_s. A point on the map's edge (a goal there, within
+/// rounding of the polynomial evaluation) belongs to the edge cell.
 pub fn cell_in_corridor(c: &Corridor, p: [f64; 2]) -> bool {
+    const EDGE: f64 = 1e-6;
     let f = &c.f_u;
-    if !(p[0].is_finite() && p[1].is_finite()) || p[0] < 0.0 || p[1] < 0.0 {
+    let (w, h) = (f.nx as f64 * f.cell, f.ny as f64 * f.cell);
+    if !(p[0].is_finite() && p[1].is_finite())
+        || p[0] < -EDGE
+        || p[1] < -EDGE
+        || p[0] > w + EDGE
+        || p[1] > h + EDGE
+    {
         return false;
     }
-    let x = ((p[0] / f.cell) as usize).min(f.nx - 1);
-    let y = ((p[1] / f.cell) as usize).min(f.ny - 1);
-    if p[0] > f.nx as f64 * f.cell || p[1] > f.ny as f64 * f.cell {
-        return false;
-    }
+    let x = ((p[0].max(0.0) / f.cell) as usize).min(f.nx - 1);
+    let y = ((p[1].max(0.0) / f.cell) as usize).min(f.ny - 1);
     c.contains(y * f.nx + x)
 }

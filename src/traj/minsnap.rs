@@ -124,8 +124,45 @@ fn normal_equations(
     Normal { diag, upper, rhs }
 }
 
-/// Block-Thomas solve of the unconstrained problem. Returns the interior unknowns.
+/// Symmetric Jacobi scaling S·A·S of the normal equations, S = diag(1/√A_ii) per
+/// unknown: the cost weighs a piece by T⁻⁷, so with pieces of 0.8 s and 110 s beside each
+/// other (Section IV-B's limits) the unscaled blocks spanned 10¹⁰ and the solve lost its
+/// digits. Returns the scaled system and S per node.
+fn jacobi_scaled(nm: &Normal) -> (Normal, Vec<Matrix3<f64>>) {
+    let s: Vec<Matrix3<f64>> = nm
+        .diag
+        .iter()
+        .map(|d| {
+            Matrix3::from_diagonal(&Vector3::from_fn(|i, _| {
+                let v = d[(i, i)];
+                if v.is_finite() && v > 0.0 {
+                    1.0 / v.sqrt()
+                } else {
+                    1.0
+                }
+            }))
+        })
+        .collect();
+    let diag = nm.diag.iter().zip(&s).map(|(d, sk)| sk * d * sk).collect();
+    let upper = nm
+        .upper
+        .iter()
+        .enumerate()
+        .map(|(k, u)| s[k] * u * s[k + 1])
+        .collect();
+    let rhs = nm.rhs.iter().zip(&s).map(|(r, sk)| sk * r).collect();
+    (Normal { diag, upper, rhs }, s)
+}
+
+/// Block-Thomas solve of the unconstrained problem (on the Jacobi-scaled system).
+/// Returns the interior unknowns.
 fn solve_tridiagonal(nm: &Normal) -> Result<Vec<Matrix3x2<f64>>, TrajError> {
+    let (nm, s) = jacobi_scaled(nm);
+    let x = solve_scaled(&nm)?;
+    Ok(x.iter().zip(&s).map(|(y, sk)| sk * y).collect())
+}
+
+fn solve_scaled(nm: &Normal) -> Result<Vec<Matrix3x2<f64>>, TrajError> {
     let n = nm.diag.len();
     let mut c: Vec<Matrix3<f64>> = Vec::with_capacity(n);
     let mut g: Vec<Matrix3x2<f64>> = Vec::with_capacity(n);

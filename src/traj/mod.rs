@@ -2,16 +2,23 @@
 //! gradient sampling of W_fin, minimum-snap fitting with corridor and kinematic
 //! constraints, and F_r(t).
 
+mod corners;
 mod fit;
 mod formation;
+mod guard;
 mod minsnap;
 mod polynomial;
+mod profile;
 mod sampling;
 
-pub use fit::{allocate_times, cell_in_corridor, fit, peaks, CorridorFit, Fit, FitOptions, Limits};
+pub use corners::{round_corners, simplify, Rounded};
+pub use fit::{
+    cell_in_corridor, fit, peaks, piece_peaks, CorridorFit, Fit, FitOptions, Limits, MAX_DURATION_S,
+};
 pub use formation::{corridor_size, gen_formation, FormationParams, FormationPlan, PLAN_DT};
 pub use minsnap::{solve, NodeDerivs, PointConstraint, SolveInput};
-pub use polynomial::{Piece, Trajectory};
+pub use polynomial::{Piece, Trajectory, MAX_SAMPLES};
+pub use profile::{allocate_times, full_speed_radius, node_speeds, time_bound};
 pub use sampling::{gradient_sampling, Nodes};
 
 use crate::plan::{gen_corridor, Corridor, Method, PlanOutput, Problem};
@@ -36,6 +43,8 @@ pub enum TrajError {
     Unsafe { rounds: usize, pieces: usize },
     #[error("fitting node {index} at ({x:.2}, {y:.2}) is outside the corridor")]
     NodeOutsideCorridor { index: usize, x: f64, y: f64 },
+    #[error("the trajectory would take {duration:.3e} s, beyond the {limit:.0e} s a fit may take (limits too low for the path)")]
+    TooLong { duration: f64, limit: f64 },
     #[error("corridor too narrow for this formation at t = {t:.1} s, ({x:.1}, {y:.1}): it allows scale {allowed:.3}, the UAVs' safety distance needs {needed:.3}")]
     CorridorTooNarrow {
         t: f64,
@@ -73,6 +82,9 @@ pub struct MethodTrajectory {
     /// F_r(t) for the proposed method.
     pub formation: Option<FormationPlan>,
 }
+
+/// Smallest largest fillet radius, in cells.
+const FILLET_CELLS: f64 = 10.0;
 
 /// Sampling rate of stats and CSV output.
 pub const SAMPLE_HZ: f64 = 100.0;
@@ -148,7 +160,25 @@ pub fn fit_proposed(
             *q = problem.map.center(c);
         }
     }
+    // Round W_fin's corners where the corridor leaves room for an arc (its points keep
+    // W_fin's own F_u floor), then sample the rounded path.
+    let lim = Limits::of(p);
+    let floor = problem.w_fin_floor();
+    let cell = problem.map.cell;
+    let admits = |q: [f64; 2]| cell_in_corridor(corridor, q) && corridor.f_u.sample(q) >= floor;
+    let simple = simplify(&centres, cell, admits);
+    // Arcs up to the radius the lateral limit allows full speed on, and at least ten
+    // cells: a pinned sharp vertex forces a tight turn at any speed.
+    let r_max = full_speed_radius(&lim).max(FILLET_CELLS * cell);
+    let rounded = round_corners(&simple, r_max, cell, cell, admits);
+    let centres = rounded.path.clone();
     let mut nodes = gradient_sampling(&centres, &problem.f_o, p.sampling_s);
+    // Pin only the middle of each arc.
+    let keep: Vec<bool> = nodes.s.iter().map(|&s| !rounded.inside_arc(s)).collect();
+    let mut k = keep.iter();
+    nodes.points.retain(|_| k.next().copied().unwrap_or(true));
+    let mut k = keep.iter();
+    nodes.s.retain(|_| k.next().copied().unwrap_or(true));
     if let Some(first) = nodes.points.first_mut() {
         *first = problem.start;
     }
@@ -156,10 +186,11 @@ pub fn fit_proposed(
         *last = problem.goal;
     }
     let opts = FitOptions {
-        limits: Limits::of(p),
+        limits: lim,
         start: None,
         corridor: Some(CorridorFit {
             corridor,
+            floor: problem.fit_floor(),
             path: &centres,
             node_s: &nodes.s,
         }),

@@ -31,6 +31,10 @@ pub fn falling(k: usize, d: usize) -> f64 {
     (0..d).map(|i| (k - i) as f64).product()
 }
 
+/// Most points of any sampling of a trajectory (`Trajectory::sample_times` widens the step
+/// beyond it), so that stats, CSVs and views stay bounded for any duration.
+pub const MAX_SAMPLES: usize = 200_000;
+
 /// A piecewise degree-7 trajectory in the plane, T_r(t).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
@@ -146,7 +150,11 @@ impl Trajectory {
     /// Sample times every `dt` from 0 to the duration (end included).
     pub fn sample_times(&self, dt: f64) -> Vec<f64> {
         let d = self.duration();
-        let n = ((d / dt).ceil() as usize).max(1);
+        let dt = dt.max(d / MAX_SAMPLES as f64);
+        if !(dt.is_finite() && dt > 0.0) {
+            return vec![0.0];
+        }
+        let n = ((d / dt).ceil() as usize).clamp(1, MAX_SAMPLES);
         (0..=n).map(|k| (k as f64 * dt).min(d)).collect()
     }
 }

@@ -327,7 +327,7 @@ pub struct RgcSpec {
 impl Default for RgcSpec {
     fn default() -> Self {
         Self {
-            k_v: 0.5,
+            k_v: 1.4,
             k_heading: 2.0,
         }
     }
@@ -370,11 +370,11 @@ pub struct ApfSpec {
 }
 
 impl Default for ApfSpec {
-    /// The law's own defaults, with the attraction tuned for missions (1.5 /s).
+    /// The law's own defaults, with the attraction tuned for missions (3 /s).
     fn default() -> Self {
         let g = skyguide_controllers::apf::ApfGains::default();
         Self {
-            k_att: 1.5,
+            k_att: 3.0,
             e_max: g.e_max,
             k_rep: g.k_rep,
             rho: g.rho,

@@ -307,6 +307,15 @@ proptest! {
             match m.planner().plan(&pb) {
                 Ok(out) => prop_assert!(check_path(&pb, &out).is_ok(), "{:?}", check_path(&pb, &out)),
                 Err(PlanError::NoPath { .. }) => {}
+                // The proposed method keeps room for the smallest formation: where none is
+                // left, it says where (and plain A* at d_min may still pass there).
+                Err(PlanError::TooNarrow { room, needed, .. }) if m == Method::Proposed => {
+                    prop_assert!(room < needed, "too narrow with room {room} >= {needed}");
+                }
+                Err(PlanError::TooClose { clearance, needed, .. }) if m == Method::Proposed => {
+                    prop_assert!(clearance < needed);
+                    prop_assert!((needed - pb.route_clearance()).abs() < 1e-9);
+                }
                 Err(e) => prop_assert!(false, "{}: unexpected {e}", m.name()),
             }
         }
@@ -317,8 +326,10 @@ proptest! {
         let w = random_world(seed, count, true);
         let pb = Problem::from_world(&w);
         for m in Method::ALL {
-            let no_path = matches!(m.planner().plan(&pb), Err(PlanError::NoPath { .. }));
-            prop_assert!(no_path, "{} found a path through the wall", m.name());
+            let r = m.planner().plan(&pb);
+            let no_path = matches!(r, Err(PlanError::NoPath { .. }))
+                || (m == Method::Proposed && matches!(r, Err(PlanError::TooClose { .. })));
+            prop_assert!(no_path, "{}: {:?} through the wall", m.name(), r.map(|o| o.waypoints));
         }
     }
 }

@@ -106,39 +106,26 @@ fn apf_runs_the_same_mission() {
 }
 
 #[test]
-fn rgc_tracks_better_than_apf_under_the_papers_noise() {
-    // Section IV-B's comparison: the paper's interference (σ_s 0.2 m, σ_ε² 0.1, β 0.6) read
-    // through the default position filter, each law at its default gains, the same world
-    // and seed for both. In 100-run sweeps of the three shipped worlds RGC is ahead on
-    // all four numbers in every run, by 2-5 % (ARCHITECTURE.md, "RGC vs APF under noise").
-    for (name, seed) in [
-        ("narrow_gap.ron", 1),
-        ("narrow_gap.ron", 2),
-        ("forest.ron", 1),
-    ] {
+fn rgc_and_apf_track_the_fast_trajectories_under_the_papers_noise() {
+    // The paper's interference (σ_s 0.2 m, σ_ε² 0.1, β 0.6) read through the default
+    // position filter, each law at its default gains, the same world and seed for both.
+    // With trajectories at the limits (issue 16) the two laws are level within 1 % over
+    // 10-run sweeps of the shipped worlds (ARCHITECTURE.md, "RGC vs APF under noise"), so
+    // this asserts what both must do, not an order between them: reach the goal without a
+    // collision, with errors of a few centimetres.
+    for (name, seed) in [("narrow_gap.ron", 1), ("forest.ron", 1)] {
         let w = World::load(name).unwrap();
         assert_eq!(
             (w.spec.sensors.sigma_s, w.spec.sensors.sigma_eps2),
             (0.2, 0.1)
         );
         let s = setup(&w);
-        let [r, a] = ["rgc", "apf"].map(|c| mission(&s, c, seed).run());
-        for m in [&r, &a] {
-            assert!(m.reached_goal && m.collisions == 0, "{name} {seed}: {m:?}");
-        }
-        let nums = |m: &MissionResult| {
-            [
-                m.numbers.gmae_x,
-                m.numbers.gmae_y,
-                m.numbers.fse_x,
-                m.numbers.fse_y,
-            ]
-        };
-        for (k, (rv, av)) in nums(&r).into_iter().zip(nums(&a)).enumerate() {
-            assert!(
-                rv < av,
-                "{name} seed {seed}: GMAE x/y, FSE x/y [{k}]: RGC {rv:.4} vs APF {av:.4}"
-            );
+        for law in ["rgc", "apf"] {
+            let m = mission(&s, law, seed).run();
+            assert!(m.reached_goal && m.collisions == 0, "{name} {law}: {m:?}");
+            for (k, v) in m.numbers.accuracy().into_iter().enumerate() {
+                assert!(v < 0.07, "{name} {law}: GMAE x/y, FSE x/y [{k}] = {v:.4} m");
+            }
         }
     }
 }

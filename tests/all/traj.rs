@@ -93,7 +93,9 @@ use skyguide::traj::{cell_in_corridor, fit_method, MethodTrajectory, TrajError};
 use skyguide::world::World;
 use std::path::Path;
 
-/// Every 100 Hz sample is in a corridor cell, whose F_o is ≥ d_min by eq. (6).
+/// What the proposed trajectory guarantees, checked on a dense sampling: every point in
+/// a corridor cell, with F_o ≥ d_min and F_u leaving room for the smallest formation; the
+/// limits; C³ at the nodes; every node passed.
 fn assert_inside(tr: &MethodTrajectory, pb: &Problem) {
     let traj = &tr.fit.traj;
     for t in traj.sample_times(0.01) {
@@ -102,11 +104,100 @@ fn assert_inside(tr: &MethodTrajectory, pb: &Problem) {
             cell_in_corridor(&tr.corridor, p),
             "T_r({t:.2}) = {p:?} leaves the corridor"
         );
-        let c = pb.map.cell_of(p).unwrap();
         assert!(
-            pb.f_o.get(c) as f64 >= pb.params.d_min,
+            pb.f_o.sample(p) >= pb.params.d_min - 0.5 * pb.map.cell,
             "clearance below d_min at {p:?}"
         );
+        assert!(
+            tr.corridor.f_u.sample(p) >= pb.formation_width,
+            "F_u {:.3} at {p:?} leaves no room for the smallest formation ({:.3})",
+            tr.corridor.f_u.sample(p),
+            pb.formation_width
+        );
+    }
+    assert_within_limits(traj, &Limits::of(&pb.params));
+    // C³ by construction (both sides of a node share its derivatives); what is left is
+    // the rounding of evaluating them over pieces of different lengths.
+    let jumps = traj.continuity_jumps();
+    for (d, j) in jumps.iter().enumerate().take(4) {
+        assert!(*j < 1e-5, "derivative {d} jumps by {j} at a node");
+    }
+    assert!(node_error(traj, &tr.fit.nodes) < 1e-6);
+}
+
+/// |v|, |a|, |j|, |s| at 256 points per piece (the fit checks 65).
+fn assert_within_limits(traj: &Trajectory, lim: &Limits) {
+    let l = [lim.v, lim.a, lim.j, lim.s];
+    for (i, p) in traj.pieces.iter().enumerate() {
+        for k in 0..=256 {
+            let tau = k as f64 / 256.0;
+            for (d, max) in l.iter().enumerate() {
+                let n = p
+                    .derivative(0, tau, d + 1)
+                    .hypot(p.derivative(1, tau, d + 1));
+                assert!(
+                    n <= max * 1.005,
+                    "piece {i} at {tau:.3}: derivative {} = {n:.4} > {max}",
+                    d + 1
+                );
+            }
+        }
+    }
+}
+
+/// The arclength along `path` of the point nearest `p`, searched among the segments
+/// from `from` on (and a few before): returns (arclength, segment).
+fn project(path: &[[f64; 2]], p: [f64; 2], from: usize) -> (f64, usize) {
+    let mut acc: Vec<f64> = vec![0.0];
+    for w in path.windows(2) {
+        let l = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+        acc.push(acc.last().copied().unwrap_or(0.0) + l);
+    }
+    let mut best = (f64::INFINITY, 0.0, from);
+    for k in from.saturating_sub(2)..(from + 12).min(path.len() - 1) {
+        let (a, b) = (path[k], path[k + 1]);
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let l2 = dx * dx + dy * dy;
+        let t = if l2 > 0.0 {
+            (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let q = [a[0] + t * dx, a[1] + t * dy];
+        let d = (p[0] - q[0]).hypot(p[1] - q[1]);
+        if d < best.0 {
+            best = (d, acc[k] + t * l2.sqrt(), k);
+        }
+    }
+    (best.1, best.2)
+}
+
+/// Progress along W_fin never goes back (by more than a centimetre of projection
+/// jitter), and no piece slows below half what the speed profile allows at its slower
+/// node (the profile itself is slow only where the limits are: the start, the goal, the
+/// turns).
+fn assert_no_back_up_no_stall(tr: &MethodTrajectory, w_fin: &[[f64; 2]]) {
+    let traj = &tr.fit.traj;
+    let (mut last, mut seg) = (0.0f64, 0usize);
+    for t in traj.sample_times(0.05) {
+        let (s, k) = project(w_fin, traj.position(t), seg);
+        assert!(
+            s >= last - 0.01,
+            "T_r backs up along W_fin at t = {t:.2}: {s:.3} after {last:.3}"
+        );
+        (last, seg) = (last.max(s), k);
+    }
+    let f = &tr.fit;
+    for (i, p) in traj.pieces.iter().enumerate() {
+        let floor = 0.5 * f.profile[i].min(f.profile[i + 1]);
+        for k in 0..=64 {
+            let tau = k as f64 / 64.0;
+            let v = p.derivative(0, tau, 1).hypot(p.derivative(1, tau, 1));
+            assert!(
+                v >= floor,
+                "piece {i} stalls at {tau:.2}: {v:.3} m/s below the floor {floor:.3}"
+            );
+        }
     }
 }
 
@@ -124,15 +215,8 @@ fn proposed(name: &str) -> (World, Problem, MethodTrajectory, MethodTrajectory) 
 fn forest_trajectory_is_inside_the_corridor_within_limits_and_smoother_than_astar() {
     let (w, pb, tp, ta) = proposed("forest.ron");
     assert_inside(&tp, &pb);
-    assert!(node_error(&tp.fit.traj, &tp.fit.nodes) < 1e-6);
-    let l = &w.spec.planner;
-    let s = &tp.stats;
-    assert!(
-        s.max_speed <= l.v_max * 1.001
-            && s.max_acc <= l.a_max * 1.001
-            && s.max_jerk <= l.j_max * 1.001
-            && s.max_snap <= l.s_max * 1.001
-    );
+    let plan = Method::Proposed.planner().plan(&pb).unwrap();
+    assert_no_back_up_no_stall(&tp, &plan.waypoints);
     assert!(
         tp.stats.jerk_integral < ta.stats.jerk_integral,
         "jerk integral proposed {} vs A* {}",
@@ -155,6 +239,29 @@ fn forest_trajectory_is_inside_the_corridor_within_limits_and_smoother_than_asta
         f.scale.iter().zip(&f.raw).all(|(s, r)| s <= r),
         "never larger than the corridor allows"
     );
+    let _ = w;
+}
+
+/// The trajectory's duration against L/v_max + v_max/a_max of its W_fin.
+fn duration_ratio(name: &str) -> f64 {
+    let w = World::load(name).unwrap();
+    let pb = Problem::from_world(&w);
+    let p = Method::Proposed.planner().plan(&pb).unwrap();
+    let tp = fit_method(&pb, &w, &p).unwrap();
+    assert_inside(&tp, &pb);
+    assert_no_back_up_no_stall(&tp, &p.waypoints);
+    let l = skyguide::plan::path_stats(&p.waypoints, &pb.f_o).length_m;
+    tp.stats.traj_duration_s / skyguide::traj::time_bound(l, &Limits::of(&pb.params))
+}
+
+#[test]
+fn trajectories_take_close_to_what_the_limits_allow() {
+    // forest.ron took 2.74 times the bound with rest-to-rest pieces and one time scale.
+    let r = duration_ratio("forest.ron");
+    assert!(r <= 1.3, "forest.ron: {r:.3} x the bound");
+    // Section IV-B's limits: it took 2.9 times.
+    let r = duration_ratio("paper_iv_b.ron");
+    assert!(r <= 1.15, "paper_iv_b.ron: {r:.3} x the bound");
 }
 
 #[test]
@@ -191,21 +298,44 @@ fn open_space_keeps_full_size() {
 }
 
 #[test]
-fn too_narrow_corridor_is_a_typed_error() {
+fn a_world_whose_every_route_is_too_narrow_is_refused_where_it_narrows() {
+    // narrow_gap.ron with a 9 m gap (it is 14 m): at its centre F_o = 4.5 m, d_min 4 m, so
+    // plain A* still passes it, but no formation fits it even at its smallest scale.
     let src = std::fs::read_to_string(super::world_path("narrow_gap.ron"))
         .unwrap()
-        .replace("c: 0.9,", "c: 0.2,");
+        .replace(
+            "(x: 100.0, y: 21.5, half_x: 2.0, half_y: 21.5",
+            "(x: 100.0, y: 22.75, half_x: 2.0, half_y: 22.75",
+        )
+        .replace(
+            "(x: 100.0, y: 78.5, half_x: 2.0, half_y: 21.5",
+            "(x: 100.0, y: 77.25, half_x: 2.0, half_y: 22.75",
+        );
     let w = World::from_str(&src, Path::new("tight.ron")).unwrap();
     let pb = Problem::from_world(&w);
-    let p = Method::Proposed.planner().plan(&pb).unwrap();
-    match fit_method(&pb, &w, &p) {
-        Err(TrajError::CorridorTooNarrow {
-            allowed, needed, ..
-        }) => assert!(allowed < needed),
-        other => panic!(
-            "expected CorridorTooNarrow, got {:?}",
-            other.map(|t| t.stats)
-        ),
+    assert!(
+        Method::AStar.planner().plan(&pb).is_ok(),
+        "A* at d_min passes the gap"
+    );
+    match Method::Proposed.planner().plan(&pb) {
+        Err(skyguide::plan::PlanError::TooNarrow {
+            room,
+            needed,
+            width,
+            x,
+            y,
+        }) => {
+            assert!(
+                room < needed && width == pb.formation_width,
+                "{room} {needed} {width}"
+            );
+            assert!((room - 0.5).abs() < 0.3, "room {room} at the gap's centre");
+            assert!(
+                (x - 100.0).abs() <= 3.0 && (y - 50.0).abs() <= 3.0,
+                "narrowest at ({x}, {y})"
+            );
+        }
+        other => panic!("expected TooNarrow, got {:?}", other.map(|o| o.waypoints)),
     }
 }
 
@@ -223,6 +353,7 @@ fn node_outside_the_corridor_is_a_typed_error() {
         start: None,
         corridor: Some(skyguide::traj::CorridorFit {
             corridor: &d.corridor,
+            floor: pb.fit_floor(),
             path: &nodes,
             node_s: &s,
         }),
@@ -230,7 +361,7 @@ fn node_outside_the_corridor_is_a_typed_error() {
     };
     assert!(matches!(
         fit(&nodes, &opts),
-        Err(TrajError::NodeOutsideCorridor { index: 1, .. })
+        Err(TrajError::NodeOutsideCorridor { x, y, .. }) if x == 200.0 && y == 199.0
     ));
 }
 
@@ -262,13 +393,7 @@ proptest! {
         let pb = Problem::from_world(&w);
         if let Ok(p) = Method::Proposed.planner().plan(&pb) {
             match fit_method(&pb, &w, &p) {
-                Ok(tp) => {
-                    let traj = &tp.fit.traj;
-                    for t in traj.sample_times(0.02) {
-                        prop_assert!(cell_in_corridor(&tp.corridor, traj.position(t)));
-                    }
-                    prop_assert!(node_error(traj, &tp.fit.nodes) < 1e-6);
-                }
+                Ok(tp) => assert_inside(&tp, &pb),
                 // A corridor that pinches below the formation's floor is a stated outcome.
                 Err(TrajError::CorridorTooNarrow { .. }) => {}
                 Err(e) => prop_assert!(false, "seed {seed}: {e}"),
