@@ -71,6 +71,9 @@ impl Default for UgvGains {
 /// target the UGV has overtaken is waited for, not backed into.
 pub const REVERSE_ENTER: f64 = 80.0 * std::f64::consts::PI / 180.0;
 pub const REVERSE_EXIT: f64 = 30.0 * std::f64::consts::PI / 180.0;
+/// Forward speed (m/s) at which the vehicle turns round towards a moving target far off
+/// its nose.
+pub const CREEP_SPEED: f64 = 0.5;
 /// Target speed (m/s) below which the target counts as at rest.
 pub const REVERSE_TARGET_AT_REST: f64 = 0.05;
 
@@ -147,9 +150,20 @@ impl UgvGuidance {
                 steer: -g.max_steer * err.signum(),
             };
         }
+        let steer = (g.k_steer * err).clamp(-g.max_steer, g.max_steer);
+        if err.abs() > REVERSE_ENTER {
+            // A moving target far off the nose (the formation turned sharply): cos(bearing)
+            // would stop the vehicle, which cannot turn on the spot, and it waited there
+            // while the formation flew on (55 s on a forest sweep). Creep round on the
+            // turning circle instead.
+            return UgvCommand {
+                speed: speed_des.min(CREEP_SPEED),
+                steer,
+            };
+        }
         UgvCommand {
             speed: (speed_des * err.cos()).clamp(0.0, g.max_speed),
-            steer: (g.k_steer * err).clamp(-g.max_steer, g.max_steer),
+            steer,
         }
     }
 }

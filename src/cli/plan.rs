@@ -21,16 +21,23 @@ pub struct PlanArgs {
 
 pub fn run(a: PlanArgs) -> anyhow::Result<ExitCode> {
     let world = World::load(&a.world)?;
-    let c = plan_report::compare(&world)?;
-    if a.json {
-        emit(&format!("{}\n", serde_json::to_string_pretty(&c.report)?))?;
-    } else {
-        emit(&c.report.table())?;
+    let mut c = plan_report::compare(&world);
+    if c.failure.is_none() {
+        if a.json {
+            emit(&format!("{}\n", serde_json::to_string_pretty(&c.report)?))?;
+        } else {
+            emit(&c.report.table())?;
+        }
     }
-    if let Some(dir) = a.out {
-        let files = plan_report::write_files(&dir, &c.problem, &c.plans, &c.trajs)
+    // The map, the fields and whatever paths came out are written even when a later
+    // stage failed: they are what shows why.
+    if let Some(dir) = &a.out {
+        let files = plan_report::write_files(dir, &c.problem, &c.plans, &c.trajs)
             .with_context(|| format!("writing results to {}", dir.display()))?;
         eprintln!("wrote {} files to {}", files.len(), dir.display());
     }
-    Ok(ExitCode::SUCCESS)
+    match c.failure.take() {
+        Some(e) => Err(e.into()),
+        None => Ok(ExitCode::SUCCESS),
+    }
 }

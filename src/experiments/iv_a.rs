@@ -34,7 +34,11 @@ impl IvAClaims {
 
 /// Plan and fit the three methods on the world `name`.
 pub fn iv_a(name: &str) -> Result<IvA, ExperimentError> {
-    Ok(compare(&World::load(name)?)?)
+    let mut c = compare(&World::load(name)?);
+    match c.failure.take() {
+        Some(e) => Err(e.into()),
+        None => Ok(c),
+    }
 }
 
 /// The paper's claims on a comparison.

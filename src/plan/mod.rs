@@ -106,12 +106,16 @@ pub struct Problem {
 /// Margins (in cells) that keep each stage of the proposed method consistent with the
 /// next. The fitted trajectory is checked at points at most a quarter cell apart, so it
 /// keeps F_u ≥ formation width + [`FIT_MARGIN_CELLS`] there and no point between dips
-/// below the width. W_fin keeps [`W_FIN_MARGIN_CELLS`] (its nodes are fitting nodes).
-/// Since F_u of a cell is more than F_o − d_min − √2 cells (the boundary lies next to a
-/// cell with F_o < d_min), genAStar and optRecon keep F_o ≥ d_min + width +
-/// [`ROUTE_MARGIN_CELLS`], and the corridor they seed always has room for W_fin.
+/// below the width. W_fin keeps [`W_FIN_MARGIN_CELLS`] on its cells: F_u is sampled
+/// bilinearly, and a point between two path cells also weighs the cells beside them (up
+/// to a cell lower, half the weight), so the fitting nodes on W_fin's segments keep the
+/// fit's floor (the fit drops a sampled node that does not).
+/// genAStar and optRecon first keep F_o ≥ d_min + width + W_FIN_MARGIN_CELLS, which
+/// usually leaves W_fin its room; since F_u of a cell is more than F_o − d_min − √2
+/// cells (the boundary lies next to a cell with F_o < d_min), the second attempt with
+/// [`ROUTE_MARGIN_CELLS`] always does.
 pub const FIT_MARGIN_CELLS: f64 = 0.2;
-const W_FIN_MARGIN_CELLS: f64 = 0.3;
+const W_FIN_MARGIN_CELLS: f64 = 0.7;
 const ROUTE_MARGIN_CELLS: f64 = W_FIN_MARGIN_CELLS + std::f64::consts::SQRT_2;
 
 impl Problem {
@@ -141,10 +145,17 @@ impl Problem {
         }
     }
 
-    /// The clearance from obstacles genAStar and optRecon keep: d_min, the smallest
-    /// formation's corridor half-width, and the grid margin.
+    /// The clearance from obstacles genAStar and optRecon keep when the first corridor
+    /// left W_fin no room: d_min, the smallest formation's corridor half-width, and a
+    /// margin that guarantees the room.
     pub fn route_clearance(&self) -> f64 {
         self.params.d_min + self.formation_width + ROUTE_MARGIN_CELLS * self.map.cell
+    }
+
+    /// The clearance of the first attempt: d_min, the formation's half-width and W_fin's
+    /// own margin (F_u is usually within half a cell of F_o − d_min along a route).
+    pub fn route_clearance_tight(&self) -> f64 {
+        self.params.d_min + self.formation_width + W_FIN_MARGIN_CELLS * self.map.cell
     }
 
     /// The F_u floor of W_fin.
@@ -157,13 +168,13 @@ impl Problem {
         self.formation_width + FIT_MARGIN_CELLS * self.map.cell
     }
 
-    /// Why no route clears `route_clearance`: the widest route's narrowest place (or
-    /// plain `NoPath` when not even d_min can be kept).
-    fn too_narrow(&self, s: usize, g: usize, explored: usize) -> PlanError {
+    /// Why no route clears `need`: the widest route's narrowest place (or plain `NoPath`
+    /// when not even d_min can be kept).
+    fn too_narrow(&self, s: usize, g: usize, need: f64) -> PlanError {
         let no_path = PlanError::NoPath {
             method: "proposed",
             clearance: self.params.d_min,
-            explored,
+            explored: 0,
         };
         let Some((room, at)) = grid_search::widest_path(&self.map.occupied, &self.f_o, s, g) else {
             return no_path;
@@ -175,7 +186,7 @@ impl Problem {
         let [x, y] = self.map.center(self.map.cell_at(at));
         PlanError::TooNarrow {
             room,
-            needed: self.route_clearance() - self.params.d_min,
+            needed: need - self.params.d_min,
             width: self.formation_width,
             x,
             y,
@@ -463,67 +474,88 @@ impl Proposed {
     /// genAStar → optRecon → genCorridor → W_fin, with the corridor and the
     /// intermediate paths typed as always present.
     pub fn plan_proposed(&self, pb: &Problem) -> Result<ProposedPlan, PlanError> {
-        let p = &pb.params;
-        let mut stages = Vec::with_capacity(4);
-        let mut clock = Instant::now();
-        let mut lap = |name: &'static str, stages: &mut Vec<Stage>| {
-            let now = Instant::now();
-            stages.push(Stage {
-                name,
-                time: now - clock,
-            });
-            clock = now;
-        };
-        // genAStar: W_ini and the explored region M_k, on the cells that leave room for
-        // the smallest formation beyond d_min.
-        let need = pb.route_clearance();
-        let s = pb.endpoint(Method::Proposed, "start", pb.start, need)?;
-        let g = pb.endpoint(Method::Proposed, "goal", pb.goal, need)?;
-        let passable = pb.passable(need);
-        let Some(first) = pb.grid(&passable).astar(s, g, pb.heuristic(&pb.f_o, p.r_f)) else {
-            return Err(pb.too_narrow(s, g, 0));
-        };
-        let w_ini = turning_points(&first.path, pb.map.nx);
-        lap("gen_astar", &mut stages);
-        // optRecon: LOS inside the explored region, as far from obstacles.
-        let recon = ReconParams {
-            d_min: need,
-            explored_ratio: p.explored_ratio,
-            window: p.window,
-        };
-        let w_opt = opt_recon(&w_ini, &first.explored, &pb.f_o, recon);
-        lap("opt_recon", &mut stages);
-        // genCorridor: layers of eq. (6), boundary and F_u.
-        let corridor = gen_corridor(&w_opt, &pb.f_o, p.d_min, p.corridor_layers);
-        lap("gen_corridor", &mut stages);
-        // W_fin: A* inside R_s, where F_u leaves room for the formation, with F_u in the
-        // heuristic.
-        let fin = pb
-            .search_in_corridor(&corridor, s, g)
-            .ok_or(PlanError::NoPath {
-                method: "proposed",
-                clearance: p.d_min,
-                explored: first.explored_count,
-            })?;
-        let sparse = prune_in_corridor(&fin, &corridor);
-        let cells = densify(pb.map.nx, &sparse);
-        lap("w_fin", &mut stages);
-        Ok(ProposedPlan {
-            output: PlanOutput {
-                method: Method::Proposed,
-                waypoints: pb.to_points(&sparse),
-                cells,
-                explored: first.explored,
-                explored_count: first.explored_count,
-                stages,
-                detail: None,
+        let mut stages = Vec::with_capacity(8);
+        // First with the margin the corridor usually leaves, then, if W_fin finds no
+        // room inside that corridor, with the margin that guarantees it (see
+        // `Problem::route_clearance`).
+        match attempt(pb, pb.route_clearance_tight(), &mut stages) {
+            Err(Failed::Corridor(_)) => match attempt(pb, pb.route_clearance(), &mut stages) {
+                Ok(p) => Ok(p),
+                Err(Failed::Route(e) | Failed::Corridor(e)) => Err(e),
             },
-            detail: ProposedDetail {
-                w_ini,
-                w_opt,
-                w_fin_raw: fin,
-                corridor,
-            },
-        })
+            Err(Failed::Route(e)) => Err(e),
+            Ok(p) => Ok(p),
+        }
     }
+}
+
+/// How an attempt of the proposed pipeline failed: before the corridor, or in it.
+enum Failed {
+    Route(PlanError),
+    Corridor(PlanError),
+}
+
+/// genAStar → optRecon → genCorridor → W_fin with genAStar and optRecon keeping `need`
+/// from obstacles; stage timings appended to `stages`.
+fn attempt(pb: &Problem, need: f64, stages: &mut Vec<Stage>) -> Result<ProposedPlan, Failed> {
+    let p = &pb.params;
+    let mut clock = Instant::now();
+    let mut lap = |name: &'static str, stages: &mut Vec<Stage>| {
+        let now = Instant::now();
+        stages.push(Stage {
+            name,
+            time: now - clock,
+        });
+        clock = now;
+    };
+    // genAStar: W_ini and the explored region M_k, on the cells that leave room for
+    // the smallest formation beyond d_min.
+    let s = pb
+        .endpoint(Method::Proposed, "start", pb.start, need)
+        .map_err(Failed::Route)?;
+    let g = pb
+        .endpoint(Method::Proposed, "goal", pb.goal, need)
+        .map_err(Failed::Route)?;
+    let passable = pb.passable(need);
+    let Some(first) = pb.grid(&passable).astar(s, g, pb.heuristic(&pb.f_o, p.r_f)) else {
+        return Err(Failed::Route(pb.too_narrow(s, g, need)));
+    };
+    let w_ini = turning_points(&first.path, pb.map.nx);
+    lap("gen_astar", stages);
+    // optRecon: LOS inside the explored region, as far from obstacles.
+    let recon = ReconParams {
+        d_min: need,
+        explored_ratio: p.explored_ratio,
+        window: p.window,
+    };
+    let w_opt = opt_recon(&w_ini, &first.explored, &pb.f_o, recon);
+    lap("opt_recon", stages);
+    // genCorridor: layers of eq. (6), boundary and F_u.
+    let corridor = gen_corridor(&w_opt, &pb.f_o, p.d_min, p.corridor_layers);
+    lap("gen_corridor", stages);
+    // W_fin: A* inside R_s, where F_u leaves room for the formation, with F_u in the
+    // heuristic.
+    let Some(fin) = pb.search_in_corridor(&corridor, s, g) else {
+        return Err(Failed::Corridor(pb.too_narrow(s, g, need)));
+    };
+    let sparse = prune_in_corridor(&fin, &corridor);
+    let cells = densify(pb.map.nx, &sparse);
+    lap("w_fin", stages);
+    Ok(ProposedPlan {
+        output: PlanOutput {
+            method: Method::Proposed,
+            waypoints: pb.to_points(&sparse),
+            cells,
+            explored: first.explored,
+            explored_count: first.explored_count,
+            stages: std::mem::take(stages),
+            detail: None,
+        },
+        detail: ProposedDetail {
+            w_ini,
+            w_opt,
+            w_fin_raw: fin,
+            corridor,
+        },
+    })
 }

@@ -28,9 +28,10 @@ pub fn series_csv(samples: &[Sample]) -> String {
     }
     s.push_str(",ugv_x,ugv_y,ideal_size_m,actual_size_m,ugv_clearance_m\n");
     for r in samples {
+        // Shortest round-trip forms: every number as the simulation had it.
         let _ = write!(
             s,
-            "{:.2},{},{:.6},{:.6}",
+            "{},{},{},{}",
             r.t,
             u8::from(r.after_acquisition),
             r.leader[0],
@@ -41,7 +42,7 @@ pub fn series_csv(samples: &[Sample]) -> String {
             let f = |v: Option<&[f64; 2]>, k: usize| v.map_or(f64::NAN, |v| v[k]);
             let _ = write!(
                 s,
-                ",{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
+                ",{},{},{},{},{},{}",
                 f(p, 0),
                 f(p, 1),
                 f(m, 0),
@@ -52,7 +53,7 @@ pub fn series_csv(samples: &[Sample]) -> String {
         }
         let _ = writeln!(
             s,
-            ",{:.6},{:.6},{:.6},{:.6},{:.6}",
+            ",{},{},{},{},{}",
             r.ugv[0], r.ugv[1], r.ideal_size, r.actual_size, r.ugv_clearance
         );
     }

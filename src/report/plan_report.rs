@@ -57,29 +57,47 @@ pub fn run_all(problem: &Problem) -> Result<Vec<PlanOutput>, PlanError> {
         .collect()
 }
 
-/// The three methods on one world: their plans, their fitted trajectories and the report.
+/// The three methods on one world: their plans, their fitted trajectories and the report,
+/// as far as they got.
 pub struct Comparison {
     pub world: World,
     pub problem: Problem,
+    /// The plans that came out (all three unless one failed).
     pub plans: Vec<PlanOutput>,
+    /// The trajectories fitted to them (those that could be).
     pub trajs: Vec<MethodTrajectory>,
     pub report: PlanReport,
+    /// The first stage that failed, if one did: what came before it is kept, so that the
+    /// map, the fields and the paths can still be written and looked at.
+    pub failure: Option<SetupError>,
 }
 
 /// Plan with every method, fit every plan, and evaluate them (`skyguide plan`, Section
-/// IV-A).
-pub fn compare(world: &World) -> Result<Comparison, SetupError> {
+/// IV-A), keeping what came out before a failure.
+pub fn compare(world: &World) -> Comparison {
     let problem = Problem::from_world(world);
-    let plans = run_all(&problem)?;
-    let trajs = plans
-        .iter()
-        .map(|out| {
-            fit_method(&problem, world, out).map_err(|reason| SetupError::Fit {
-                method: out.method.name(),
-                reason,
-            })
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let mut failure = None;
+    let mut plans = Vec::new();
+    for m in Method::ALL {
+        match m.planner().plan(&problem) {
+            Ok(p) => plans.push(p),
+            Err(e) => {
+                failure.get_or_insert(SetupError::Plan(e));
+            }
+        }
+    }
+    let mut trajs = Vec::new();
+    for out in &plans {
+        match fit_method(&problem, world, out) {
+            Ok(t) => trajs.push(t),
+            Err(reason) => {
+                failure.get_or_insert(SetupError::Fit {
+                    method: out.method.name(),
+                    reason,
+                });
+            }
+        }
+    }
     let report = evaluate(
         world.name(),
         world.obstacles.len(),
@@ -87,13 +105,14 @@ pub fn compare(world: &World) -> Result<Comparison, SetupError> {
         &plans,
         &trajs,
     );
-    Ok(Comparison {
+    Comparison {
         world: world.clone(),
         problem,
         plans,
         trajs,
         report,
-    })
+        failure,
+    }
 }
 
 /// Evaluate plans into a report.
@@ -380,9 +399,11 @@ pub fn trajectory_csv(tr: &MethodTrajectory, problem: &Problem) -> String {
             Some(f) => f.scale_at(t),
             None => (problem.params.c * corridor / problem.r_max).min(1.0),
         };
+        // Shortest round-trip forms: a finite difference of the positions gives the
+        // velocities to rounding.
         let _ = writeln!(
             s,
-            "{t:.2},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.5},{:.5},{scale:.4},{corridor:.3}",
+            "{t},{},{},{},{},{},{},{},{},{scale},{corridor}",
             p[0], p[1], v[0], v[1], a[0], a[1], j[0], j[1]
         );
     }

@@ -72,6 +72,7 @@ pub fn round_corners(
     r_min: f64,
     step: f64,
     admits: impl Fn([f64; 2]) -> bool,
+    width: impl Fn([f64; 2]) -> f64,
 ) -> Rounded {
     let mut out: Vec<[f64; 2]> = Vec::with_capacity(path.len() * 4);
     let mut arcs = Vec::new();
@@ -89,7 +90,13 @@ pub fn round_corners(
     for i in 1..path.len().saturating_sub(1) {
         let (v, next) = (path[i], path[i + 1]);
         let prev = out.last().copied().unwrap_or(path[i - 1]);
-        match fillet(prev, v, next, r_max, r_min, step, &admits) {
+        let corner = Corner {
+            prev,
+            v,
+            next,
+            step,
+        };
+        match corner.fillet(r_max, r_min, &admits, &width) {
             Some(pts) => {
                 let mut at = [0.0; 3];
                 let mid = pts.len() / 2;
@@ -114,73 +121,104 @@ pub fn round_corners(
     Rounded { path: out, arcs }
 }
 
-/// The arc at `v` between the legs from `prev` and to `next`, if one fits.
-fn fillet(
+/// A vertex `v` between the legs from `prev` and to `next`.
+struct Corner {
     prev: [f64; 2],
     v: [f64; 2],
     next: [f64; 2],
-    r_max: f64,
-    r_min: f64,
     step: f64,
-    admits: &impl Fn([f64; 2]) -> bool,
-) -> Option<Vec<[f64; 2]>> {
-    let (u, w) = (sub(v, prev), sub(next, v));
-    let (lu, lw) = (norm(u), norm(w));
-    if lu <= 1e-9 || lw <= 1e-9 {
-        return None;
-    }
-    let (d1, d2) = ([u[0] / lu, u[1] / lu], [w[0] / lw, w[1] / lw]);
-    let half = ((d1[0] * d2[0] + d1[1] * d2[1]).clamp(-1.0, 1.0).acos() / 2.0).tan();
-    // Nearly straight (or reversing): nothing to round.
-    if !(half > 1e-3 && half.is_finite() && half < 20.0) {
-        return None;
-    }
-    let mut r = r_max.min(LEG_SHARE * lu.min(lw) / half);
-    while r >= r_min {
-        let pts = arc(v, d1, d2, r);
-        if arc_admitted(&pts, step, admits) {
-            return Some(pts);
+}
+
+impl Corner {
+    /// The largest arc that fits: halving from `r_max` down to `r_min`, each point
+    /// admitted and nowhere narrower (by `width`) than the legs it replaces.
+    fn fillet(
+        &self,
+        r_max: f64,
+        r_min: f64,
+        admits: &impl Fn([f64; 2]) -> bool,
+        width: &impl Fn([f64; 2]) -> f64,
+    ) -> Option<Vec<[f64; 2]>> {
+        let (u, w) = (sub(self.v, self.prev), sub(self.next, self.v));
+        let (lu, lw) = (norm(u), norm(w));
+        if lu <= 1e-9 || lw <= 1e-9 {
+            return None;
         }
-        r *= 0.5;
+        let (d1, d2) = ([u[0] / lu, u[1] / lu], [w[0] / lw, w[1] / lw]);
+        let half = ((d1[0] * d2[0] + d1[1] * d2[1]).clamp(-1.0, 1.0).acos() / 2.0).tan();
+        // Nearly straight (or reversing): nothing to round.
+        if !(half > 1e-3 && half.is_finite() && half < 20.0) {
+            return None;
+        }
+        let mut r = r_max.min(LEG_SHARE * lu.min(lw) / half);
+        while r >= r_min {
+            let pts = arc(self.v, d1, d2, r);
+            if let (Some(&t1), Some(&t2)) = (pts.first(), pts.last()) {
+                let least = narrowest(&[t1, self.v, t2], self.step, width) - 0.1 * self.step;
+                let keeps = |p: [f64; 2]| admits(p) && width(p) >= least;
+                if arc_admitted(&pts, self.step, &keeps) {
+                    return Some(pts);
+                }
+            }
+            r *= 0.5;
+        }
+        None
     }
-    None
 }
 
 /// Every point along the arc's polyline, a quarter of `step` apart, is admitted.
 fn arc_admitted(pts: &[[f64; 2]], step: f64, admits: &impl Fn([f64; 2]) -> bool) -> bool {
-    pts.windows(2)
-        .all(|s| segment_admitted(s[0], s[1], step, admits))
+    pts.windows(2).all(|s| points(s[0], s[1], step).all(admits))
 }
 
-/// Every point of the segment a→b, a quarter of `step` apart, is admitted.
-fn segment_admitted(
-    a: [f64; 2],
-    b: [f64; 2],
-    step: f64,
-    admits: &impl Fn([f64; 2]) -> bool,
-) -> bool {
+/// The points of the segment a→b a quarter of `step` apart, both ends included.
+fn points(a: [f64; 2], b: [f64; 2], step: f64) -> impl Iterator<Item = [f64; 2]> {
     let n = ((4.0 * norm(sub(b, a)) / step).ceil() as usize).max(1);
-    (0..=n).all(|k| {
+    (0..=n).map(move |k| {
         let t = k as f64 / n as f64;
-        admits([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])])
+        [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
     })
 }
 
+/// The smallest `width` along a polyline, sampled a quarter `step` apart.
+fn narrowest(path: &[[f64; 2]], step: f64, width: &impl Fn([f64; 2]) -> f64) -> f64 {
+    path.windows(2)
+        .flat_map(|s| points(s[0], s[1], step))
+        .map(width)
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Drop the vertices a straight segment can skip: from each kept vertex, the farthest
-/// later vertex whose segment is admitted throughout (points a quarter `step` apart).
-/// W_fin's own pruning keeps every segment as wide as the search path was there, which
-/// leaves clusters of vertices a cell apart in staircases; the fit only needs the floor.
-pub fn simplify(path: &[[f64; 2]], step: f64, admits: impl Fn([f64; 2]) -> bool) -> Vec<[f64; 2]> {
+/// later vertex whose segment is admitted throughout and nowhere narrower than the path
+/// it replaces (`width` sampled a quarter `step` apart on both, less a tenth of `step`):
+/// the formation then never has to shrink more than on W_fin. W_fin's own pruning
+/// leaves clusters of vertices a cell apart in staircases.
+pub fn simplify(
+    path: &[[f64; 2]],
+    step: f64,
+    admits: impl Fn([f64; 2]) -> bool,
+    width: impl Fn([f64; 2]) -> f64,
+) -> Vec<[f64; 2]> {
     let mut out = Vec::with_capacity(path.len());
     let Some(&first) = path.first() else {
         return out;
     };
     out.push(first);
+    let seg: Vec<f64> = path
+        .windows(2)
+        .map(|s| narrowest(s, step, &width))
+        .collect();
     let mut i = 0;
     while i + 1 < path.len() {
+        // floor[k]: the narrowest of the path from i to k.
+        let mut floor = vec![f64::INFINITY; path.len()];
+        for k in i + 1..path.len() {
+            floor[k] = floor[k - 1].min(seg[k - 1]);
+        }
         let mut j = i + 1;
         for k in (i + 2..path.len()).rev() {
-            if segment_admitted(path[i], path[k], step, &admits) {
+            let least = floor[k] - 0.1 * step;
+            if points(path[i], path[k], step).all(|p| admits(p) && width(p) >= least) {
                 j = k;
                 break;
             }

@@ -43,18 +43,37 @@ impl Limits {
 }
 
 /// Samples per piece of the limit checks.
-const PEAK_SAMPLES: usize = 32;
+const PEAK_SAMPLES: usize = 64;
 
-/// Largest |v|, |a|, |j|, |s| of one piece on its dense sampling.
+/// Samples around a coarse maximum when refining it.
+const REFINE_SAMPLES: usize = 16;
+
+/// Largest |v|, |a|, |j|, |s| of one piece: on [`PEAK_SAMPLES`] + 1 points, each then
+/// refined on [`REFINE_SAMPLES`] points between the neighbours of its largest sample (a
+/// sharp peak between two coarse samples once exceeded a limit by 0.7 %).
 pub fn piece_peaks(p: &Piece) -> [f64; 4] {
+    let norm = |tau: f64, d: usize| {
+        p.derivative(0, tau, d + 1)
+            .hypot(p.derivative(1, tau, d + 1))
+    };
     let mut out = [0.0f64; 4];
+    let mut at = [0usize; 4];
     for k in 0..=PEAK_SAMPLES {
         let tau = k as f64 / PEAK_SAMPLES as f64;
         for (d, o) in out.iter_mut().enumerate() {
-            let n = p
-                .derivative(0, tau, d + 1)
-                .hypot(p.derivative(1, tau, d + 1));
-            *o = o.max(n);
+            let n = norm(tau, d);
+            if n > *o {
+                *o = n;
+                at[d] = k;
+            }
+        }
+    }
+    for (d, o) in out.iter_mut().enumerate() {
+        let lo = at[d].saturating_sub(1) as f64 / PEAK_SAMPLES as f64;
+        let hi = (at[d] + 1).min(PEAK_SAMPLES) as f64 / PEAK_SAMPLES as f64;
+        for k in 0..=REFINE_SAMPLES {
+            let tau = lo + (hi - lo) * k as f64 / REFINE_SAMPLES as f64;
+            *o = o.max(norm(tau, d));
         }
     }
     out
@@ -151,7 +170,7 @@ const STRETCH_MARGIN: f64 = 1.01;
 const SCALE_MARGIN: f64 = 1.001;
 /// Largest duration of a fitted trajectory (s): beyond it the fit is refused (the
 /// world's validation keeps ordinary limits far from it).
-pub const MAX_DURATION_S: f64 = 1.0e6;
+pub const MAX_DURATION_S: f64 = 2.0e5;
 
 /// Drop repeated nodes (zero-length pieces), keeping arclengths aligned.
 fn distinct_nodes(input: &[[f64; 2]], given_s: Option<&[f64]>) -> (Vec<[f64; 2]>, Vec<f64>) {
@@ -265,16 +284,59 @@ pub fn fit(input_nodes: &[[f64; 2]], opts: &FitOptions<'_>) -> Result<Fit, TrajE
     if nodes.len() < 2 {
         return Err(TrajError::TooFewNodes(nodes.len()));
     }
-    let nodes_in = nodes.clone();
+    let mut w = prepare(&nodes, node_s, opts)?;
+    let (mut traj, rounds, stretch_rounds) = solve_loop(&mut w, opts)?;
+    let lim = &opts.limits;
+    let mut time_scale = scale_onto_limits(&mut traj, &mut w, opts)?;
+    if opts.corridor.is_none() && opts.start.is_none() {
+        if let Some((t, k)) = rest_to_rest(&nodes, lim) {
+            if t.duration() < traj.duration() {
+                (traj, time_scale, w.nodes) = (t, k, nodes);
+                w.slowdown.clear();
+            }
+        }
+    }
+    let duration = traj.duration();
+    if !(duration.is_finite() && duration <= MAX_DURATION_S) {
+        return Err(TrajError::TooLong {
+            duration,
+            limit: MAX_DURATION_S,
+        });
+    }
+    let v0 = w.start[0][0].hypot(w.start[1][0]);
+    let profile = if w.nodes.len() == w.slowdown.len() + 1 {
+        node_speeds(&w.nodes, v0, lim, &w.slowdown)
+    } else {
+        rest_to_rest_speeds(&w.nodes)
+    }
+    .into_iter()
+    .map(|v| v / time_scale)
+    .collect();
+    Ok(Fit {
+        peaks: peaks(&traj),
+        traj,
+        rounds,
+        stretch_rounds,
+        constrained_pieces: w.guards.iter().filter(|g| g.active).count(),
+        time_scale,
+        nodes: w.nodes,
+        profile,
+    })
+}
+
+/// The working set of a fit: the nodes split at their profile's phases and capped in
+/// duration (new nodes on the path), checked against the corridor, with the profile's
+/// piece times.
+fn prepare(nodes: &[[f64; 2]], node_s: Vec<f64>, opts: &FitOptions<'_>) -> Result<Work, TrajError> {
     let start = opts.start.unwrap_or([[0.0; 3]; 2]);
     let lim = &opts.limits;
     let start_speed = start[0][0].hypot(start[1][0]);
     let node_s = match &opts.corridor {
         Some(_) => node_s,
-        None => chord_arclengths(&nodes),
+        None => chord_arclengths(nodes),
     };
     let on_path = |s: f64| opts.corridor.as_ref().map(|cf| point_at(cf.path, s));
-    let split = split_phases(&nodes, &node_s, start_speed, lim, &[], &on_path, &|_| true);
+    let split = split_phases(nodes, &node_s, start_speed, lim, &[], &on_path, &|_| true);
     let (nodes, node_s) = cap_durations(&split.nodes, &split.node_s, start_speed, lim, &on_path);
     if let Some(cf) = &opts.corridor {
         if let Some((index, p)) = nodes.iter().enumerate().find(|(_, p)| !cf.admits(**p)) {
@@ -295,8 +357,19 @@ pub fn fit(input_nodes: &[[f64; 2]], opts: &FitOptions<'_>) -> Result<Fit, TrajE
         start,
     };
     w.allocate(lim);
+    Ok(w)
+}
+
+/// Solve, remedy corridor violations, stretch around limit violations, until both hold
+/// or the rounds run out; returns the best state's trajectory (the one that scaled onto
+/// the limits is fastest), the corridor rounds and the stretch rounds, and leaves `w` in
+/// that state.
+fn solve_loop(
+    w: &mut Work,
+    opts: &FitOptions<'_>,
+) -> Result<(Trajectory, usize, usize), TrajError> {
+    let lim = &opts.limits;
     let (mut rounds, mut stretch_rounds) = (0usize, 0usize);
-    // The best state so far: its duration once scaled onto the limits (exact from rest).
     let mut best: Option<(f64, Work, Trajectory)> = None;
     loop {
         let traj = match (w.solve(), &best) {
@@ -315,7 +388,7 @@ pub fn fit(input_nodes: &[[f64; 2]], opts: &FitOptions<'_>) -> Result<Fit, TrajE
                         pieces: bad.len(),
                     });
                 }
-                remedy(&mut w, &bad, cf);
+                remedy(w, &bad, cf);
                 w.allocate(lim);
                 continue;
             }
@@ -333,45 +406,9 @@ pub fn fit(input_nodes: &[[f64; 2]], opts: &FitOptions<'_>) -> Result<Fit, TrajE
         }
         stretch_rounds += 1;
     }
-    let Some((_, mut w, mut traj)) = best else {
-        return Err(TrajError::NonFinite);
-    };
-    let mut time_scale = scale_onto_limits(&mut traj, &mut w, opts)?;
-    if opts.corridor.is_none() && opts.start.is_none() {
-        if let Some((t, k)) = rest_to_rest(&nodes_in, lim) {
-            if t.duration() < traj.duration() {
-                (traj, time_scale, w.nodes) = (t, k, nodes_in);
-                w.slowdown.clear();
-            }
-        }
-    }
-    let duration = traj.duration();
-    if !(duration.is_finite() && duration <= MAX_DURATION_S) {
-        return Err(TrajError::TooLong {
-            duration,
-            limit: MAX_DURATION_S,
-        });
-    }
-    let constrained_pieces = w.guards.iter().filter(|g| g.active).count();
-    let peaks = peaks(&traj);
-    let profile = if w.nodes.len() == w.slowdown.len() + 1 {
-        node_speeds(&w.nodes, start_speed, lim, &w.slowdown)
-    } else {
-        rest_to_rest_speeds(&w.nodes)
-    }
-    .into_iter()
-    .map(|v| v / time_scale)
-    .collect();
-    Ok(Fit {
-        traj,
-        nodes: w.nodes,
-        rounds,
-        stretch_rounds,
-        constrained_pieces,
-        time_scale,
-        peaks,
-        profile,
-    })
+    let (_, state, traj) = best.ok_or(TrajError::NonFinite)?;
+    *w = state;
+    Ok((traj, rounds, stretch_rounds))
 }
 
 /// Node speeds of the rest-to-rest allocation: at rest at every node.

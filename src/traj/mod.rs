@@ -148,8 +148,10 @@ pub fn fit_proposed(
     corridor: &Corridor,
 ) -> Result<ProposedTrajectory, TrajError> {
     let p = &problem.params;
-    // Sample along the polyline of cell centres the planner validated, then pin the end
-    // nodes to the exact start and goal.
+    // The polyline of cell centres the planner validated, joined to the exact start and
+    // goal inside their cells; simplifying it below straightens those joins where the
+    // corridor allows (a last node at the goal cell's centre with the goal half a cell
+    // to the side made T_r hook back at the very end).
     let mut centres = waypoints.to_vec();
     let ends = [
         (0usize, problem.start),
@@ -160,21 +162,40 @@ pub fn fit_proposed(
             *q = problem.map.center(c);
         }
     }
-    // Round W_fin's corners where the corridor leaves room for an arc (its points keep
-    // W_fin's own F_u floor), then sample the rounded path.
+    centres.insert(0, problem.start);
+    centres.push(problem.goal);
+    centres.dedup_by(|a, b| (a[0] - b[0]).hypot(a[1] - b[1]) < 1e-9);
+    // Round W_fin's corners where the corridor leaves room for an arc, then sample the
+    // rounded path.
     let lim = Limits::of(p);
-    let floor = problem.w_fin_floor();
+    // The rounded path's own points keep a tenth of a cell above the fit's floor.
     let cell = problem.map.cell;
+    let floor = problem.fit_floor() + 0.1 * cell;
     let admits = |q: [f64; 2]| cell_in_corridor(corridor, q) && corridor.f_u.sample(q) >= floor;
-    let simple = simplify(&centres, cell, admits);
+    // Corners may be cut where that keeps the formation's size: F_u counts up to the
+    // half-width at which F_r = c·F_u/r_max reaches 1.
+    let full = world.spec.formation.r_max / p.c;
+    let width = |q: [f64; 2]| corridor.f_u.sample(q).min(full);
+    let simple = simplify(&centres, cell, admits, width);
     // Arcs up to the radius the lateral limit allows full speed on, and at least ten
     // cells: a pinned sharp vertex forces a tight turn at any speed.
     let r_max = full_speed_radius(&lim).max(FILLET_CELLS * cell);
-    let rounded = round_corners(&simple, r_max, cell, cell, admits);
+    let rounded = round_corners(&simple, r_max, cell, cell, admits, width);
     let centres = rounded.path.clone();
     let mut nodes = gradient_sampling(&centres, &problem.f_o, p.sampling_s);
-    // Pin only the middle of each arc.
-    let keep: Vec<bool> = nodes.s.iter().map(|&s| !rounded.inside_arc(s)).collect();
+    // Pin only the middle of each arc; leave out a sampled node the corridor does not
+    // admit (between W_fin's cells F_u can dip below its cells' floor).
+    let fit_floor = problem.fit_floor();
+    let is_vertex = |q: &[f64; 2]| centres.iter().any(|c| c == q);
+    let keep: Vec<bool> = nodes
+        .s
+        .iter()
+        .zip(&nodes.points)
+        .map(|(&s, q)| {
+            let admitted = cell_in_corridor(corridor, *q) && corridor.f_u.sample(*q) >= fit_floor;
+            !rounded.inside_arc(s) && (admitted || is_vertex(q))
+        })
+        .collect();
     let mut k = keep.iter();
     nodes.points.retain(|_| k.next().copied().unwrap_or(true));
     let mut k = keep.iter();

@@ -12,9 +12,17 @@ use super::fit::Limits;
 /// √(2·0.7²) ≈ 0.99 the two together stay below a_max.
 const ACCEL_SHARE: f64 = 0.7;
 
-/// The speed profile's accelerations: tangential and lateral.
+/// The speed profile's accelerations, tangential and lateral: a share of the most a
+/// speed change of v_max can use under all four limits. Under the jerk limit a change of
+/// v takes at least 2√(v/j), an average of √(v·j); under the snap limit about (v/s)^¼,
+/// an average of v^¾·s^¼. With a_max 100 m/s² and j, s 0.8 the profile otherwise
+/// planned ramps no polynomial could follow.
 fn accel(lim: &Limits) -> f64 {
-    ACCEL_SHARE * lim.a
+    let a = lim
+        .a
+        .min((lim.v * lim.j).sqrt())
+        .min(lim.v.powf(0.75) * lim.s.powf(0.25));
+    ACCEL_SHARE * a
 }
 
 /// The turn radius at which the profile allows v_max: v_max² over its lateral
@@ -87,6 +95,9 @@ fn trapezoid_time(l: f64, u: f64, w: f64, cap: f64, a: f64) -> f64 {
     }
 }
 
+/// Least share of its piece a phase must take to get a piece of its own.
+const CUT_SHARE: f64 = 0.2;
+
 /// Where a piece of length `l` from speed `u` to `w` changes phase (as fractions of `l`):
 /// the end of the acceleration and the start of the braking, or the peak when the piece
 /// never reaches `cap`; only cuts that leave both sides more than a sliver.
@@ -100,9 +111,10 @@ fn phase_cuts(l: f64, u: f64, w: f64, cap: f64, a: f64) -> Vec<f64> {
             l - (cap * cap - w * w) / (2.0 * a),
         ]
     };
-    // A cut within 1 % of an end would only make a sliver, whose T⁻⁷ weight then
-    // dominates the fit (the ramp stays inside the piece).
-    let keep = |d: f64| d.min(l - d) > 0.01 * l;
+    // A cut near an end would make a sliver, whose T⁻⁷ weight then dominates the fit
+    // (0.15 m of braking into the goal at Section IV-B's limits drove the pieces before
+    // it to 0.005 m/s); such a ramp stays inside its piece.
+    let keep = |d: f64| d.min(l - d) > CUT_SHARE * l;
     cuts.into_iter()
         .filter(|&d| l > 0.0 && keep(d))
         .map(|d| d / l)
@@ -169,6 +181,8 @@ pub fn split_phases(
 
 /// Longest piece, in ramp times v_max/a_max, after [`cap_durations`].
 const PIECE_RAMPS: f64 = 16.0;
+/// Most pieces [`cap_durations`] makes of a path.
+const MAX_PIECES: usize = 2000;
 
 /// Split every piece that would last longer than [`PIECE_RAMPS`] ramp times into equal
 /// parts. Min-snap's cost weighs a piece by T⁻⁷: next to pieces of a few ramp times, one
@@ -182,8 +196,10 @@ pub fn cap_durations(
     lim: &Limits,
     on_path: &dyn Fn(f64) -> Option<[f64; 2]>,
 ) -> (Vec<[f64; 2]>, Vec<f64>) {
-    let cap = PIECE_RAMPS * lim.v / lim.a;
     let t = allocate_times(nodes, start, lim, &[]);
+    // At most MAX_PIECES pieces in all, whatever the limits.
+    let total: f64 = t.iter().sum();
+    let cap = (PIECE_RAMPS * ACCEL_SHARE * lim.v / accel(lim)).max(total / MAX_PIECES as f64);
     let mut out = Vec::with_capacity(nodes.len());
     let mut out_s = Vec::with_capacity(nodes.len());
     for (i, w) in nodes.windows(2).enumerate() {

@@ -7,6 +7,13 @@ use rand_chacha::ChaCha8Rng;
 use skyguide_controllers::graph::Formation;
 use std::path::Path;
 
+/// Longest straight-line trajectory the limits may imply (s); the fit refuses one of more
+/// than `traj::MAX_DURATION_S`.
+pub const MAX_PLAN_S: f64 = 1.0e5;
+/// Most physics steps and control steps (metrics samples) a mission may take.
+pub const MAX_PHYSICS_STEPS: f64 = 2.0e8;
+pub const MAX_CONTROL_STEPS: f64 = 2.0e6;
+
 /// Collects the first problem found, with the line of the offending field.
 struct Checker<'a> {
     path: &'a Path,
@@ -187,6 +194,38 @@ fn check_planner(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
     }
     ck.positive("planner.sampling_s", p.sampling_s)?;
     ck.positive("planner.formation_rate", p.formation_rate)?;
+    // Bounded work: the straight line from start to goal at the limits (each term a
+    // lower bound on a phase of any trajectory) must fit the planned horizon.
+    let mi = &spec.mission;
+    let line = (mi.goal.0 - mi.start.0).hypot(mi.goal.1 - mi.start.1);
+    let terms = [
+        ("planner.v_max", line / p.v_max),
+        ("planner.a_max", p.v_max / p.a_max),
+        ("planner.j_max", p.a_max / p.j_max),
+        ("planner.s_max", p.j_max / p.s_max),
+    ];
+    let least: f64 = terms.iter().map(|t| t.1).sum();
+    if least > MAX_PLAN_S {
+        let (field, _) =
+            terms
+                .iter()
+                .copied()
+                .fold(("planner.v_max", f64::NEG_INFINITY), |a, b| {
+                    if b.1 > a.1 {
+                        b
+                    } else {
+                        a
+                    }
+                });
+        return Err(ck.fail(
+            field,
+            format!(
+                "these limits make any trajectory from start to goal last at least {least:.3e} s \
+                 (L/v_max + v_max/a_max + a_max/j_max + j_max/s_max along the straight line); \
+                 at most {MAX_PLAN_S:.0e} s are planned"
+            ),
+        ));
+    }
     Ok(())
 }
 
@@ -307,6 +346,18 @@ fn check_sim(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
         }
     }
     ck.positive("sim.time_limit", sim.time_limit)?;
+    let steps = sim.time_limit * f64::from(sim.physics_hz);
+    let samples = sim.time_limit * f64::from(sim.control_hz);
+    if steps > MAX_PHYSICS_STEPS || samples > MAX_CONTROL_STEPS {
+        return Err(ck.fail(
+            "sim.time_limit",
+            format!(
+                "{} s would allow {steps:.3e} physics steps and {samples:.3e} control steps; \
+                 at most {MAX_PHYSICS_STEPS:.0e} and {MAX_CONTROL_STEPS:.0e} are simulated",
+                sim.time_limit
+            ),
+        ));
+    }
     Ok(())
 }
 

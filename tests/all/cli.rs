@@ -94,6 +94,83 @@ fn plan_out_writes_figure_and_data() {
 }
 
 #[test]
+fn plan_out_keeps_what_came_before_a_failure_and_exits_1() {
+    // A gap no formation fits: the proposed method refuses, the baselines still plan.
+    let src = std::fs::read_to_string(super::world_path("narrow_gap.ron"))
+        .unwrap()
+        .replace(
+            "(x: 100.0, y: 21.5, half_x: 2.0, half_y: 21.5",
+            "(x: 100.0, y: 22.75, half_x: 2.0, half_y: 22.75",
+        )
+        .replace(
+            "(x: 100.0, y: 78.5, half_x: 2.0, half_y: 21.5",
+            "(x: 100.0, y: 77.25, half_x: 2.0, half_y: 22.75",
+        );
+    let dir = std::env::temp_dir().join(format!("skyguide-tight-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let world = dir.join("tight.ron");
+    std::fs::write(&world, src).unwrap();
+    let out_dir = dir.join("out");
+    let out = skyguide(&[
+        "plan",
+        world.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("no route leaves room for the formation"),
+        "{err}"
+    );
+    for f in [
+        "map.json",
+        "occupancy.npy",
+        "f_o.npy",
+        "plan.png",
+        "waypoints_astar.csv",
+    ] {
+        assert!(out_dir.join(f).is_file(), "{f} missing after the failure");
+    }
+}
+
+#[test]
+fn trajectory_csv_holds_the_trajectory_exactly() {
+    let dir = std::env::temp_dir().join(format!("skyguide-csv-{}", std::process::id()));
+    let out = skyguide(&["plan", "narrow_gap.ron", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success());
+    let csv = std::fs::read_to_string(dir.join("trajectory_proposed.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert!(
+        rows.windows(2).all(|w| w[1][0] > w[0][0]),
+        "time stamps strictly increase"
+    );
+    // Central differences of the positions give the velocities to well below 1e-6 of the
+    // speed (they are written in full, not to four decimals).
+    let mut worst: f64 = 0.0;
+    for w in rows.windows(3) {
+        let dt = w[2][0] - w[0][0];
+        if (w[1][0] - w[0][0] - (w[2][0] - w[1][0])).abs() > 1e-9 {
+            continue;
+        }
+        let fd = [(w[2][1] - w[0][1]) / dt, (w[2][2] - w[0][2]) / dt];
+        let speed = w[1][3].hypot(w[1][4]).max(0.1);
+        let err = (fd[0] - w[1][3]).hypot(fd[1] - w[1][4]) / speed;
+        // Central differences are O(dt²): the written values must not add to that.
+        let truncation = dt * dt * (w[1][7].hypot(w[1][8])) / speed;
+        worst = worst.max(err - truncation);
+    }
+    assert!(
+        worst < 1e-6,
+        "finite-difference velocity off by {worst:e} of the speed"
+    );
+}
+
+#[test]
 fn world_json_reports_the_mission() {
     let dir = std::env::temp_dir().join(format!("skyguide-world-{}", std::process::id()));
     let rrd = dir.join("m.rrd");

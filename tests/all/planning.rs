@@ -241,7 +241,8 @@ fn random_world_of(seed: u64, count: usize, wall: bool, width: f64, layers: usiz
 }
 
 /// W_fin as searched on the corridor's compact layout is the A* on the whole map
-/// restricted to R_s with F_u (same path, cell for cell).
+/// restricted to R_s (where F_u is above W_fin's floor) with F_u (same path, cell for
+/// cell).
 fn w_fin_matches_full_grid_search(pb: &Problem, out: &PlanOutput) -> Result<(), String> {
     let d = out.detail.as_ref().ok_or("no detail")?;
     let c = &d.corridor;
@@ -249,11 +250,19 @@ fn w_fin_matches_full_grid_search(pb: &Problem, out: &PlanOutput) -> Result<(), 
         d.w_fin_raw.first().ok_or("empty")?,
         d.w_fin_raw.last().ok_or("empty")?,
     );
+    // R_s where F_u leaves room for the formation (W_fin's floor).
+    let floor = pb.w_fin_floor() as f32;
+    let passable: Vec<bool> = c
+        .mask
+        .iter()
+        .zip(&c.f_u.values)
+        .map(|(&m, &f)| m && f >= floor)
+        .collect();
     let grid = SearchGrid {
         nx: pb.map.nx,
         ny: pb.map.ny,
         cell: pb.map.cell,
-        passable: &c.mask,
+        passable: &passable,
     };
     let h = FieldHeuristic {
         field: &c.f_u.values,
@@ -314,7 +323,8 @@ proptest! {
                 }
                 Err(PlanError::TooClose { clearance, needed, .. }) if m == Method::Proposed => {
                     prop_assert!(clearance < needed);
-                    prop_assert!((needed - pb.route_clearance()).abs() < 1e-9);
+                    prop_assert!((needed - pb.route_clearance_tight()).abs() < 1e-9
+                        || (needed - pb.route_clearance()).abs() < 1e-9);
                 }
                 Err(e) => prop_assert!(false, "{}: unexpected {e}", m.name()),
             }

@@ -401,3 +401,43 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+    /// Extreme but valid limits (each over five decades) plan and fit in bounded work or
+    /// are refused by the world's validation with the field to blame; what fits holds
+    /// its limits.
+    #[test]
+    fn extreme_limits_fit_within_bounds_or_are_refused(
+        v in -2.0f64..3.0, a in -3.0f64..2.0, j in -4.0f64..2.0, s in -4.0f64..2.0,
+    ) {
+        let (v, a, j, s) = (10f64.powf(v), 10f64.powf(a), 10f64.powf(j), 10f64.powf(s));
+        let src = std::fs::read_to_string(super::world_path("narrow_gap.ron"))
+            .unwrap()
+            .replace(
+                "v_max: 3.5, a_max: 1.0, j_max: 0.8, s_max: 0.8",
+                &format!("v_max: {v:e}, a_max: {a:e}, j_max: {j:e}, s_max: {s:e}"),
+            );
+        match World::from_str(&src, Path::new("extreme.ron")) {
+            Err(e) => {
+                let msg = e.to_string();
+                prop_assert!(msg.contains("field `planner.") && msg.contains("at most"), "{msg}");
+            }
+            Ok(w) => {
+                let pb = Problem::from_world(&w);
+                let p = Method::Proposed.planner().plan(&pb).unwrap();
+                let t0 = std::time::Instant::now();
+                match fit_method(&pb, &w, &p) {
+                    Ok(tp) => {
+                        assert_within_limits(&tp.fit.traj, &Limits::of(&pb.params));
+                        prop_assert!(tp.stats.traj_duration_s <= skyguide::traj::MAX_DURATION_S);
+                        prop_assert!(tp.stats.pieces <= 4000, "{} pieces", tp.stats.pieces);
+                    }
+                    Err(TrajError::TooLong { .. }) => {}
+                    Err(e) => prop_assert!(false, "v {v} a {a} j {j} s {s}: {e}"),
+                }
+                prop_assert!(t0.elapsed().as_secs_f64() < 20.0, "fit took {:?}", t0.elapsed());
+            }
+        }
+    }
+}
