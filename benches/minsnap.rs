@@ -96,6 +96,32 @@ fn bench(c: &mut Criterion) {
         }
     }
     g.finish();
+    // The whole fit of the proposed trajectory on forest.ron: simplification and corner
+    // rounding of W_fin, gradient sampling, the speed profile, min-snap, the corridor
+    // loop, local stretching and genFormation (target: 10 ms median).
+    let world = World::load("forest.ron").expect("forest.ron");
+    let s = MissionSetup::from_world(&world, &SetupOptions::default()).expect("plan and fit");
+    let mut g = c.benchmark_group("fit");
+    g.sample_size(30);
+    for (name, w) in [("forest", &s), ("paper_iv_b", &setup_of("paper_iv_b.ron"))] {
+        g.bench_function(BenchmarkId::new("proposed", name), |b| {
+            b.iter(|| {
+                fit_proposed(
+                    &w.problem,
+                    &w.world,
+                    &w.output().waypoints,
+                    &w.detail().corridor,
+                )
+                .expect("fit")
+            })
+        });
+    }
+    g.finish();
+}
+
+fn setup_of(name: &str) -> MissionSetup {
+    let world = World::load(name).expect("world");
+    MissionSetup::from_world(&world, &SetupOptions::default()).expect("plan and fit")
 }
 
 fn table() {
