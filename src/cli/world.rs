@@ -47,7 +47,13 @@ pub fn run(a: WorldArgs) -> anyhow::Result<ExitCode> {
     check_laws([law.as_str()])?;
     let setup = MissionSetup::from_world(&world, &SetupOptions::default())?;
     let seed = a.seed.unwrap_or(world.spec.sim.seed);
-    if !a.json {
+    if !a.json && world.spec.sensing.is_some() {
+        eprintln!(
+            "map unknown: first plan straight through it ({:.0} m); sensing and replanning at {} Hz; flying with {law} (seed {seed})...",
+            skyguide::plan::path_stats(&setup.output().waypoints, &setup.problem.f_o).length_m,
+            world.spec.planner.replan_hz,
+        );
+    } else if !a.json {
         eprintln!(
             "planned {:.0} m, trajectory {:.1} s, F_r min {:.2}; flying with {law} (seed {seed})...",
             skyguide::plan::path_stats(&setup.output().waypoints, &setup.problem.f_o).length_m,
@@ -115,7 +121,7 @@ fn announce_recording(path: &Path, spawn: bool) -> anyhow::Result<()> {
 
 fn summary(world: &str, r: &MissionResult) -> String {
     format!(
-        "world {world}: {} with {}, seed {}\n  reached goal: {}\n  collisions: {}\n  GMAE x/y: {:.3} / {:.3} m\n  FSE  x/y: {:.3} / {:.3} m\n  UGV min clearance: {:.2} m\n  mission time: {:.1} s (simulated/wall {:.0}x)\n  rotation drift: {:.2} deg\n{}",
+        "world {world}: {} with {}, seed {}\n  reached goal: {}\n  collisions: {}\n  GMAE x/y: {:.3} / {:.3} m\n  FSE  x/y: {:.3} / {:.3} m\n  UGV min clearance: {:.2} m\n  mission time: {:.1} s (simulated/wall {:.0}x)\n  rotation drift: {:.2} deg\n  distance flown: {:.0} m\n{}{}",
         if r.reached_goal { "mission complete" } else { "mission FAILED" },
         r.controller,
         r.seed,
@@ -129,6 +135,24 @@ fn summary(world: &str, r: &MissionResult) -> String {
         r.numbers.mission_time_s,
         r.real_time_factor,
         r.numbers.rotation_drift_deg,
+        r.numbers.distance_flown_m,
+        replanning(r),
         r.failure.as_ref().map(|f| format!("  failure: {f}\n")).unwrap_or_default(),
+    )
+}
+
+/// The replanning lines of a sensing mission (nothing on a known map).
+fn replanning(r: &MissionResult) -> String {
+    let n = &r.numbers;
+    if n.replans == 0.0 && n.emergency_stops == 0.0 {
+        return String::new();
+    }
+    format!(
+        "  replans: {:.0} (latency p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms)\n  emergency stops: {:.0}\n",
+        n.replans,
+        n.replan_latency_ms_p50,
+        n.replan_latency_ms_p99,
+        n.replan_latency_ms_max,
+        n.emergency_stops
     )
 }

@@ -12,6 +12,7 @@
 //! and step, cost more than the simulation itself.
 
 mod scene;
+mod sensing;
 
 use crate::pipeline::MissionSetup;
 use crate::sim::{Component, ComponentError, Rate, State, Stop};
@@ -56,6 +57,7 @@ pub struct Recorder {
     /// Static per-UAV components are logged with the first step (the UAV count is
     /// known then).
     statics_done: bool,
+    sensing: sensing::SensingViews,
 }
 
 /// Buffered per-step data, one entry (or one entry per UAV) per row.
@@ -131,6 +133,7 @@ impl Recorder {
             errors: None,
             buf: Columns::default(),
             statics_done: false,
+            sensing: sensing::SensingViews::default(),
         })
     }
 
@@ -230,7 +233,11 @@ impl Recorder {
         if b.times.len() >= FLUSH_ROWS {
             self.flush()?;
         }
-        Ok(())
+        let rec = self
+            .rec
+            .as_ref()
+            .ok_or_else(|| LogError::Write("the recording is already complete".into()))?;
+        self.sensing.log(rec, st, alt)
     }
 
     /// Send the buffered rows as columns on `sim_time` and clear the buffer.

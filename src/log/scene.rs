@@ -29,24 +29,27 @@ pub(super) fn log_ground_map(
             rgb.extend_from_slice(&[mix(255.0, 245.0), mix(140.0, 245.0), mix(60.0, 245.0)]);
         }
     }
-    let (w, h) = (
-        (nx as f64 * problem.map.cell) as f32,
-        (ny as f64 * problem.map.cell) as f32,
-    );
-    let image = rerun::Image::from_rgb24(rgb, [nx as u32, ny as u32]);
     rec.log_static(
         "world/map",
-        &rerun::Mesh3D::new([
-            [0.0, 0.0, 0.01],
-            [w, 0.0, 0.01],
-            [w, h, 0.01],
-            [0.0, h, 0.01],
-        ])
-        .with_triangle_indices([[0u32, 1, 2], [0, 2, 3]])
-        .with_vertex_texcoords([[0.0f32, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
-        .with_albedo_texture_image(image),
+        &ground_texture(rgb, nx, ny, problem.map.cell, 0.01),
     )
     .map_err(err)
+}
+
+/// A texture of `nx` × `ny` RGB cells of edge `cell` on a quad at height `z` over the
+/// map (texture row k is grid row k, y upwards).
+pub(super) fn ground_texture(
+    rgb: Vec<u8>,
+    nx: usize,
+    ny: usize,
+    cell: f64,
+    z: f32,
+) -> rerun::Mesh3D {
+    let (w, h) = ((nx as f64 * cell) as f32, (ny as f64 * cell) as f32);
+    rerun::Mesh3D::new([[0.0, 0.0, z], [w, 0.0, z], [w, h, z], [0.0, h, z]])
+        .with_triangle_indices([[0u32, 1, 2], [0, 2, 3]])
+        .with_vertex_texcoords([[0.0f32, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+        .with_albedo_texture_image(rerun::Image::from_rgb24(rgb, [nx as u32, ny as u32]))
 }
 
 /// Trunks as cylinders, buildings and walls as boxes.

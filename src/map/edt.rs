@@ -172,3 +172,51 @@ pub fn transform_1d(f: &[u64], d: &mut [u64], env: &mut Envelope) {
         *dq = dx * dx + f[p];
     }
 }
+
+impl DistanceField {
+    /// Bring the field up to date after seeds were added inside the cells `window`
+    /// (`[x0, y0, x1, y1]`, inclusive): a seed changes the clamped distance only of
+    /// cells less than `clamp` away, so the distances inside the window grown by the
+    /// clamp are recomputed from the seeds of the window grown by twice the clamp (every
+    /// seed that can be nearest to one of those cells). Exactly the values a full
+    /// [`DistanceField::from_seeds`] gives, at the cost of the window. Returns the window
+    /// of cells whose values were recomputed.
+    pub fn add_seeds(&mut self, seed: &[bool], window: [usize; 4]) -> Option<[usize; 4]> {
+        let (nx, ny) = (self.nx, self.ny);
+        if nx == 0 || ny == 0 || seed.len() != nx * ny {
+            return None;
+        }
+        let reach = (self.clamp as f64 / self.cell).ceil() as usize + 1;
+        let grow = |w: [usize; 4], r: usize| {
+            [
+                w[0].saturating_sub(r),
+                w[1].saturating_sub(r),
+                (w[2] + r).min(nx - 1),
+                (w[3] + r).min(ny - 1),
+            ]
+        };
+        let clip = [
+            window[0].min(nx - 1),
+            window[1].min(ny - 1),
+            window[2].min(nx - 1),
+            window[3].min(ny - 1),
+        ];
+        let out = grow(clip, reach);
+        let src = grow(clip, 2 * reach);
+        let (w, h) = (src[2] - src[0] + 1, src[3] - src[1] + 1);
+        let mut local = vec![false; w * h];
+        for y in 0..h {
+            let row = (src[1] + y) * nx + src[0];
+            local[y * w..(y + 1) * w].copy_from_slice(&seed[row..row + w]);
+        }
+        let sq = distance_transform(w, h, &local);
+        for y in out[1]..=out[3] {
+            for x in out[0]..=out[2] {
+                let d2 = sq[(y - src[1]) * w + (x - src[0])];
+                self.values[y * nx + x] =
+                    ((d2 as f64).sqrt() * self.cell).min(self.clamp as f64) as f32;
+            }
+        }
+        Some(out)
+    }
+}

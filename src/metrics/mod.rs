@@ -30,6 +30,8 @@ pub struct Derived {
     pub rotation: f64,
     /// Smallest distance of a UGV centre to an obstacle surface (m).
     pub ugv_clearance: f64,
+    /// The formation centre: the members' mean true position.
+    pub centre: V2,
 }
 
 /// What [`Derived::update`] reads: one tick of the formation and the UGVs.
@@ -61,6 +63,11 @@ impl Derived {
             self.errors.push([p[0] - q[0], p[1] - q[1]]);
         }
         self.ideal_size = r.scale * s.r_max;
+        let n = s.positions.len().max(1) as f64;
+        self.centre = s
+            .positions
+            .iter()
+            .fold([0.0, 0.0], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]);
         self.actual_size = s
             .positions
             .iter()
@@ -141,6 +148,11 @@ pub struct Metrics {
     fse_count: usize,
     rot_abs_sum: f64,
     pub ugv_min_clearance: f64,
+    /// Path length of the formation centre so far (m), and where it was last.
+    pub distance_flown: f64,
+    last_centre: Option<V2>,
+    /// The in-flight replanning.
+    pub replanning: ReplanMetrics,
     pub samples: Vec<Sample>,
     /// Keep every sample (figures, tests) or only the sums (Monte-Carlo).
     pub keep_samples: bool,
@@ -162,6 +174,10 @@ impl Metrics {
             self.record_errors(&d.errors);
         }
         self.ugv_min_clearance = self.ugv_min_clearance.min(d.ugv_clearance);
+        if let Some(c) = self.last_centre {
+            self.distance_flown += (d.centre[0] - c[0]).hypot(d.centre[1] - c[1]);
+        }
+        self.last_centre = Some(d.centre);
         if after_acquisition {
             self.rot_abs_sum += d.rotation.abs();
         }
@@ -198,5 +214,39 @@ impl Metrics {
     /// Mean |rotation| after acquisition, degrees.
     pub fn rotation_drift_deg(&self) -> f64 {
         (self.rot_abs_sum / self.fse_count.max(1) as f64).to_degrees()
+    }
+}
+
+/// What the in-flight replanning did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ReplanMetrics {
+    /// Plans committed in flight.
+    pub replans: usize,
+    /// Of them, those whose route was searched again (the others re-fitted the committed
+    /// route from where the reference was).
+    pub reroutes: usize,
+    /// Attempts that found no plan (the old one was kept).
+    pub failures: usize,
+    /// Periodic refits not taken because they were slower than the committed plan.
+    pub kept: usize,
+    /// Wall-clock time of every attempt (ms).
+    pub latencies_ms: Vec<f64>,
+    /// Stop trajectories commanded by the safety monitor.
+    pub emergency_stops: usize,
+    /// Why the last failed attempt failed.
+    pub last_failure: Option<String>,
+}
+
+impl ReplanMetrics {
+    /// The q-quantile (0..=1, nearest rank) of the attempts' latencies; 0 without any.
+    pub fn latency_quantile(&self, q: f64) -> f64 {
+        let mut v = self.latencies_ms.clone();
+        v.retain(|x| x.is_finite());
+        if v.is_empty() {
+            return 0.0;
+        }
+        v.sort_by(f64::total_cmp);
+        let rank = (q.clamp(0.0, 1.0) * v.len() as f64).ceil() as usize;
+        v[rank.clamp(1, v.len()) - 1]
     }
 }

@@ -48,9 +48,27 @@ mission_numbers! {
     mission_time_s,
     /// Mean |rotation| of the formation against its slots after acquisition (deg).
     rotation_drift_deg,
+    /// Path length of the formation centre (the members' mean true position) (m).
+    distance_flown_m,
+    /// Plans committed in flight on the sensed map (0 when the map is known).
+    replans,
+    /// Median, 99th percentile and largest wall-clock time of one replan attempt (ms; 0
+    /// without replans). Wall-clock, like `real_time_factor`: not deterministic.
+    replan_latency_ms_p50,
+    replan_latency_ms_p99,
+    replan_latency_ms_max,
+    /// Stop trajectories the safety monitor commanded.
+    emergency_stops,
 }
 
 impl MissionNumbers {
+    /// The numbers that are wall-clock measurements (everything else is deterministic).
+    pub const WALL_CLOCK: [&'static str; 3] = [
+        "replan_latency_ms_p50",
+        "replan_latency_ms_p99",
+        "replan_latency_ms_max",
+    ];
+
     /// Every number as NaN (a run that recorded nothing).
     pub fn missing() -> Self {
         Self::from_values(&[])

@@ -41,13 +41,19 @@ pub struct MissionSetup {
 }
 
 impl MissionSetup {
-    /// Plan and fit the world's mission.
+    /// Plan and fit the world's mission (for a world with `sensing`, on the map as known
+    /// before the flight: nothing in it).
     pub fn from_world(world: &World, opts: &SetupOptions) -> Result<Self, SetupError> {
         let world = match opts.forest_seed {
             Some(seed) => world.with_forest_seed(seed)?,
             None => world.clone(),
         };
-        let problem = Problem::from_world(&world);
+        // A world whose obstacles are sensed in flight is planned first on a map with
+        // none known (the replanner takes over once the formation has looked around).
+        let problem = match world.spec.sensing {
+            Some(_) => Problem::unknown(&world),
+            None => Problem::from_world(&world),
+        };
         let plan = Proposed.plan_proposed(&problem)?;
         let trajectory = fit_proposed(
             &problem,

@@ -3,8 +3,8 @@
 
 use super::bitrows::{set_bits, BitRows};
 use super::boundary_field::{boundary_distance, Run, RUN_GAP};
-use super::grid_search::{bresenham, supercover};
 use super::layers::{Growth, LayerWords};
+use super::lines::{bresenham, supercover};
 use crate::map::DistanceField;
 
 /// The safe corridor on the map grid.

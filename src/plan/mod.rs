@@ -7,14 +7,14 @@ mod corridor;
 mod corridor_grid;
 mod grid_search;
 mod layers;
+mod lines;
 mod recon;
 mod stats;
 
 pub use corridor::{gen_corridor, prune_in_corridor, Corridor};
 pub use corridor_grid::CorridorGrid;
-pub use grid_search::{
-    bresenham, supercover, widest_path, FieldHeuristic, SearchGrid, SearchResult,
-};
+pub use grid_search::{widest_path, FieldHeuristic, SearchGrid, SearchResult};
+pub use lines::{bresenham, supercover};
 pub use recon::{explored_ratio, opt_recon, turning_points, ReconParams};
 pub use stats::{path_stats, PathStats};
 
@@ -131,15 +131,40 @@ impl Problem {
             &map.occupied,
         );
         let m = &world.spec.mission;
+        let mut pb = Self::on_map(world, map, f_o, [m.start.0, m.start.1]);
+        pb.build_time = t0.elapsed();
+        pb
+    }
+
+    /// The world's problem on a map with no obstacle in it (a world whose obstacles are
+    /// to be sensed: everything unknown counts as free).
+    pub fn unknown(world: &World) -> Self {
+        let (w, h) = world.spec.map.size;
+        let cell = world.spec.map.cell;
+        let map = GridMap::empty(
+            ((w / cell).ceil() as usize).max(1),
+            ((h / cell).ceil() as usize).max(1),
+            cell,
+        );
+        let f_o =
+            DistanceField::from_seeds(map.nx, map.ny, cell, world.spec.planner.r_f, &map.occupied);
+        let m = &world.spec.mission;
+        Self::on_map(world, map, f_o, [m.start.0, m.start.1])
+    }
+
+    /// The world's planning problem on a given map and F_o (a sensed map), from `start`
+    /// to the world's goal.
+    pub fn on_map(world: &World, map: GridMap, f_o: DistanceField, start: [f64; 2]) -> Self {
+        let m = &world.spec.mission;
         let f = &world.spec.formation;
         let smallest_scale = f.safety_distance / world.formation.min_follower_distance();
         Self {
             map,
             f_o,
             params: world.spec.planner.clone(),
-            start: [m.start.0, m.start.1],
+            start,
             goal: [m.goal.0, m.goal.1],
-            build_time: t0.elapsed(),
+            build_time: Duration::ZERO,
             r_max: f.r_max,
             formation_width: smallest_scale * f.r_max / world.spec.planner.c,
         }

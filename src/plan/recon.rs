@@ -1,7 +1,7 @@
 //! optRecon: reconnection of the A* waypoints by line of sight restricted to the
 //! explored region M_k and to cells with F_o ≥ d_min (Section III-B, steps 2–4).
 
-use super::grid_search::bresenham;
+use super::lines::bresenham;
 use crate::map::DistanceField;
 
 /// Drop the cells of a dense 8-connected path that lie on a straight run, keeping the

@@ -6,7 +6,9 @@
 //! | stage | component | rate | world section |
 //! |---|---|---|---|
 //! | Monitor | [`MissionMonitor`] (collisions, goal, time limit) | physics | `mission`, `sim.time_limit` |
-//! | Reference | [`FixedPlan`] (T_r, F_r, heading; slot feed-forward) | physics | the plan, `control.acceleration_feedforward` |
+//! | Map | [`Mapping`] (scans into the sensed map and its F_o), with `sensing` only | physics | `sensing` |
+//! | Reference | [`FixedPlan`] (T_r, F_r, heading; slot feed-forward), or with `sensing` the [`Replanning`] replanner | physics | the plan, `control.acceleration_feedforward`, `planner.replan_hz` |
+//! | Safety | [`SafetyMonitor`], with `sensing` only | `sensing.safety_hz` | `sensing` |
 //! | Sense | [`Sensing`] (noise, position filter) | `sim.sensor_hz` | `sensors` |
 //! | Derive | [`Derive`] (slot errors, sizes, clearance) | gcd of control and log | — |
 //! | Control | [`FormationControl`] (the law by name) | `sim.control_hz` | `control` |
@@ -14,22 +16,29 @@
 //! | Drive | [`UgvDriver`] | `sim.control_hz` | `vehicles.ugv` |
 //! | Metrics | [`Accumulate`] | `sim.control_hz` | — |
 //! | Log | a recorder, when one is added | `sim.log_hz` | — |
-//! | Physics | [`Physics`] (motors, wind, rapier, copy back) | `sim.physics_hz` | `vehicles`, `montecarlo` |
+//! | Physics | [`Physics`] (motors, wind, rapier, copy back; the range scans at `sensing.rate_hz`) | `sim.physics_hz` | `vehicles`, `montecarlo`, `sensing` |
 
 use super::disturbance::{mass_factors, Wind};
 use super::flight::FlightControl;
 use super::laws::{FormationControl, LawError, LawRegistry};
+use super::mapping::Mapping;
 use super::observe::{Accumulate, Derive};
 use super::outcome::{Failure, MissionMonitor, MissionResult, Stop};
 use super::physics::{self, Physics};
 use super::quad::{quad_params, QuadActuator};
+use super::range::RangeSensors;
 use super::reference::FixedPlan;
+use super::replanning::Replanning;
+use super::safety::{SafetyMonitor, SafetyParams};
 use super::scheduler::{Component, ComponentError, Rate, Scheduler, Stage};
 use super::sensors::Sensing;
 use super::state::{DriveCommand, Fleet, FormationState, Pose, Reference, State, Uav, Ugv, UgvId};
 use super::ugv::UgvDriver;
 use crate::metrics::{Derived, Metrics, MissionNumbers};
 use crate::pipeline::MissionSetup;
+use crate::replan::Replanner;
+use crate::sensing::{Lidar, SensedMap};
+use crate::traj::Limits;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use skyguide_controllers::flight::{FlightCommand, FlightController, FlightGains};
@@ -126,12 +135,48 @@ impl<'a> MissionBuilder<'a> {
         let r0 = plan.reference(0.0);
         let start = start_positions(setup, &r0, opts.seed);
         let flight = FlightController::new(quad_params(&setup.world), FlightGains::default());
-        let physics = physics_of(setup, opts, &start, &r0, &flight);
+        let mut physics = physics_of(setup, opts, &start, &r0, &flight);
         let mut state = initial_state(setup, opts, dt, start.len());
         physics.copy_back(&mut state);
         let mut scheduler = Scheduler::new();
         scheduler.add(Stage::Monitor, Box::new(monitor(setup)));
-        scheduler.add(Stage::Reference, Box::new(plan));
+        match &s.sensing {
+            None => scheduler.add(Stage::Reference, Box::new(plan)),
+            Some(spec) => {
+                let w = &setup.world;
+                let lidars = (0..start.len())
+                    .map(|i| Lidar::new(spec, opts.seed ^ LIDAR_SEED ^ ((i as u64) << 32)))
+                    .collect();
+                physics = physics.with_range_sensors(RangeSensors {
+                    lidars,
+                    rate: Rate::hz(spec.rate_hz, s.sim.physics_hz),
+                });
+                let map = &setup.problem.map;
+                state.sensed = Some(SensedMap::unknown(map.nx, map.ny, map.cell, s.planner.r_f));
+                scheduler.add(Stage::Map, Box::new(Mapping));
+                let replanning = Replanning::new(
+                    Replanner::new(w, spec.horizon_m),
+                    setup.traj().clone(),
+                    setup.formation_plan().clone(),
+                    s.planner.replan_hz,
+                    s.sim.physics_hz,
+                    feedforward,
+                    s.planner.d_min,
+                );
+                scheduler.add(Stage::Reference, Box::new(replanning));
+                let params = SafetyParams {
+                    horizon_s: spec.safety_horizon_s,
+                    centre_clearance: s.planner.d_min,
+                    slot_clearance: (0.5 * s.planner.d_min).max(2.0 * s.vehicles.uav.radius),
+                    limits: Limits::of(&s.planner),
+                };
+                let rate = Rate::hz(spec.safety_hz, s.sim.physics_hz);
+                scheduler.add(
+                    Stage::Safety,
+                    Box::new(SafetyMonitor::new(rate, dt, params)),
+                );
+            }
+        }
         let sense = Rate::hz(s.sim.sensor_hz, s.sim.physics_hz);
         let sensing = Sensing::new(&s.sensors, start.len(), opts.seed, sense, dt);
         scheduler.add(Stage::Sense, Box::new(sensing));
@@ -163,6 +208,9 @@ impl<'a> MissionBuilder<'a> {
         })
     }
 }
+
+/// Mixed into the mission seed for the range sensors' noise streams.
+const LIDAR_SEED: u64 = 0x11da_5eed;
 
 /// Each follower's start: its slot at the reference's start, pushed by up to 15 % of the
 /// formation radius per axis (seeded), at the flight altitude.
@@ -290,6 +338,11 @@ fn initial_state(setup: &MissionSetup, opts: &MissionOptions, dt: f64, n: usize)
         derived: Derived::default(),
         metrics: Metrics::new(opts.keep_samples),
         events: Vec::new(),
+        scans: Vec::new(),
+        mapped_scans: Vec::new(),
+        scan_version: 0,
+        sensed: None,
+        planning: Default::default(),
     }
 }
 
@@ -401,6 +454,12 @@ impl Mission {
                 ugv_min_clearance_m: m.ugv_min_clearance,
                 mission_time_s: self.time(),
                 rotation_drift_deg: m.rotation_drift_deg(),
+                distance_flown_m: m.distance_flown,
+                replans: m.replanning.replans as f64,
+                replan_latency_ms_p50: m.replanning.latency_quantile(0.5),
+                replan_latency_ms_p99: m.replanning.latency_quantile(0.99),
+                replan_latency_ms_max: m.replanning.latency_quantile(1.0),
+                emergency_stops: m.replanning.emergency_stops as f64,
             },
             real_time_factor,
             controller: self.law.clone(),

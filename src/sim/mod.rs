@@ -10,12 +10,16 @@
 pub mod disturbance;
 pub mod flight;
 pub mod laws;
+pub mod mapping;
 pub mod mission;
 pub mod observe;
 pub mod outcome;
 pub mod physics;
 pub mod quad;
+pub mod range;
 pub mod reference;
+pub mod replanning;
+pub mod safety;
 pub mod scheduler;
 pub mod sensors;
 pub mod state;
@@ -24,9 +28,11 @@ pub mod ugv;
 pub use laws::{BoxedLaw, LawContext, LawError, LawRegistry};
 pub use mission::{Mission, MissionBuilder, MissionOptions, SimError};
 pub use outcome::{Failure, MissionResult, NonFinite, Stop};
-pub use reference::{FixedPlan, ACQUISITION_S};
+pub use reference::{FixedPlan, PlanReference, ACQUISITION_S};
 pub use scheduler::{Component, ComponentError, Rate, Scheduler, Stage};
-pub use state::{Collision, Event, Fleet, State, Tick, UavId, UgvId};
+pub use state::{
+    Collision, Event, Fleet, PlanKind, PlanRequest, Planning, State, Tick, UavId, UgvId,
+};
 
 use crate::world::World;
 use skyguide_controllers::flight::{FlightCommand, FlightController, FlightGains, QuadState};

@@ -12,9 +12,15 @@ use skyguide_controllers::{ControlError, V2};
 #[derive(Debug, Clone, PartialEq)]
 pub enum Failure {
     Collision(Collision),
-    TimeLimit { limit_s: f64 },
+    TimeLimit {
+        limit_s: f64,
+    },
     NonFinite(NonFinite),
     Controller(ControlError),
+    /// The replanner found no plan from rest on the sensed map.
+    NoPlan {
+        reason: String,
+    },
 }
 
 /// What became non-finite.
@@ -40,6 +46,7 @@ impl std::fmt::Display for Failure {
             }
             Failure::NonFinite(w) => write!(f, "non-finite {w}"),
             Failure::Controller(e) => write!(f, "controller: {e}"),
+            Failure::NoPlan { reason } => write!(f, "no plan on the sensed map: {reason}"),
         }
     }
 }

@@ -5,6 +5,7 @@
 use super::disturbance::Wind;
 use super::outcome::Stop;
 use super::quad::{quad_state, QuadActuator};
+use super::range::{cast_scan, RangeSensors};
 use super::scheduler::{Component, Rate};
 use super::state::{Collision, Event, Pose, State, UavId, UgvId};
 use crate::world::{Obstacle, World};
@@ -220,6 +221,8 @@ pub struct Physics {
     events: Receiver<CollisionEvent>,
     collector: ChannelEventCollector,
     dt: f64,
+    /// Range sensors, scanned after the step at their rate (`None`: none carried).
+    range: Option<RangeSensors>,
 }
 
 impl Physics {
@@ -242,6 +245,38 @@ impl Physics {
             events,
             collector: ChannelEventCollector::new(tx, force_tx, contact_tx),
             dt,
+            range: None,
+        }
+    }
+
+    /// Carry these range sensors: after each step at their rate, every UAV's sensor scans
+    /// from the body's new position and the scans go to `State::scans`.
+    pub fn with_range_sensors(mut self, sensors: RangeSensors) -> Self {
+        self.range = Some(sensors);
+        self
+    }
+
+    /// The rapier world (read-only: for queries such as the range sensors' ray casts).
+    pub fn world(&self) -> &PhysicsWorld {
+        &self.pw
+    }
+
+    /// Every UAV's scan from where its body is now, in id order.
+    fn scan(&mut self, state: &mut State) {
+        let Some(r) = self.range.as_mut() else {
+            return;
+        };
+        for ((id, _), (&h, lidar)) in state
+            .uavs
+            .iter()
+            .zip(self.bodies.uavs.iter().zip(r.lidars.iter_mut()))
+        {
+            let Some(b) = self.pw.bodies.get(h) else {
+                continue;
+            };
+            let p = b.translation();
+            let origin = [p.x as f64, p.y as f64, p.z as f64];
+            state.scans.push(cast_scan(&self.pw, lidar, id.0, origin));
         }
     }
 
@@ -348,6 +383,9 @@ impl Component for Physics {
         self.bodies.vehicle.update_vehicle(self.dt as f32, q);
         self.pw.step_with_events(&(), &self.collector);
         self.copy_back(state);
+        if self.range.as_ref().is_some_and(|r| r.rate.due(state.tick)) {
+            self.scan(state);
+        }
         while let Ok(ev) = self.events.try_recv() {
             if let CollisionEvent::Started(a, b, _) = ev {
                 if let Some(c) = self.classify(a, b) {

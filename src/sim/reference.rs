@@ -1,7 +1,9 @@
-//! The reference source of a mission planned once: T_r(t) and F_r(t) fixed before the
-//! flight, held at T_r(0) while the formation acquires its slots and at the end point
-//! after T_r ends. Writes the reference into the state every tick and, at the control
-//! rate, each member's slot acceleration as the flight controllers' feed-forward.
+//! The reference the formation follows: a [`PlanReference`] turns one committed plan
+//! (T_r(t), F_r(t) and the rate-limited heading, starting at a given simulated time) into
+//! the leader's state at any time; [`FixedPlan`] is the reference source of a mission
+//! planned once, held at T_r(0) while the formation acquires its slots and at the end
+//! point after T_r ends. Both write, at the control rate, each member's slot acceleration
+//! as the flight controllers' feed-forward ([`write_feedforward`]).
 
 use super::outcome::Stop;
 use super::scheduler::{Component, Rate};
@@ -15,15 +17,22 @@ pub const ACQUISITION_S: f64 = 10.0;
 pub const HEADING_RATE_MAX: f64 = 0.25;
 /// Sampling step of the reference heading table (s).
 const HEADING_DT: f64 = 0.1;
+/// Half-width of the central difference of the slot feed-forward (s).
+const FEEDFORWARD_H: f64 = 0.05;
 
 /// The reference heading ψ̃(t): the trajectory heading ψ(t), unwrapped and rate-limited
-/// to [`HEADING_RATE_MAX`] (forward pass), sampled every 0.1 s. A sharp turn of T_r at
-/// low speed would otherwise ask the whole formation to rotate almost instantly.
-fn heading_table(traj: &Trajectory) -> Vec<f64> {
+/// to [`HEADING_RATE_MAX`] (forward pass), sampled every 0.1 s, starting from `initial`
+/// (a replanned trajectory continues the heading its predecessor had reached) or from
+/// ψ(0). A sharp turn of T_r at low speed would otherwise ask the whole formation to
+/// rotate almost instantly.
+fn heading_table(traj: &Trajectory, initial: Option<f64>) -> Vec<f64> {
     let n = ((traj.duration() / HEADING_DT).ceil() as usize).max(1);
     let mut out: Vec<f64> = Vec::with_capacity(n + 1);
+    if let Some(h) = initial.filter(|h| h.is_finite()) {
+        out.push(h);
+    }
     let step = HEADING_RATE_MAX * HEADING_DT;
-    for k in 0..=n {
+    for k in out.len()..=n {
         let raw = traj.heading((k as f64 * HEADING_DT).min(traj.duration()));
         match out.last().copied() {
             None => out.push(raw),
@@ -37,40 +46,67 @@ fn heading_table(traj: &Trajectory) -> Vec<f64> {
     out
 }
 
-/// T_r(t), F_r(t) and the reference heading, fixed for the whole mission.
-pub struct FixedPlan {
+/// One committed plan as a reference: T_r, F_r and the heading table, with T_r's t = 0 at
+/// the simulated time `t0`.
+#[derive(Debug, Clone)]
+pub struct PlanReference {
     traj: Trajectory,
     formation: FormationPlan,
     headings: Vec<f64>,
-    /// Refresh the slot accelerations every this many ticks (`None`: feed-forward off).
-    feedforward: Option<Rate>,
+    t0: f64,
+    /// T_r starts moving (a replan joins a moving formation): the reference at t0 itself
+    /// has the trajectory's velocity.
+    moving_start: bool,
 }
 
-impl FixedPlan {
-    /// `feedforward`: the rate at which the slot accelerations are refreshed (the control
-    /// rate), or `None` to give the flight controllers none.
-    pub fn new(traj: Trajectory, formation: FormationPlan, feedforward: Option<Rate>) -> Self {
+impl PlanReference {
+    /// The plan starting at simulated time `t0`, its heading continuing from `heading`
+    /// (`None`: T_r's own heading at its start).
+    pub fn new(traj: Trajectory, formation: FormationPlan, t0: f64, heading: Option<f64>) -> Self {
+        let v = traj.velocity(0.0);
         Self {
-            headings: heading_table(&traj),
+            headings: heading_table(&traj, heading),
+            moving_start: v[0] != 0.0 || v[1] != 0.0,
             traj,
             formation,
-            feedforward,
+            t0,
         }
     }
 
-    /// Duration of T_r (s); the leader starts along it at [`ACQUISITION_S`].
-    pub fn trajectory_duration(&self) -> f64 {
-        self.traj.duration()
+    /// T_r.
+    pub fn trajectory(&self) -> &Trajectory {
+        &self.traj
     }
 
-    /// The reference at simulated time t: held at T_r(0) during acquisition and at the
-    /// trajectory's end point after it. Heading and turn rate come from the rate-limited
-    /// heading table (ω is its slope), the same for every controller and for the metrics.
+    /// F_r.
+    pub fn formation(&self) -> &FormationPlan {
+        &self.formation
+    }
+
+    /// Simulated time of T_r's start (s).
+    pub fn start_time(&self) -> f64 {
+        self.t0
+    }
+
+    /// Simulated time at which T_r comes to rest at its end point (s).
+    pub fn end_time(&self) -> f64 {
+        self.t0 + self.traj.duration()
+    }
+
+    /// T_r's own time at simulated time t (clamped to its start).
+    pub fn local_time(&self, t: f64) -> f64 {
+        (t - self.t0).max(0.0)
+    }
+
+    /// The reference at simulated time t: at rest at T_r(0) before t0 and at the end point
+    /// after T_r ends. Heading and turn rate come from the rate-limited heading table (ω
+    /// is its slope), the same for every controller and for the metrics.
     pub fn reference(&self, t: f64) -> FormationRef {
-        let tr = (t - ACQUISITION_S).max(0.0);
-        // The leader moves along T_r between acquisition and the trajectory's end; before
-        // and after it the reference is at rest (no turn or size rate either).
-        let moving = t > ACQUISITION_S && tr < self.traj.duration();
+        let tr = self.local_time(t);
+        // The leader moves along T_r between its start and its end; before and after it
+        // the reference is at rest (no turn or size rate either).
+        let started = t > self.t0 || (self.moving_start && t >= self.t0);
+        let moving = started && tr < self.traj.duration();
         let v = if moving {
             self.traj.velocity(tr)
         } else {
@@ -104,18 +140,80 @@ impl FixedPlan {
         }
     }
 
-    /// Reference acceleration of the slot with offset `c` at time t: the central difference
-    /// (±0.05 s) of the slot velocity v_0 + ω × F_r·Rot(ψ)·c + Ḟ_r·Rot(ψ)·c, which smooths
-    /// the steps of the piecewise-linear heading table. Plan data only: no measurement
-    /// enters it, so it is the same for every law.
-    fn slot_acceleration(&self, r0: &FormationRef, r1: &FormationRef, h: f64, c: V2) -> V2 {
-        let (v0, v1) = (r0.slot_velocity(c), r1.slot_velocity(c));
-        let a = [(v1[0] - v0[0]) / h, (v1[1] - v0[1]) / h];
-        if a[0].is_finite() && a[1].is_finite() {
-            a
-        } else {
-            [0.0; 2]
+    /// T_r's velocity, acceleration and jerk at simulated time t, per axis (zero while
+    /// the reference is at rest): the state a replan starts from.
+    pub fn derivatives(&self, t: f64) -> [[f64; 3]; 2] {
+        let tr = self.local_time(t);
+        let started = t > self.t0 || (self.moving_start && t >= self.t0);
+        if !started || tr >= self.traj.duration() {
+            return [[0.0; 3]; 2];
         }
+        let [v, a, j] = [1, 2, 3].map(|d| self.traj.derivative(tr, d));
+        [[v[0], a[0], j[0]], [v[1], a[1], j[1]]]
+    }
+}
+
+/// Reference acceleration of the slot with offset `c` between two references h apart:
+/// the difference of the slot velocity v_0 + ω × F_r·Rot(ψ)·c + Ḟ_r·Rot(ψ)·c, which
+/// smooths the steps of the piecewise-linear heading table. Plan data only: no
+/// measurement enters it, so it is the same for every law.
+fn slot_acceleration(r0: &FormationRef, r1: &FormationRef, h: f64, c: V2) -> V2 {
+    let (v0, v1) = (r0.slot_velocity(c), r1.slot_velocity(c));
+    let a = [(v1[0] - v0[0]) / h, (v1[1] - v0[1]) / h];
+    if a[0].is_finite() && a[1].is_finite() {
+        a
+    } else {
+        [0.0; 2]
+    }
+}
+
+/// Each member's slot acceleration at the state's time as its flight controller's
+/// feed-forward: the central difference (±0.05 s) of the plan's slot velocity, one-sided
+/// where the difference would reach before the plan's start.
+pub fn write_feedforward(plan: &PlanReference, state: &mut State) {
+    let t = state.time();
+    let (t0, t1) = ((t - FEEDFORWARD_H).max(0.0), t + FEEDFORWARD_H);
+    let t0 = if plan.moving_start {
+        t0.max(plan.start_time())
+    } else {
+        t0
+    };
+    let (r0, r1) = (plan.reference(t0), plan.reference(t1));
+    let f = &state.formation;
+    for (&id, &c) in f.members.iter().zip(f.template.slots.iter().skip(1)) {
+        let a = slot_acceleration(&r0, &r1, t1 - t0, c);
+        if let Some(u) = state.uavs.get_mut(id) {
+            u.command.acceleration = a;
+        }
+    }
+}
+
+/// T_r(t), F_r(t) and the reference heading, fixed for the whole mission; T_r starts at
+/// the end of formation acquisition.
+pub struct FixedPlan {
+    plan: PlanReference,
+    /// Refresh the slot accelerations every this many ticks (`None`: feed-forward off).
+    feedforward: Option<Rate>,
+}
+
+impl FixedPlan {
+    /// `feedforward`: the rate at which the slot accelerations are refreshed (the control
+    /// rate), or `None` to give the flight controllers none.
+    pub fn new(traj: Trajectory, formation: FormationPlan, feedforward: Option<Rate>) -> Self {
+        Self {
+            plan: PlanReference::new(traj, formation, ACQUISITION_S, None),
+            feedforward,
+        }
+    }
+
+    /// Duration of T_r (s); the leader starts along it at [`ACQUISITION_S`].
+    pub fn trajectory_duration(&self) -> f64 {
+        self.plan.trajectory().duration()
+    }
+
+    /// The reference at simulated time t.
+    pub fn reference(&self, t: f64) -> FormationRef {
+        self.plan.reference(t)
     }
 }
 
@@ -131,21 +229,12 @@ impl Component for FixedPlan {
     fn step(&mut self, state: &mut State) -> Result<(), Stop> {
         let t = state.time();
         state.reference = Reference {
-            now: self.reference(t),
+            now: self.plan.reference(t),
             acquisition_over: t >= ACQUISITION_S,
-            arrived: t - ACQUISITION_S >= self.traj.duration(),
+            arrived: self.plan.local_time(t) >= self.trajectory_duration(),
         };
         if self.feedforward.is_some_and(|r| r.due(state.tick)) {
-            const H: f64 = 0.05;
-            let (t0, t1) = ((t - H).max(0.0), t + H);
-            let (r0, r1) = (self.reference(t0), self.reference(t1));
-            let f = &state.formation;
-            for (&id, &c) in f.members.iter().zip(f.template.slots.iter().skip(1)) {
-                let a = self.slot_acceleration(&r0, &r1, t1 - t0, c);
-                if let Some(u) = state.uavs.get_mut(id) {
-                    u.command.acceleration = a;
-                }
-            }
+            write_feedforward(&self.plan, state);
         }
         Ok(())
     }

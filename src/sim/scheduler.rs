@@ -44,8 +44,12 @@ pub enum Stage {
     /// End of the mission, judged on what the last tick left: the collisions its physics
     /// raised, whether its reference had arrived, the vehicles where its step put them.
     Monitor,
+    /// The sensed map takes in the range scans the last physics step left.
+    Map,
     /// The reference the formation follows now (a fixed plan, or a replanner).
     Reference,
+    /// Checks of the committed plan against what is known (the safety monitor).
+    Safety,
     /// Sensors: measurements into the state.
     Sense,
     /// Quantities derived from the state once per tick (slot errors, sizes, clearance).

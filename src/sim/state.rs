@@ -3,11 +3,14 @@
 //! body into it after each step; the other components fill in measurements, the
 //! reference, commands and the per-tick derived quantities.
 
+use super::reference::PlanReference;
 use crate::metrics::{Derived, Metrics};
+use crate::sensing::{Scan, SensedMap};
 use skyguide_controllers::flight::{FlightCommand, QuadState};
 use skyguide_controllers::graph::Formation;
 use skyguide_controllers::{FormationRef, V2};
 use std::marker::PhantomData;
+use std::sync::Arc;
 
 /// The scheduler's integer clock: physics steps since the start.
 pub type Tick = u64;
@@ -213,6 +216,49 @@ pub struct Reference {
     pub arrived: bool,
 }
 
+/// What kind of plan the reference follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PlanKind {
+    /// The plan made before the flight.
+    #[default]
+    Initial,
+    /// A plan made in flight on the sensed map.
+    Replan,
+    /// A stop along the committed path, commanded by the safety monitor.
+    Stop,
+}
+
+/// What a component may ask of the reference source.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum PlanRequest {
+    /// Plan again now (the committed trajectory meets something newly seen).
+    Replan,
+    /// Stop along the committed path within the limits, before any new plan is tried.
+    Stop,
+}
+
+/// The plan the reference follows, as the reference source publishes it, and the
+/// requests other components make of it.
+#[derive(Debug, Clone, Default)]
+pub struct Planning {
+    /// The committed plan (`None` before the reference source's first step).
+    pub committed: Option<Arc<PlanReference>>,
+    /// Counts the plans committed (0: the plan made before the flight).
+    pub version: u32,
+    pub kind: PlanKind,
+    /// The corridor of the last plan made in flight.
+    pub corridor: Option<Arc<crate::plan::Corridor>>,
+    /// The strongest request waiting (a stop outranks a replan).
+    pub request: Option<PlanRequest>,
+}
+
+impl Planning {
+    /// Ask for `r` (kept if nothing stronger is waiting).
+    pub fn ask(&mut self, r: PlanRequest) {
+        self.request = Some(self.request.map_or(r, |q| q.max(r)));
+    }
+}
+
 /// What made contact with what.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Collision {
@@ -255,6 +301,15 @@ pub struct State {
     pub metrics: Metrics,
     /// Events raised since the mission monitor last looked.
     pub events: Vec<Event>,
+    /// Range scans taken since the map last took them in.
+    pub scans: Vec<Scan>,
+    /// The scans the map took in last, and how many times it has taken scans in.
+    pub mapped_scans: Vec<Scan>,
+    pub scan_version: u64,
+    /// The map built from the scans (`None`: the map is known, nothing is sensed).
+    pub sensed: Option<SensedMap>,
+    /// The committed plan and the requests made of the reference source.
+    pub planning: Planning,
 }
 
 impl State {

@@ -53,6 +53,60 @@ pub struct Rounded {
 }
 
 impl Rounded {
+    /// The rest of the path from `p` (a point near it, where a trajectory along it is
+    /// now): `p`, then the path's points after the segment nearest to `p` among those
+    /// from segment `from` on, skipping any within `skip` of `p`; the arcs shifted to the
+    /// new arclengths. Returns it with the nearest segment's index (the next call's
+    /// `from`), or `None` when nothing of the path is left.
+    pub fn rest_from(&self, p: [f64; 2], from: usize, skip: f64) -> Option<(Rounded, usize)> {
+        let mut best: Option<(f64, usize, f64)> = None;
+        let mut acc = 0.0;
+        for (i, w) in self.path.windows(2).enumerate() {
+            let d = sub(w[1], w[0]);
+            let l = norm(d);
+            if i >= from {
+                let t = if l > 0.0 {
+                    (((p[0] - w[0][0]) * d[0] + (p[1] - w[0][1]) * d[1]) / (l * l)).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let q = [w[0][0] + t * d[0], w[0][1] + t * d[1]];
+                let dist = norm(sub(p, q));
+                if best.is_none_or(|b| dist < b.0) {
+                    best = Some((dist, i, acc + t * l));
+                }
+            }
+            acc += l;
+        }
+        let (_, seg, s_at) = best?;
+        let mut path = vec![p];
+        let mut s_next = None;
+        let mut acc = 0.0;
+        for (i, w) in self.path.windows(2).enumerate() {
+            acc += norm(sub(w[1], w[0]));
+            if i >= seg && (acc - s_at > skip || i + 2 == self.path.len()) {
+                if s_next.is_none() {
+                    s_next = Some((acc, norm(sub(w[1], p))));
+                }
+                path.push(w[1]);
+            }
+        }
+        let (s1, l1) = s_next?;
+        path.dedup_by(|a, b| norm(sub(*a, *b)) < 1e-9);
+        if path.len() < 2 {
+            return None;
+        }
+        // The first kept point is at s1 on the old path and at l1 on the new one.
+        let shift = s1 - l1;
+        let arcs = self
+            .arcs
+            .iter()
+            .filter(|a| a[2] - shift > 0.0)
+            .map(|a| [a[0] - shift, a[1] - shift, a[2] - shift])
+            .collect();
+        Some((Rounded { path, arcs }, seg))
+    }
+
     /// Whether a node at arclength `s` lies on an arc but not at its middle (such nodes
     /// are not pinned).
     pub fn inside_arc(&self, s: f64) -> bool {

@@ -166,6 +166,11 @@ pub struct Fit {
 const MAX_STRETCH_ROUNDS: usize = 24;
 /// Margin of every local stretch (the neighbours' response takes some of it back).
 const STRETCH_MARGIN: f64 = 1.01;
+/// Most pieces the corridor remedies may grow a fit to.
+pub const MAX_REMEDY_PIECES: usize = 4000;
+/// Largest excess over the limits a fit from a moving start may keep (see
+/// [`scale_onto_limits`]).
+pub const MOVING_START_TOLERANCE: f64 = 1.05;
 /// Margin of the uniform scale: exact from rest, so the dense sampling's resolution only.
 const SCALE_MARGIN: f64 = 1.001;
 /// Largest duration of a fitted trajectory (s): beyond it the fit is refused (the
@@ -382,7 +387,9 @@ fn solve_loop(
             let bad = cf.violations(&traj);
             if !bad.is_empty() {
                 rounds += 1;
-                if rounds > opts.max_rounds {
+                // Each remedy may split its pieces: a violation that splitting does not
+                // cure doubles the work every few rounds, so the pieces are bounded too.
+                if rounds > opts.max_rounds || w.nodes.len() > MAX_REMEDY_PIECES {
                     return Err(TrajError::Unsafe {
                         rounds: opts.max_rounds,
                         pieces: bad.len(),
@@ -397,7 +404,12 @@ fn solve_loop(
         if !excess.is_finite() {
             break;
         }
-        let feasible = traj.duration() * excess.max(1.0);
+        // From rest the uniform scale meets the limits at duration × excess; from a moving
+        // start it cannot, so a state within the limits beats any over them there.
+        let feasible = match opts.start.is_some() && excess > 1.0 {
+            true => MAX_DURATION_S * excess,
+            false => traj.duration() * excess.max(1.0),
+        };
         if best.as_ref().is_none_or(|b| feasible < b.0) {
             best = Some((feasible, w.clone(), traj.clone()));
         }
@@ -442,49 +454,39 @@ fn rest_to_rest(nodes: &[[f64; 2]], lim: &Limits) -> Option<(Trajectory, f64)> {
 }
 
 /// The uniform scale onto the limits, when local stretching left an excess: from rest
-/// the curve is the same and derivative d scales by k^−d; from a moving start the times
-/// are scaled and the solve repeated (and checked against the corridor).
+/// the curve is the same and derivative d scales by k^−d. From a moving start a uniform
+/// scale is no remedy (the start's velocity is given, so longer pieces make the curve
+/// swing): an excess up to [`MOVING_START_TOLERANCE`] is accepted there (it lies on the
+/// first pieces, where the given start state and the new path meet), a larger one refused.
 fn scale_onto_limits(
     traj: &mut Trajectory,
     w: &mut Work,
     opts: &FitOptions<'_>,
 ) -> Result<f64, TrajError> {
-    let lim = &opts.limits;
-    let mut time_scale = 1.0;
-    for _ in 0..8 {
-        let k = lim.excess(peaks(traj));
-        if !k.is_finite() || k <= 0.0 {
-            return Err(TrajError::NonFinite);
-        }
-        if k <= 1.0 {
-            break;
-        }
-        let k = k * SCALE_MARGIN;
-        time_scale *= k;
-        for t in w.times.iter_mut() {
-            *t *= k;
-        }
-        if opts.start.is_none() {
-            let mut t0 = 0.0;
-            for p in traj.pieces.iter_mut() {
-                p.duration *= k;
-                p.t0 = t0;
-                t0 += p.duration;
-            }
-            break;
-        }
-        *traj = w.solve()?;
-        if let Some(cf) = &opts.corridor {
-            let bad = cf.violations(traj);
-            if !bad.is_empty() {
-                return Err(TrajError::Unsafe {
-                    rounds: opts.max_rounds,
-                    pieces: bad.len(),
-                });
-            }
-        }
+    let k = opts.limits.excess(peaks(traj));
+    if !k.is_finite() || k <= 0.0 {
+        return Err(TrajError::NonFinite);
     }
-    Ok(time_scale)
+    if k <= 1.0 {
+        return Ok(1.0);
+    }
+    if opts.start.is_some() {
+        return match k <= MOVING_START_TOLERANCE {
+            true => Ok(1.0),
+            false => Err(TrajError::OverLimits { excess: k }),
+        };
+    }
+    let k = k * SCALE_MARGIN;
+    for t in w.times.iter_mut() {
+        *t *= k;
+    }
+    let mut t0 = 0.0;
+    for p in traj.pieces.iter_mut() {
+        p.duration *= k;
+        p.t0 = t0;
+        t0 += p.duration;
+    }
+    Ok(k)
 }
 
 /// The cell containing `p` is in R_s. A point on the map's edge (a goal there, within

@@ -81,18 +81,33 @@ pub fn gen_formation(
     corridor: &Corridor,
     p: &FormationParams,
 ) -> Result<FormationPlan, TrajError> {
+    gen_formation_along(traj, |q| corridor.f_u.sample(q), p, None)
+}
+
+/// genFormation with the corridor half-width d_min(T_r(t)) = `size(T_r(t))` (F_u of the
+/// corridor, or any other width the caller trusts), starting from the formation's
+/// current scale `initial` when it joins a moving formation. From a given start the plan
+/// is continuous at t = 0: it follows the smoothed plan as fast as the rate allows, and
+/// where that plan falls faster than the formation can shrink from where it is, it
+/// shrinks at the largest rate.
+pub fn gen_formation_along(
+    traj: &Trajectory,
+    size: impl Fn([f64; 2]) -> f64,
+    p: &FormationParams,
+    initial: Option<f64>,
+) -> Result<FormationPlan, TrajError> {
     let floor = p.safety_distance / p.min_pair_full;
     let n = ((traj.duration() / PLAN_DT).ceil() as usize).max(1);
     let mut raw = Vec::with_capacity(n + 1);
     for k in 0..=n {
         let t = (k as f64 * PLAN_DT).min(traj.duration());
-        let d = corridor_size(traj, corridor, t);
+        let q = traj.position(t);
+        let d = size(q);
         let r = (p.c * d / p.r_max).min(1.0);
         if !r.is_finite() {
             return Err(TrajError::NonFinite);
         }
         if r < floor {
-            let q = traj.position(t);
             return Err(TrajError::CorridorTooNarrow {
                 t,
                 x: q[0],
@@ -105,11 +120,29 @@ pub fn gen_formation(
     }
     let step = p.rate * PLAN_DT;
     let mut scale = raw.clone();
-    for k in 1..scale.len() {
-        scale[k] = scale[k].min(scale[k - 1] + step);
-    }
-    for k in (0..scale.len().saturating_sub(1)).rev() {
-        scale[k] = scale[k].min(scale[k + 1] + step);
+    match initial.filter(|s| s.is_finite()) {
+        None => {
+            for k in 1..scale.len() {
+                scale[k] = scale[k].min(scale[k - 1] + step);
+            }
+            for k in (0..scale.len().saturating_sub(1)).rev() {
+                scale[k] = scale[k].min(scale[k + 1] + step);
+            }
+        }
+        Some(s0) => {
+            for k in (0..scale.len().saturating_sub(1)).rev() {
+                scale[k] = scale[k].min(scale[k + 1] + step);
+            }
+            let mut prev = s0;
+            for (k, v) in scale.iter_mut().enumerate() {
+                *v = if k == 0 {
+                    s0
+                } else {
+                    v.clamp(prev - step, prev + step)
+                };
+                prev = *v;
+            }
+        }
     }
     Ok(FormationPlan {
         scale,

@@ -416,3 +416,24 @@ pub fn solve(input: &SolveInput<'_>) -> Result<Trajectory, TrajError> {
     }
     Ok(traj)
 }
+
+/// The septic Hermite piece of duration `duration` starting at `t0` that has the given
+/// position, velocity, acceleration and jerk per axis at its start (`from[axis]`) and its
+/// end (`to[axis]`), in real units.
+pub fn hermite_piece(t0: f64, duration: f64, from: [[f64; 4]; 2], to: [[f64; 4]; 2]) -> Piece {
+    let h = hermite();
+    let mut coef = [[0.0; N_COEF]; 2];
+    for axis in 0..2 {
+        let mut hs = nalgebra::SVector::<f64, 8>::zeros();
+        hs[0] = from[axis][0];
+        hs[4] = to[axis][0];
+        for d in 0..3 {
+            let f = duration.powi(d as i32 + 1);
+            hs[1 + d] = from[axis][1 + d] * f;
+            hs[5 + d] = to[axis][1 + d] * f;
+        }
+        let c = h.minv * hs;
+        coef[axis].copy_from_slice(c.as_slice());
+    }
+    Piece { t0, duration, coef }
+}

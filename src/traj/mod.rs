@@ -10,16 +10,21 @@ mod minsnap;
 mod polynomial;
 mod profile;
 mod sampling;
+mod stop;
 
 pub use corners::{round_corners, simplify, Rounded};
 pub use fit::{
-    cell_in_corridor, fit, peaks, piece_peaks, CorridorFit, Fit, FitOptions, Limits, MAX_DURATION_S,
+    cell_in_corridor, fit, peaks, piece_peaks, CorridorFit, Fit, FitOptions, Limits,
+    MAX_DURATION_S, MOVING_START_TOLERANCE,
 };
-pub use formation::{corridor_size, gen_formation, FormationParams, FormationPlan, PLAN_DT};
-pub use minsnap::{solve, NodeDerivs, PointConstraint, SolveInput};
+pub use formation::{
+    corridor_size, gen_formation, gen_formation_along, FormationParams, FormationPlan, PLAN_DT,
+};
+pub use minsnap::{hermite_piece, solve, NodeDerivs, PointConstraint, SolveInput};
 pub use polynomial::{Piece, Trajectory, MAX_SAMPLES};
-pub use profile::{allocate_times, full_speed_radius, node_speeds, time_bound};
+pub use profile::{allocate_times, full_speed_radius, node_speeds, stopping_distance, time_bound};
 pub use sampling::{gradient_sampling, Nodes};
+pub use stop::{stop_along, stop_length, stop_time_bound};
 
 use crate::plan::{gen_corridor, Corridor, Method, PlanOutput, Problem};
 use crate::world::World;
@@ -41,6 +46,8 @@ pub enum TrajError {
         "trajectory still leaves the corridor after {rounds} rounds ({pieces} pieces outside)"
     )]
     Unsafe { rounds: usize, pieces: usize },
+    #[error("from the moving start the limits are exceeded {excess:.2}-fold")]
+    OverLimits { excess: f64 },
     #[error("fitting node {index} at ({x:.2}, {y:.2}) is outside the corridor")]
     NodeOutsideCorridor { index: usize, x: f64, y: f64 },
     #[error("the trajectory would take {duration:.3e} s, beyond the {limit:.0e} s a fit may take (limits too low for the path)")]
@@ -139,19 +146,45 @@ pub struct ProposedTrajectory {
     pub formation: FormationPlan,
 }
 
-/// Fit the proposed plan: gradient-sampled nodes on W_fin (`waypoints`), min-snap inside
-/// the corridor, then genFormation on that corridor.
+/// How a proposed fit joins the formation and how far ahead it reaches (the default: from
+/// rest, the whole route, F_r from the corridor alone).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Join {
+    /// (v, a, j) per axis at the start: a replan joins the formation where it flies.
+    pub start: Option<NodeDerivs>,
+    /// Fit only this much of the route (m), ending at rest there; a remainder shorter
+    /// than half of it is fitted too.
+    pub horizon_m: Option<f64>,
+    /// The formation's current scale F_r(0) (a replan continues it).
+    pub scale: Option<f64>,
+    /// Corridor rounds the fit may take ([`FIT_ROUNDS`] when `None`): a replan in flight
+    /// has a smaller budget, and keeps its old plan when that runs out.
+    pub rounds: Option<usize>,
+    /// No node is pinned within this arclength of the start (a moving start's first
+    /// piece bends from its velocity onto the route).
+    pub free_m: Option<f64>,
+}
+
+/// Corridor rounds of a fit made before the flight.
+pub const FIT_ROUNDS: usize = 64;
+
+/// Fit the proposed plan: W_fin (`waypoints`) prepared as [`fit_route`], gradient-sampled
+/// nodes on it, min-snap inside the corridor, then genFormation on that corridor.
 pub fn fit_proposed(
     problem: &Problem,
     world: &World,
     waypoints: &[[f64; 2]],
     corridor: &Corridor,
 ) -> Result<ProposedTrajectory, TrajError> {
-    let p = &problem.params;
-    // The polyline of cell centres the planner validated, joined to the exact start and
-    // goal inside their cells; simplifying it below straightens those joins where the
-    // corridor allows (a last node at the goal cell's centre with the goal half a cell
-    // to the side made T_r hook back at the very end).
+    let route = fit_route(problem, world, waypoints, corridor);
+    fit_along(problem, world, &route, corridor, &Join::default())
+}
+
+/// The polyline of cell centres the planner validated, joined to the exact start and
+/// goal inside their cells; simplifying it later straightens those joins where the
+/// corridor allows (a last node at the goal cell's centre with the goal half a cell to
+/// the side made T_r hook back at the very end).
+fn joined_centres(problem: &Problem, waypoints: &[[f64; 2]]) -> Vec<[f64; 2]> {
     let mut centres = waypoints.to_vec();
     let ends = [
         (0usize, problem.start),
@@ -165,8 +198,63 @@ pub fn fit_proposed(
     centres.insert(0, problem.start);
     centres.push(problem.goal);
     centres.dedup_by(|a, b| (a[0] - b[0]).hypot(a[1] - b[1]) < 1e-9);
-    // Round W_fin's corners where the corridor leaves room for an arc, then sample the
-    // rounded path.
+    centres
+}
+
+/// The first `horizon` metres of a polyline (the whole of it when the rest would be
+/// shorter than half the horizon).
+fn cut_at(path: &[[f64; 2]], horizon: f64) -> Vec<[f64; 2]> {
+    let mut out = Vec::with_capacity(path.len());
+    let total: f64 = path
+        .windows(2)
+        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+        .sum();
+    if !(horizon.is_finite() && total > 1.5 * horizon) {
+        return path.to_vec();
+    }
+    let mut acc = 0.0;
+    for w in path.windows(2) {
+        out.push(w[0]);
+        let l = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+        if acc + l >= horizon && l > 0.0 {
+            let t = ((horizon - acc) / l).clamp(0.0, 1.0);
+            out.push([
+                w[0][0] + t * (w[1][0] - w[0][0]),
+                w[0][1] + t * (w[1][1] - w[0][1]),
+            ]);
+            break;
+        }
+        acc += l;
+    }
+    out.dedup_by(|a, b| (a[0] - b[0]).hypot(a[1] - b[1]) < 1e-9);
+    out
+}
+
+/// The first `horizon` metres of a route, its arcs kept (all of it when the rest would be
+/// shorter than half the horizon).
+pub fn cut_route(route: &Rounded, horizon: f64) -> Rounded {
+    let path = cut_at(&route.path, horizon);
+    let end: f64 = path
+        .windows(2)
+        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+        .sum();
+    Rounded {
+        arcs: route.arcs.iter().filter(|a| a[0] < end).copied().collect(),
+        path,
+    }
+}
+
+/// The route the fit follows: W_fin joined to the exact start and goal, simplified where
+/// the corridor keeps the formation's width, and its corners rounded where the corridor
+/// leaves room for an arc.
+pub fn fit_route(
+    problem: &Problem,
+    world: &World,
+    waypoints: &[[f64; 2]],
+    corridor: &Corridor,
+) -> Rounded {
+    let p = &problem.params;
+    let centres = joined_centres(problem, waypoints);
     let lim = Limits::of(p);
     // The rounded path's own points keep a tenth of a cell above the fit's floor.
     let cell = problem.map.cell;
@@ -180,20 +268,40 @@ pub fn fit_proposed(
     // Arcs up to the radius the lateral limit allows full speed on, and at least ten
     // cells: a pinned sharp vertex forces a tight turn at any speed.
     let r_max = full_speed_radius(&lim).max(FILLET_CELLS * cell);
-    let rounded = round_corners(&simple, r_max, cell, cell, admits, width);
-    let centres = rounded.path.clone();
+    round_corners(&simple, r_max, cell, cell, admits, width)
+}
+
+/// The proposed fit along a prepared route ([`fit_route`], or the rest of one): nodes
+/// gradient-sampled on it (arcs pinned at their middle only; a node the corridor does not
+/// admit left out, the ends kept), min-snap inside the corridor from `join`'s start state
+/// up to its horizon, then genFormation on the corridor from its scale.
+pub fn fit_along(
+    problem: &Problem,
+    world: &World,
+    route: &Rounded,
+    corridor: &Corridor,
+    join: &Join,
+) -> Result<ProposedTrajectory, TrajError> {
+    let p = &problem.params;
+    let centres = match join.horizon_m {
+        Some(h) => cut_at(&route.path, h),
+        None => route.path.clone(),
+    };
+    let origin = centres.first().copied().unwrap_or(problem.start);
+    let end = centres.last().copied().unwrap_or(problem.goal);
     let mut nodes = gradient_sampling(&centres, &problem.f_o, p.sampling_s);
-    // Pin only the middle of each arc; leave out a sampled node the corridor does not
-    // admit (between W_fin's cells F_u can dip below its cells' floor).
     let fit_floor = problem.fit_floor();
     let is_vertex = |q: &[f64; 2]| centres.iter().any(|c| c == q);
+    let last = nodes.points.len().saturating_sub(1);
     let keep: Vec<bool> = nodes
         .s
         .iter()
         .zip(&nodes.points)
-        .map(|(&s, q)| {
+        .enumerate()
+        .map(|(i, (&s, q))| {
             let admitted = cell_in_corridor(corridor, *q) && corridor.f_u.sample(*q) >= fit_floor;
-            !rounded.inside_arc(s) && (admitted || is_vertex(q))
+            let free = join.free_m.is_some_and(|f| s < f);
+            i == 0 || i == last || (!free && !route.inside_arc(s) && (admitted || is_vertex(q)))
         })
         .collect();
     let mut k = keep.iter();
@@ -201,24 +309,29 @@ pub fn fit_proposed(
     let mut k = keep.iter();
     nodes.s.retain(|_| k.next().copied().unwrap_or(true));
     if let Some(first) = nodes.points.first_mut() {
-        *first = problem.start;
+        *first = origin;
     }
     if let Some(last) = nodes.points.last_mut() {
-        *last = problem.goal;
+        *last = end;
     }
     let opts = FitOptions {
-        limits: lim,
-        start: None,
+        limits: Limits::of(p),
+        start: join.start,
         corridor: Some(CorridorFit {
             corridor,
             floor: problem.fit_floor(),
             path: &centres,
             node_s: &nodes.s,
         }),
-        max_rounds: 64,
+        max_rounds: join.rounds.unwrap_or(FIT_ROUNDS),
     };
     let fit = fit(&nodes.points, &opts)?;
-    let formation = gen_formation(&fit.traj, corridor, &formation_params(world))?;
+    let formation = gen_formation_along(
+        &fit.traj,
+        |q| corridor.f_u.sample(q),
+        &formation_params(world),
+        join.scale,
+    )?;
     let stats = traj_stats(&fit, problem);
     Ok(ProposedTrajectory {
         fit,

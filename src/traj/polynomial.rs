@@ -31,6 +31,9 @@ pub fn falling(k: usize, d: usize) -> f64 {
     (0..d).map(|i| (k - i) as f64).product()
 }
 
+/// Step of [`Trajectory::arc_length`] and [`Trajectory::time_to_cover`] (s).
+const ARC_DT: f64 = 0.1;
+
 /// Most points of any sampling of a trajectory (`Trajectory::sample_times` widens the step
 /// beyond it), so that stats, CSVs and views stay bounded for any duration.
 pub const MAX_SAMPLES: usize = 200_000;
@@ -145,6 +148,37 @@ impl Trajectory {
             }
         }
         out
+    }
+
+    /// Path length from time `a` to `b` (points 0.1 s apart).
+    pub fn arc_length(&self, a: f64, b: f64) -> f64 {
+        let n = (((b - a) / ARC_DT).ceil().max(1.0) as usize).min(MAX_SAMPLES);
+        let mut prev = self.position(a);
+        let mut len = 0.0;
+        for k in 1..=n {
+            let p = self.position(a + (b - a) * k as f64 / n as f64);
+            len += (p[0] - prev[0]).hypot(p[1] - prev[1]);
+            prev = p;
+        }
+        len
+    }
+
+    /// The time at which the path from time `a` on has covered `l` metres (points 0.1 s
+    /// apart, interpolated; the end time if it never does).
+    pub fn time_to_cover(&self, a: f64, l: f64) -> f64 {
+        let end = self.duration();
+        let mut prev = self.position(a);
+        let (mut t, mut len) = (a, 0.0);
+        while t < end {
+            let next = (t + ARC_DT).min(end);
+            let p = self.position(next);
+            let step = (p[0] - prev[0]).hypot(p[1] - prev[1]);
+            if len + step >= l && step > 0.0 {
+                return t + (next - t) * (l - len) / step;
+            }
+            (t, len, prev) = (next, len + step, p);
+        }
+        end
     }
 
     /// Sample times every `dt` from 0 to the duration (end included).

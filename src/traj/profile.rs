@@ -266,3 +266,11 @@ pub fn allocate_times(nodes: &[[f64; 2]], start: f64, lim: &Limits, slowdown: &[
 pub fn time_bound(l: f64, lim: &Limits) -> f64 {
     l / lim.v + lim.v / lim.a
 }
+
+/// The distance the speed profile needs to bring speed `v` to rest: v²/(2a) at its
+/// tangential acceleration a, plus v·a/j_max for the jerk-limited ramps into and out of
+/// that deceleration (a stop trajectory ending closer would have to overshoot).
+pub fn stopping_distance(v: f64, lim: &Limits) -> f64 {
+    let a = accel(lim);
+    v * v / (2.0 * a) + v * a / lim.j
+}

@@ -11,7 +11,7 @@ mod validate;
 
 pub use obstacle::Obstacle;
 pub use spec::*;
-pub use validate::{MAX_CONTROL_STEPS, MAX_PHYSICS_STEPS, MAX_PLAN_S};
+pub use validate::{MAX_CONTROL_STEPS, MAX_PHYSICS_STEPS, MAX_PLAN_S, MAX_RAYS};
 
 use std::path::{Path, PathBuf};
 

@@ -21,6 +21,10 @@ pub struct WorldSpec {
     pub vehicles: VehiclesSpec,
     #[serde(default)]
     pub sensors: SensorSpec,
+    /// Range sensing: each UAV scans its surroundings and the map is built from what it
+    /// sees; the planner replans in flight (Algorithm 1). Without it the map is known.
+    #[serde(default)]
+    pub sensing: Option<SensingSpec>,
     #[serde(default)]
     pub sim: SimSpec,
     /// Formation-law gains (RGC and the APF baseline).
@@ -137,6 +141,10 @@ pub struct PlannerSpec {
     /// Largest rate of change |Ḟ_r| of the formation scale (1/s).
     #[serde(default = "default_formation_rate")]
     pub formation_rate: f64,
+    /// Rate of the in-flight replans of a world with `sensing` (Hz); a replan also runs at
+    /// once when the committed trajectory meets a newly seen obstacle.
+    #[serde(default = "one")]
+    pub replan_hz: f64,
 }
 
 /// The UAV formation: followers on a regular polygon around a virtual leader.
@@ -244,6 +252,49 @@ impl Default for SensorSpec {
             sigma_eps2: 0.1,
             beta: 0.6,
             filter_tau_s: 3.0,
+        }
+    }
+}
+
+/// A range sensor on every UAV (a scanning lidar simulated by ray casts against the
+/// obstacles' colliders), the map built from it, and the safety monitor that checks the
+/// committed trajectory against that map.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensingSpec {
+    /// Largest range of a return (m).
+    pub range: f64,
+    /// Rays per ring, evenly spaced over 360°.
+    pub rays: usize,
+    /// Scans per second (a divisor of `sim.physics_hz`).
+    pub rate_hz: u32,
+    /// Elevation of each ring (degrees above the horizontal; 0 = a planar lidar).
+    pub elevations_deg: Vec<f64>,
+    /// Standard deviation of the range noise (m).
+    pub range_noise: f64,
+    /// Probability that a ray returns nothing.
+    pub dropout: f64,
+    /// Rate of the safety monitor (Hz, a divisor of `sim.physics_hz`).
+    pub safety_hz: u32,
+    /// How far ahead the safety monitor checks the committed trajectory (s).
+    pub safety_horizon_s: f64,
+    /// Length of the trajectory fitted at each replan along the new route (m); the rest
+    /// of the route is fitted by the next replans (a receding horizon).
+    pub horizon_m: f64,
+}
+
+impl Default for SensingSpec {
+    fn default() -> Self {
+        Self {
+            range: 15.0,
+            rays: 360,
+            rate_hz: 10,
+            elevations_deg: vec![0.0],
+            range_noise: 0.03,
+            dropout: 0.01,
+            safety_hz: 20,
+            safety_horizon_s: 3.0,
+            horizon_m: 60.0,
         }
     }
 }

@@ -13,6 +13,8 @@ pub const MAX_PLAN_S: f64 = 1.0e5;
 /// Most physics steps and control steps (metrics samples) a mission may take.
 pub const MAX_PHYSICS_STEPS: f64 = 2.0e8;
 pub const MAX_CONTROL_STEPS: f64 = 2.0e6;
+/// Most rays the range sensors of a mission may cast (all UAVs, the whole time limit).
+pub const MAX_RAYS: f64 = 5.0e9;
 
 /// Collects the first problem found, with the line of the offending field.
 struct Checker<'a> {
@@ -117,6 +119,7 @@ pub(super) fn validate(spec: WorldSpec, path: &Path, src: &str) -> Result<World,
     check_vehicles(&ck, &spec)?;
     check_sensors(&ck, &spec)?;
     check_sim(&ck, &spec)?;
+    check_sensing(&ck, &spec)?;
     check_control(&ck, &spec)?;
     check_montecarlo(&ck, &spec)?;
     let obstacles = obstacles(&ck, &spec)?;
@@ -194,6 +197,7 @@ fn check_planner(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
     }
     ck.positive("planner.sampling_s", p.sampling_s)?;
     ck.positive("planner.formation_rate", p.formation_rate)?;
+    ck.within("planner.replan_hz", p.replan_hz, 0.01, 100.0)?;
     // Bounded work: the straight line from start to goal at the limits (each term a
     // lower bound on a phase of any trajectory) must fit the planned horizon.
     let mi = &spec.mission;
@@ -358,6 +362,60 @@ fn check_sim(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
             ),
         ));
     }
+    Ok(())
+}
+
+fn check_sensing(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
+    let Some(s) = &spec.sensing else {
+        return Ok(());
+    };
+    ck.within("sensing.range", s.range, 0.5, 1000.0)?;
+    if s.rays < 4 || s.rays > 100_000 {
+        return Err(ck.fail(
+            "sensing.rays",
+            format!("expected 4..=100000 rays per ring, got {}", s.rays),
+        ));
+    }
+    let physics = spec.sim.physics_hz;
+    for (field, hz) in [
+        ("sensing.rate_hz", s.rate_hz),
+        ("sensing.safety_hz", s.safety_hz),
+    ] {
+        if hz == 0 || !physics.is_multiple_of(hz) {
+            return Err(ck.fail(
+                field,
+                format!("expected a divisor of sim.physics_hz ({physics}), got {hz}"),
+            ));
+        }
+    }
+    if s.elevations_deg.is_empty() || s.elevations_deg.len() > 64 {
+        return Err(ck.fail(
+            "sensing.elevations_deg",
+            format!("expected 1 to 64 rings, got {}", s.elevations_deg.len()),
+        ));
+    }
+    for &e in &s.elevations_deg {
+        ck.within("sensing.elevations_deg", e, -80.0, 80.0)?;
+    }
+    let scans = spec.sim.time_limit * f64::from(s.rate_hz);
+    let rays = scans * (s.rays * s.elevations_deg.len()) as f64 * spec.formation.followers as f64;
+    if rays > MAX_RAYS {
+        return Err(ck.fail(
+            "sensing.rays",
+            format!(
+                "{} rays per ring in {} rings at {} Hz for {} s would cast {rays:.3e} rays; \
+                 at most {MAX_RAYS:.0e} are cast in a mission",
+                s.rays,
+                s.elevations_deg.len(),
+                s.rate_hz,
+                spec.sim.time_limit
+            ),
+        ));
+    }
+    ck.within("sensing.range_noise", s.range_noise, 0.0, 0.5 * s.range)?;
+    ck.within("sensing.dropout", s.dropout, 0.0, 0.99)?;
+    ck.within("sensing.safety_horizon_s", s.safety_horizon_s, 0.1, 60.0)?;
+    ck.within("sensing.horizon_m", s.horizon_m, 1.0, 1.0e6)?;
     Ok(())
 }
 

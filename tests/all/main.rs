@@ -7,6 +7,7 @@ mod log;
 mod map;
 mod montecarlo;
 mod planning;
+mod sensing;
 mod sim;
 mod traj;
 mod world;

@@ -1,0 +1,198 @@
+//! Sensing and replanning (Algorithm 1 closed): the incremental F_o, the C³ swap of a
+//! replan, the safety monitor's stop, the late wall.
+
+use glam::Vec3;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use skyguide::sensing::{Ray, Scan, SensedMap};
+use skyguide::sim::{range, Failure, Mission, MissionOptions, PlanKind, PlanReference, Stop};
+use skyguide::world::World;
+use std::path::Path;
+use std::sync::Arc;
+
+#[test]
+fn the_incremental_distance_field_equals_a_full_edt_after_every_scan() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let (nx, ny, cell) = (120, 80, 0.5);
+    let mut map = SensedMap::unknown(nx, ny, cell, 6.0);
+    for scan_no in 0..60 {
+        let origin = [
+            rng.random_range(0.0..nx as f64 * cell),
+            rng.random_range(0.0..ny as f64 * cell),
+            5.0,
+        ];
+        let rays = (0..90)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 90.0;
+                let r = rng.random_range(0.5..25.0);
+                Ray {
+                    end: [origin[0] + r * a.cos(), origin[1] + r * a.sin(), 5.0],
+                    hit: rng.random_bool(0.3),
+                }
+            })
+            .collect();
+        map.integrate(&Scan {
+            uav: 0,
+            origin,
+            rays,
+        });
+        map.update_field();
+        let full = map.full_field();
+        assert_eq!(
+            map.f_o.values, full.values,
+            "incremental F_o differs from the full EDT after scan {scan_no}"
+        );
+    }
+    assert!(map.grid.occupied.iter().filter(|o| **o).count() > 500);
+}
+
+fn late_wall() -> World {
+    World::load(super::world_path("late_wall.ron").to_str().unwrap()).unwrap()
+}
+
+/// Position and its first three derivatives of a plan at time t.
+fn state_at(p: &PlanReference, t: f64) -> [[f64; 2]; 4] {
+    let r = p.reference(t);
+    let d = p.derivatives(t);
+    [
+        r.leader,
+        [d[0][0], d[1][0]],
+        [d[0][1], d[1][1]],
+        [d[0][2], d[1][2]],
+    ]
+}
+
+#[test]
+fn the_late_wall_is_passed_and_every_replan_joins_the_reference_c3() {
+    let w = late_wall();
+    let setup = super::sim::setup(&w);
+    let mut m = Mission::new(&setup, &MissionOptions::new("rgc", 1)).unwrap();
+    let mut committed: Option<Arc<PlanReference>> = None;
+    let (mut swaps, mut worst) = (0usize, [0.0f64; 4]);
+    let stop = loop {
+        if let Err(s) = m.step() {
+            break s;
+        }
+        let st = m.state();
+        let Some(now) = st.planning.committed.clone() else {
+            continue;
+        };
+        if let Some(old) = committed.as_ref().filter(|o| !Arc::ptr_eq(o, &now)) {
+            // The swap is made at this tick's time, from the old plan's state there.
+            let t = now.start_time();
+            if t > old.start_time() {
+                let (a, b) = (state_at(old, t), state_at(&now, t));
+                for d in 0..4 {
+                    let e = (a[d][0] - b[d][0]).hypot(a[d][1] - b[d][1]);
+                    worst[d] = worst[d].max(e);
+                }
+                swaps += 1;
+            }
+        }
+        committed = Some(now);
+    };
+    let res = m.result(&stop, 0.0);
+    assert_eq!(stop, Stop::GoalReached, "{:?}", res.failure);
+    assert_eq!(res.collisions, 0);
+    assert!(swaps >= 5, "only {swaps} replans swapped in");
+    for (d, e) in worst.iter().enumerate() {
+        assert!(*e < 1e-6, "derivative {d} jumps by {e} at a swap");
+    }
+    // The straight line is blocked: the formation went round the wall's open end.
+    assert!(
+        res.numbers.distance_flown_m > 190.0,
+        "{}",
+        res.numbers.distance_flown_m
+    );
+}
+
+#[test]
+fn a_wall_no_plan_can_pass_stops_the_formation_before_it_without_a_collision() {
+    let src = std::fs::read_to_string(super::world_path("late_wall.ron")).unwrap();
+    // The wall across the whole map.
+    let src = src.replace(
+        "(x: 100.0, y: 62.5, half_x: 2.0, half_y: 37.5, height: 20.0)",
+        "(x: 100.0, y: 50.0, half_x: 2.0, half_y: 50.0, height: 20.0)",
+    );
+    let w = World::from_str(&src, Path::new("full_wall.ron")).unwrap();
+    let setup = super::sim::setup(&w);
+    let mut m = Mission::new(&setup, &MissionOptions::new("rgc", 1)).unwrap();
+    let mut stopped = false;
+    let mut closest = f64::INFINITY;
+    let stop = loop {
+        if let Err(s) = m.step() {
+            break s;
+        }
+        let st = m.state();
+        stopped |= st.planning.kind == PlanKind::Stop;
+        for u in st.uavs.values() {
+            closest = closest.min(98.0 - u.body.position.x);
+        }
+    };
+    let res = m.result(&stop, 0.0);
+    assert!(
+        matches!(stop, Stop::Failed(Failure::NoPlan { .. })),
+        "{stop:?}"
+    );
+    assert_eq!(res.collisions, 0);
+    assert!(stopped, "the safety monitor never commanded a stop");
+    assert!(res.numbers.emergency_stops >= 1.0);
+    // Every UAV stayed in front of the wall's face (x = 98) with room to spare.
+    assert!(
+        closest > 1.0,
+        "a UAV came within {closest:.2} m of the wall"
+    );
+}
+
+#[test]
+fn the_closed_form_cylinder_cast_agrees_with_parrys() {
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let mut hits = 0;
+    for _ in 0..20_000 {
+        let (r, h) = (
+            rng.random_range(0.2..2.0f32),
+            rng.random_range(0.5..10.0f32),
+        );
+        let shape = parry3d::shape::Cylinder::new(h, r);
+        let mut v = || {
+            Vec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            )
+        };
+        let o = v() * 4.0;
+        let d = v().normalize_or_zero();
+        if d == Vec3::ZERO {
+            continue;
+        }
+        let ray = rapier3d::prelude::Ray::new(o, d);
+        let theirs = parry3d::query::RayCast::cast_local_ray(&shape, &ray, 40.0, true);
+        let ours = range::cylinder_toi(o, d, r, h).filter(|t| *t <= 40.0);
+        // Distance of the point at t from the cylinder's surface.
+        let off = |t: f32| {
+            let q = o + d * t;
+            ((q.x * q.x + q.z * q.z).sqrt() - r)
+                .abs()
+                .min((q.y.abs() - h).abs())
+        };
+        match (theirs, ours) {
+            (Some(a), Some(b)) => {
+                // GJK stops within its tolerance; near-tangent rays then differ in t
+                // by centimetres while both points lie on the surface.
+                assert!(
+                    (a - b).abs() < 0.05 && (b == 0.0 || off(b) < 1e-3),
+                    "{a} vs {b} for {ray:?} r {r} h {h}"
+                );
+                hits += 1;
+            }
+            (None, None) => {}
+            // Grazing rays may fall either side of the surface.
+            (a, b) => assert!(
+                off(a.or(b).unwrap_or(0.0)) < 1e-2,
+                "{a:?} vs {b:?} for {ray:?} r {r} h {h}"
+            ),
+        }
+    }
+    assert!(hits > 2_000, "{hits}");
+}
