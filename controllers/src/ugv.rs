@@ -91,7 +91,16 @@ pub struct UgvGuidance {
     integral: V2,
     prev_error: Option<V2>,
     reversing: bool,
+    /// Parked beside a target at rest (see [`PARK_ENTER_M`]).
+    parked: bool,
 }
+
+/// A UGV within this distance (m) of a target at rest parks: no drive and the wheels
+/// straight, until the target moves or is [`PARK_EXIT_M`] away. Without it the error
+/// direction was the localisation noise, and the steering banged from lock to lock at
+/// the control rate all through acquisition and after arrival.
+pub const PARK_ENTER_M: f64 = 0.8;
+pub const PARK_EXIT_M: f64 = 1.5;
 
 impl UgvGuidance {
     pub fn new(gains: UgvGains) -> Self {
@@ -100,6 +109,7 @@ impl UgvGuidance {
             integral: [0.0; 2],
             prev_error: None,
             reversing: false,
+            parked: false,
         }
     }
 
@@ -132,11 +142,17 @@ impl UgvGuidance {
             target_vel[1] + g.kp * e[1] + g.ki * self.integral[1] + g.kd * de[1],
         ];
         let speed_des = norm(v);
-        if speed_des < 1e-3 {
+        let at_rest = norm(target_vel) < REVERSE_TARGET_AT_REST;
+        let limit = if self.parked {
+            PARK_EXIT_M
+        } else {
+            PARK_ENTER_M
+        };
+        self.parked = at_rest && norm(e) < limit;
+        if speed_des < 1e-3 || self.parked {
             return UgvCommand::default();
         }
         let err = wrap_angle(v[1].atan2(v[0]) - heading);
-        let at_rest = norm(target_vel) < REVERSE_TARGET_AT_REST;
         self.reversing = at_rest
             && if self.reversing {
                 err.abs() > REVERSE_EXIT

@@ -5,8 +5,10 @@
 //! formation acquisition: GMAE (mean |e|), FSE (mean over t of the spread of e over the
 //! UAVs), the UGV's smallest clearance, rotation drift.
 
+mod guidance;
 mod numbers;
 
+pub use guidance::{inside, GuidanceMetrics, GuidanceTick, ACQUIRED_ERROR_M};
 pub use numbers::MissionNumbers;
 
 use crate::world::Obstacle;
@@ -117,6 +119,8 @@ pub struct Sample {
     pub measured: Vec<[f64; 2]>,
     pub slots: Vec<[f64; 2]>,
     pub ugv: [f64; 2],
+    /// The UGV's front-wheel steering angle (rad; set by the metrics component).
+    pub ugv_steering: f64,
 }
 
 impl Sample {
@@ -135,6 +139,7 @@ impl Sample {
             measured: measured.to_vec(),
             slots: d.slots.clone(),
             ugv,
+            ugv_steering: 0.0,
         }
     }
 }
@@ -153,6 +158,8 @@ pub struct Metrics {
     last_centre: Option<V2>,
     /// The in-flight replanning.
     pub replanning: ReplanMetrics,
+    /// Formation size and UGV guidance (the paper's Fig. 9 claims).
+    pub guidance: GuidanceMetrics,
     pub samples: Vec<Sample>,
     /// Keep every sample (figures, tests) or only the sums (Monte-Carlo).
     pub keep_samples: bool,

@@ -59,6 +59,19 @@ mission_numbers! {
     replan_latency_ms_max,
     /// Stop trajectories the safety monitor commanded.
     emergency_stops,
+    /// Standard deviation of actual − ideal formation size after acquisition (m): the
+    /// size fluctuation of the paper's Fig. 9a.
+    size_error_std_m,
+    /// ∫|δ̇| dt of the UGV's steering angle (rad), Fig. 9b's steering.
+    ugv_steering_effort,
+    /// ∫ max(0, F·v) dt of the UGV's wheel force F and speed v (J).
+    ugv_energy_j,
+    /// Share of the control steps after acquisition with the UGV inside the polygon of
+    /// the members' true positions.
+    ugv_inside_fraction,
+    /// First time every slot error was at most 0.5 m (s; the mission's end when it
+    /// never was).
+    acquisition_time_s,
 }
 
 impl MissionNumbers {

@@ -12,7 +12,7 @@ use std::path::Path;
 
 /// The CSV: `t,after_acquisition,leader_x,leader_y`, then per UAV i
 /// `uav{i}_x,uav{i}_y,meas{i}_x,meas{i}_y,slot{i}_x,slot{i}_y`, then
-/// `ugv_x,ugv_y,ideal_size_m,actual_size_m,ugv_clearance_m`. GMAE_x is the mean of
+/// `ugv_x,ugv_y,ideal_size_m,actual_size_m,ugv_clearance_m,ugv_steering_rad`. GMAE_x is the mean of
 /// |uav_x − slot_x| over the rows with after_acquisition = 1, FSE_x the mean over those
 /// rows of the population standard deviation over i of (uav_x − slot_x).
 pub fn series_csv(samples: &[Sample]) -> String {
@@ -26,7 +26,7 @@ pub fn series_csv(samples: &[Sample]) -> String {
             ",uav{i}_x,uav{i}_y,meas{i}_x,meas{i}_y,slot{i}_x,slot{i}_y"
         );
     }
-    s.push_str(",ugv_x,ugv_y,ideal_size_m,actual_size_m,ugv_clearance_m\n");
+    s.push_str(",ugv_x,ugv_y,ideal_size_m,actual_size_m,ugv_clearance_m,ugv_steering_rad\n");
     for r in samples {
         // Shortest round-trip forms: every number as the simulation had it.
         let _ = write!(
@@ -53,8 +53,8 @@ pub fn series_csv(samples: &[Sample]) -> String {
         }
         let _ = writeln!(
             s,
-            ",{},{},{},{},{}",
-            r.ugv[0], r.ugv[1], r.ideal_size, r.actual_size, r.ugv_clearance
+            ",{},{},{},{},{},{}",
+            r.ugv[0], r.ugv[1], r.ideal_size, r.actual_size, r.ugv_clearance, r.ugv_steering
         );
     }
     s
@@ -268,12 +268,18 @@ fn fig9(path: &Path, samples: &[Sample], controller: &str) -> Result<(), ReportE
         RGBColor(230, 160, 20),
         samples.iter().map(|s| (s.t, s.ugv_clearance)).collect(),
     )];
+    let steer = vec![(
+        "UGV steering angle".to_string(),
+        RGBColor(31, 119, 180),
+        samples.iter().map(|s| (s.t, s.ugv_steering)).collect(),
+    )];
     panels(
         path,
-        &format!("Formation size and UGV clearance ({controller}; cf. Fig. 9)"),
+        &format!("Formation size, UGV clearance and steering ({controller}; cf. Fig. 9)"),
         &[
             ("(a) formation size (m)", size),
             ("(b) UGV distance to the nearest obstacle (m)", clear),
+            ("(c) UGV steering angle (rad)", steer),
         ],
     )
 }

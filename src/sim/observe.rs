@@ -5,7 +5,7 @@
 use super::outcome::Stop;
 use super::scheduler::{Component, Rate};
 use super::state::State;
-use crate::metrics::{Sample, Snapshot};
+use crate::metrics::{GuidanceTick, Sample, Snapshot};
 use crate::world::Obstacle;
 use skyguide_controllers::V2;
 
@@ -63,6 +63,9 @@ impl Component for Derive {
     }
 }
 
+/// Driven wheels of the UGV (the drive command's force is per wheel).
+const WHEELS: f64 = 4.0;
+
 /// Adds each tick's derived quantities to `State::metrics` (and keeps the sample when
 /// the metrics keep samples).
 pub struct Accumulate {
@@ -87,11 +90,31 @@ impl Component for Accumulate {
     fn step(&mut self, state: &mut State) -> Result<(), Stop> {
         let after = state.reference.acquisition_over;
         state.metrics.record(&state.derived, after);
+        let polygon: Vec<V2> = state.members().map(|(_, u)| u.position()).collect();
+        let d = &state.derived;
+        let tick = GuidanceTick {
+            t: state.time(),
+            dt: self.rate.ticks() as f64 * state.dt,
+            after_acquisition: after,
+            ideal_size: d.ideal_size,
+            actual_size: d.actual_size,
+            max_error: d
+                .errors
+                .iter()
+                .map(|e| e[0].hypot(e[1]))
+                .fold(0.0, f64::max),
+            polygon: &polygon,
+            ugv: state.ugvs.values().next().map(|g| {
+                let force = WHEELS * g.drive.engine_force;
+                (g.position, g.drive.steering, force, g.speed)
+            }),
+        };
+        state.metrics.guidance.record(&tick);
         if state.metrics.keep_samples {
             let truth: Vec<V2> = state.members().map(|(_, u)| u.position()).collect();
             let measured: Vec<V2> = state.members().map(|(_, u)| u.measured).collect();
             let ugv = state.ugvs.values().next().map_or([0.0; 2], |g| g.position);
-            let s = Sample::of(
+            let mut s = Sample::of(
                 &state.derived,
                 after,
                 state.reference.now.leader,
@@ -99,6 +122,7 @@ impl Component for Accumulate {
                 &measured,
                 ugv,
             );
+            s.ugv_steering = state.ugvs.values().next().map_or(0.0, |g| g.drive.steering);
             state.metrics.samples.push(s);
         }
         Ok(())

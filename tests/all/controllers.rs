@@ -528,8 +528,12 @@ fn ugv_backs_up_to_reach_a_target_beside_it() {
         }
         let err = (target[0] - x).hypot(target[1] - y);
         assert!(reversed, "target {target:?}: never backed up");
-        // Without backing up it stays where it started (2-3 m off).
-        assert!(err < 0.5, "target {target:?}: {err:.2} m off after 30 s");
+        // Without backing up it stays where it started (2-3 m off); it parks once within
+        // PARK_ENTER_M of a target at rest.
+        assert!(
+            err < skyguide_controllers::ugv::PARK_ENTER_M + 0.05,
+            "target {target:?}: {err:.2} m off after 30 s"
+        );
     }
 }
 

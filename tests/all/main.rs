@@ -3,6 +3,7 @@
 mod cli;
 mod components;
 mod controllers;
+mod guidance;
 mod log;
 mod map;
 mod montecarlo;

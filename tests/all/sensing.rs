@@ -196,3 +196,24 @@ fn the_closed_form_cylinder_cast_agrees_with_parrys() {
     }
     assert!(hits > 2_000, "{hits}");
 }
+
+#[test]
+fn a_sensing_mission_is_the_same_for_the_same_seed_but_for_its_wall_clock_numbers() {
+    let w = late_wall();
+    let setup = super::sim::setup(&w);
+    let fly = || {
+        Mission::new(&setup, &MissionOptions::new("rgc", 3))
+            .unwrap()
+            .run()
+    };
+    let (a, b) = (fly(), fly());
+    let names = skyguide::metrics::MissionNumbers::NAMES;
+    let wall = skyguide::metrics::MissionNumbers::WALL_CLOCK;
+    for ((name, x), y) in names.iter().zip(a.numbers.values()).zip(b.numbers.values()) {
+        if !wall.contains(name) {
+            assert_eq!(x.to_bits(), y.to_bits(), "{name}: {x} vs {y}");
+        }
+    }
+    assert_eq!(a.failure, b.failure);
+    assert!(a.numbers.replans >= 5.0);
+}

@@ -106,7 +106,7 @@ fn apf_runs_the_same_mission() {
 }
 
 #[test]
-fn rgc_and_apf_track_the_fast_trajectories_under_the_papers_noise() {
+fn rgc_and_apf_track_the_fast_trajectories_under_the_papers_noise_through_the_filter() {
     // The paper's interference (σ_s 0.2 m, σ_ε² 0.1, β 0.6) read through the default
     // position filter, each law at its default gains, the same world and seed for both.
     // With trajectories at the limits (issue 16) the two laws are level within 1 % over
