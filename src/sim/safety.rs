@@ -1,10 +1,10 @@
 //! The safety monitor: at its own rate it checks the next seconds of the committed plan —
 //! the formation centre and every slot at the planned size and heading — against the
-//! sensed map, counting unknown cells as unsafe. A predicted violation the formation can
-//! still stop before, but only if it brakes now (within the speed profile's stopping
-//! distance and a margin), asks the reference source for a stop; one further ahead asks
-//! for a replan; a violation where the formation already is asks for a replan too
-//! (stopping there would not help).
+//! sensed map. An obstacle or unknown space met within the length of the stop a command
+//! now would give (its real length along the path, and a margin for the check period)
+//! asks the reference source for that stop; an obstacle met further ahead, or where the
+//! formation already is, asks for a replan (stopping there would not help); unknown space
+//! further ahead asks for nothing (the lidars see it before it matters).
 
 use super::outcome::Stop;
 use super::reference::PlanReference;
