@@ -100,10 +100,9 @@ impl Replanner {
         Problem::on_map(&self.world, map.grid.clone(), map.f_o.clone(), start)
     }
 
-    fn join(&self, from: &StartState, horizon: bool) -> Join {
+    fn join(&self, from: &StartState) -> Join {
         Join {
             start: from.moving().then_some(from.derivs),
-            horizon_m: horizon.then_some(self.horizon_m),
             scale: Some(from.scale),
             rounds: Some(REPLAN_ROUNDS),
             free_m: from
@@ -276,7 +275,7 @@ impl Replanner {
         let p = &pb.params;
         let mut corridor = gen_corridor(&cells, &pb.f_o, p.d_min, p.corridor_layers);
         self.grant_start(&pb, &mut corridor, from.position);
-        let t = fit_along(&pb, &self.world, &ahead, &corridor, &self.join(from, false))?;
+        let t = fit_along(&pb, &self.world, &ahead, &corridor, &self.join(from))?;
         Ok(NewPlan {
             reaches_goal: self.reaches(&t.fit.traj),
             traj: t.fit.traj,

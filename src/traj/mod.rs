@@ -146,15 +146,12 @@ pub struct ProposedTrajectory {
     pub formation: FormationPlan,
 }
 
-/// How a proposed fit joins the formation and how far ahead it reaches (the default: from
-/// rest, the whole route, F_r from the corridor alone).
+/// How a proposed fit joins the formation (the default: from rest, F_r from the corridor
+/// alone). A replan's receding horizon is the route it is given ([`cut_route`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Join {
     /// (v, a, j) per axis at the start: a replan joins the formation where it flies.
     pub start: Option<NodeDerivs>,
-    /// Fit only this much of the route (m), ending at rest there; a remainder shorter
-    /// than half of it is fitted too.
-    pub horizon_m: Option<f64>,
     /// The formation's current scale F_r(0) (a replan continues it).
     pub scale: Option<f64>,
     /// Corridor rounds the fit may take ([`FIT_ROUNDS`] when `None`): a replan in flight
@@ -283,13 +280,10 @@ pub fn fit_along(
     join: &Join,
 ) -> Result<ProposedTrajectory, TrajError> {
     let p = &problem.params;
-    let centres = match join.horizon_m {
-        Some(h) => cut_at(&route.path, h),
-        None => route.path.clone(),
-    };
+    let centres = &route.path;
     let origin = centres.first().copied().unwrap_or(problem.start);
     let end = centres.last().copied().unwrap_or(problem.goal);
-    let mut nodes = gradient_sampling(&centres, &problem.f_o, p.sampling_s);
+    let mut nodes = gradient_sampling(centres, &problem.f_o, p.sampling_s);
     let fit_floor = problem.fit_floor();
     let is_vertex = |q: &[f64; 2]| centres.iter().any(|c| c == q);
     let last = nodes.points.len().saturating_sub(1);
@@ -320,7 +314,7 @@ pub fn fit_along(
         corridor: Some(CorridorFit {
             corridor,
             floor: problem.fit_floor(),
-            path: &centres,
+            path: centres,
             node_s: &nodes.s,
         }),
         max_rounds: join.rounds.unwrap_or(FIT_ROUNDS),

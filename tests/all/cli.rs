@@ -96,16 +96,7 @@ fn plan_out_writes_figure_and_data() {
 #[test]
 fn plan_out_keeps_what_came_before_a_failure_and_exits_1() {
     // A gap no formation fits: the proposed method refuses, the baselines still plan.
-    let src = std::fs::read_to_string(super::world_path("narrow_gap.ron"))
-        .unwrap()
-        .replace(
-            "(x: 100.0, y: 21.5, half_x: 2.0, half_y: 21.5",
-            "(x: 100.0, y: 22.75, half_x: 2.0, half_y: 22.75",
-        )
-        .replace(
-            "(x: 100.0, y: 78.5, half_x: 2.0, half_y: 21.5",
-            "(x: 100.0, y: 77.25, half_x: 2.0, half_y: 22.75",
-        );
+    let src = super::tight_gap_source();
     let dir = std::env::temp_dir().join(format!("skyguide-tight-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let world = dir.join("tight.ron");

@@ -21,3 +21,19 @@ pub fn world_path(name: &str) -> PathBuf {
         .join("worlds")
         .join(name)
 }
+
+/// narrow_gap.ron with its gap narrowed from 14 m to 9 m: at its centre F_o = 4.5 m,
+/// d_min 4 m, so plain A* still passes it, but no formation fits it even at its
+/// smallest scale.
+pub fn tight_gap_source() -> String {
+    std::fs::read_to_string(world_path("narrow_gap.ron"))
+        .unwrap()
+        .replace(
+            "(x: 100.0, y: 21.5, half_x: 2.0, half_y: 21.5",
+            "(x: 100.0, y: 22.75, half_x: 2.0, half_y: 22.75",
+        )
+        .replace(
+            "(x: 100.0, y: 78.5, half_x: 2.0, half_y: 21.5",
+            "(x: 100.0, y: 77.25, half_x: 2.0, half_y: 22.75",
+        )
+}

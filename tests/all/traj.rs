@@ -301,16 +301,7 @@ fn open_space_keeps_full_size() {
 fn a_world_whose_every_route_is_too_narrow_is_refused_where_it_narrows() {
     // narrow_gap.ron with a 9 m gap (it is 14 m): at its centre F_o = 4.5 m, d_min 4 m, so
     // plain A* still passes it, but no formation fits it even at its smallest scale.
-    let src = std::fs::read_to_string(super::world_path("narrow_gap.ron"))
-        .unwrap()
-        .replace(
-            "(x: 100.0, y: 21.5, half_x: 2.0, half_y: 21.5",
-            "(x: 100.0, y: 22.75, half_x: 2.0, half_y: 22.75",
-        )
-        .replace(
-            "(x: 100.0, y: 78.5, half_x: 2.0, half_y: 21.5",
-            "(x: 100.0, y: 77.25, half_x: 2.0, half_y: 22.75",
-        );
+    let src = super::tight_gap_source();
     let w = World::from_str(&src, Path::new("tight.ron")).unwrap();
     let pb = Problem::from_world(&w);
     assert!(
