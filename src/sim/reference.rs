@@ -13,25 +13,23 @@ use skyguide_controllers::{FormationRef, V2};
 
 /// Formation acquisition time before the leader starts along T_r (s).
 pub const ACQUISITION_S: f64 = 10.0;
-/// Largest turn rate of the formation's reference heading (rad/s).
-pub const HEADING_RATE_MAX: f64 = 0.25;
 /// Sampling step of the reference heading table (s).
 const HEADING_DT: f64 = 0.1;
 /// Half-width of the central difference of the slot feed-forward (s).
 const FEEDFORWARD_H: f64 = 0.05;
 
 /// The reference heading ψ̃(t): the trajectory heading ψ(t), unwrapped and rate-limited
-/// to [`HEADING_RATE_MAX`] (forward pass), sampled every 0.1 s, starting from `initial`
+/// to `turn_rate` (the plan's [`FormationPlan::turn_rate`]; forward pass), sampled every 0.1 s, starting from `initial`
 /// (a replanned trajectory continues the heading its predecessor had reached) or from
 /// ψ(0). A sharp turn of T_r at low speed would otherwise ask the whole formation to
 /// rotate almost instantly.
-fn heading_table(traj: &Trajectory, initial: Option<f64>) -> Vec<f64> {
+fn heading_table(traj: &Trajectory, turn_rate: f64, initial: Option<f64>) -> Vec<f64> {
     let n = ((traj.duration() / HEADING_DT).ceil() as usize).max(1);
     let mut out: Vec<f64> = Vec::with_capacity(n + 1);
     if let Some(h) = initial.filter(|h| h.is_finite()) {
         out.push(h);
     }
-    let step = HEADING_RATE_MAX * HEADING_DT;
+    let step = turn_rate * HEADING_DT;
     for k in out.len()..=n {
         let raw = traj.heading((k as f64 * HEADING_DT).min(traj.duration()));
         match out.last().copied() {
@@ -65,7 +63,7 @@ impl PlanReference {
     pub fn new(traj: Trajectory, formation: FormationPlan, t0: f64, heading: Option<f64>) -> Self {
         let v = traj.velocity(0.0);
         Self {
-            headings: heading_table(&traj, heading),
+            headings: heading_table(&traj, formation.turn_rate, heading),
             moving_start: v[0] != 0.0 || v[1] != 0.0,
             traj,
             formation,

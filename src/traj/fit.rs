@@ -2,9 +2,9 @@
 //! (`profile`), the corridor-safety loop, and the kinematic limits held by stretching
 //! only the pieces around a violation.
 
-use super::guard::{guard_constraints, point_at, remedy, Guard};
+use super::guard::{guard_constraints, lift, point_at, remedy, Guard};
 use super::minsnap::{solve, NodeDerivs, SolveInput};
-use super::polynomial::{Piece, Trajectory};
+use super::polynomial::{heading_speed, Piece, Trajectory};
 use super::profile::{
     allocate_times, cap_durations, node_speeds, rest_to_rest_times, split_phases,
 };
@@ -301,6 +301,7 @@ pub fn fit(input_nodes: &[[f64; 2]], opts: &FitOptions<'_>) -> Result<Fit, TrajE
             }
         }
     }
+    traj.heading_speed = heading_speed(lim.v);
     let duration = traj.duration();
     if !(duration.is_finite() && duration <= MAX_DURATION_S) {
         return Err(TrajError::TooLong {
@@ -342,8 +343,15 @@ fn prepare(nodes: &[[f64; 2]], node_s: Vec<f64>, opts: &FitOptions<'_>) -> Resul
     };
     let on_path = |s: f64| opts.corridor.as_ref().map(|cf| point_at(cf.path, s));
     let split = split_phases(nodes, &node_s, start_speed, lim, &[], &on_path, &|_| true);
-    let (nodes, node_s) = cap_durations(&split.nodes, &split.node_s, start_speed, lim, &on_path);
+    let (mut nodes, node_s) =
+        cap_durations(&split.nodes, &split.node_s, start_speed, lim, &on_path);
     if let Some(cf) = &opts.corridor {
+        // Nodes the phases and caps put on the path where it dips out of the corridor are
+        // lifted back in (the ends stay: the start is the formation's state).
+        let last = nodes.len().saturating_sub(1);
+        for p in nodes.iter_mut().take(last).skip(1) {
+            *p = lift(cf, *p);
+        }
         if let Some((index, p)) = nodes.iter().enumerate().find(|(_, p)| !cf.admits(**p)) {
             return Err(TrajError::NodeOutsideCorridor {
                 index,

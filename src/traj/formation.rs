@@ -20,6 +20,23 @@ pub struct FormationPlan {
     pub floor: f64,
     /// Largest |Ḟ_r| (1/s).
     pub rate: f64,
+    /// Largest turn rate of the formation's reference heading (rad/s).
+    pub turn_rate: f64,
+}
+
+/// Largest turn rate of a formation's reference heading (rad/s), whatever its limits.
+pub const TURN_RATE_MAX: f64 = 0.25;
+
+/// The turn rate a formation of radius `r_max` may be asked for within `v_max`:
+/// [`TURN_RATE_MAX`], at most the rate that moves the outer slots at v_max
+/// (ω·r_max ≤ v_max). At the IV-B limits (0.25 m/s, 5 m) 0.25 rad/s moved the slots at
+/// 1.25 m/s, five times v_max.
+pub fn turn_rate_max(v_max: f64, r_max: f64) -> f64 {
+    if r_max > 0.0 {
+        TURN_RATE_MAX.min(v_max / r_max)
+    } else {
+        TURN_RATE_MAX
+    }
 }
 
 impl FormationPlan {
@@ -66,6 +83,8 @@ pub struct FormationParams {
     pub safety_distance: f64,
     /// Largest |Ḟ_r| (1/s).
     pub rate: f64,
+    /// Largest turn rate of the reference heading (rad/s), see [`turn_rate_max`].
+    pub turn_rate: f64,
 }
 
 /// Corridor half-width d_min(T_r(t)) = F_u at the trajectory point.
@@ -149,5 +168,6 @@ pub fn gen_formation_along(
         raw,
         floor,
         rate: p.rate,
+        turn_rate: p.turn_rate,
     })
 }

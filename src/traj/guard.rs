@@ -132,7 +132,41 @@ pub(super) fn remedy(w: &mut Work, bad: &[usize], cf: &CorridorFit<'_>) {
     }
 }
 
-/// Split piece `i` with a node on the path mid-piece; the halves inherit its slowdown and
+/// Most distance a split node is moved up F_u to where the corridor admits it, in cells.
+const MAX_LIFT_CELLS: f64 = 1.0;
+
+/// `p`, or where climbing F_u from it first reaches a point the corridor admits (steps
+/// of a twentieth of a cell, at most [`MAX_LIFT_CELLS`]; `p` itself when none does). The
+/// path a fit follows is admitted at its vertices but, sampled bilinearly, may dip a few
+/// centimetres below the floor between them; a split node there was outside and every
+/// later split converged on the crossing, doubling the pieces each round.
+pub(super) fn lift(cf: &CorridorFit<'_>, p: [f64; 2]) -> [f64; 2] {
+    let f = &cf.corridor.f_u;
+    let (h, step) = (0.25 * f.cell, 0.05 * f.cell);
+    let mut q = p;
+    for _ in 0..(MAX_LIFT_CELLS / 0.05).round() as usize {
+        if cf.admits(q) {
+            return q;
+        }
+        let g = [
+            f.sample([q[0] + h, q[1]]) - f.sample([q[0] - h, q[1]]),
+            f.sample([q[0], q[1] + h]) - f.sample([q[0], q[1] - h]),
+        ];
+        let n = g[0].hypot(g[1]);
+        if n.is_nan() || n <= 1e-12 {
+            break;
+        }
+        q = [q[0] + step * g[0] / n, q[1] + step * g[1] / n];
+    }
+    if cf.admits(q) {
+        q
+    } else {
+        p
+    }
+}
+
+/// Split piece `i` with a node on the path mid-piece (lifted into the corridor by
+/// [`lift`] where the path dips out of it); the halves inherit its slowdown and
 /// its guard, each with its own slab.
 fn split(
     w: &mut Work,
@@ -143,11 +177,12 @@ fn split(
 ) {
     let (a, b) = (w.nodes[i], w.nodes[i + 1]);
     let mid_s = 0.5 * (w.node_s[i] + w.node_s[i + 1]);
-    let mid = if w.node_s[i + 1] > w.node_s[i] {
+    let on_path = if w.node_s[i + 1] > w.node_s[i] {
         point_at(cf.path, mid_s)
     } else {
         [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]
     };
+    let mid = lift(cf, on_path);
     w.nodes.insert(i + 1, mid);
     w.node_s.insert(i + 1, mid_s);
     // Both halves keep the piece's slowdown; the caller allocates the times again.

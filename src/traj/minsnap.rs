@@ -406,6 +406,7 @@ pub fn solve(input: &SolveInput<'_>) -> Result<Trajectory, TrajError> {
         pieces,
         rest_heading,
         end_heading,
+        heading_speed: skyguide_controllers::HEADING_SPEED,
     };
     if traj
         .pieces

@@ -18,10 +18,11 @@ pub use fit::{
     MAX_DURATION_S, MOVING_START_TOLERANCE,
 };
 pub use formation::{
-    corridor_size, gen_formation, gen_formation_along, FormationParams, FormationPlan, PLAN_DT,
+    corridor_size, gen_formation, gen_formation_along, turn_rate_max, FormationParams,
+    FormationPlan, PLAN_DT, TURN_RATE_MAX,
 };
 pub use minsnap::{hermite_piece, solve, NodeDerivs, PointConstraint, SolveInput};
-pub use polynomial::{Piece, Trajectory, MAX_SAMPLES};
+pub use polynomial::{heading_speed, Piece, Trajectory, MAX_SAMPLES};
 pub use profile::{allocate_times, full_speed_radius, node_speeds, stopping_distance, time_bound};
 pub use sampling::{gradient_sampling, Nodes};
 pub use stop::{stop_along, stop_length, stop_time_bound};
@@ -134,6 +135,7 @@ pub fn formation_params(world: &World) -> FormationParams {
         min_pair_full: world.formation.min_follower_distance(),
         safety_distance: world.spec.formation.safety_distance,
         rate: world.spec.planner.formation_rate,
+        turn_rate: turn_rate_max(world.spec.planner.v_max, world.spec.formation.r_max),
     }
 }
 

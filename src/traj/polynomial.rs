@@ -46,6 +46,19 @@ pub struct Trajectory {
     /// half, the arrival direction in the second.
     pub rest_heading: f64,
     pub end_heading: f64,
+    /// Speed below which [`Trajectory::heading`] holds the last heading (m/s): the
+    /// controllers' [`HEADING_SPEED`](skyguide_controllers::HEADING_SPEED), or half of
+    /// v_max when that is lower ([`heading_speed`]), so that a slow plan has a heading.
+    pub heading_speed: f64,
+}
+
+/// The speed below which a trajectory within `v_max` holds its heading: the controllers'
+/// [`HEADING_SPEED`](skyguide_controllers::HEADING_SPEED), at most half of v_max. At the
+/// paper's IV-B limits (0.25 m/s) a fixed 0.3 m/s left T_r without a heading: the
+/// formation kept its start heading for half the mission, then turned to the arrival
+/// heading in one go, 127° at the turn-rate limit, and RGC lost the formation.
+pub fn heading_speed(v_max: f64) -> f64 {
+    skyguide_controllers::HEADING_SPEED.min(0.5 * v_max)
 }
 
 impl Trajectory {
@@ -97,12 +110,11 @@ impl Trajectory {
         self.derivative(t, 4)
     }
 
-    /// Heading ψ(t) = atan2(v_y, v_x) while the speed is at least
-    /// [`HEADING_SPEED`](skyguide_controllers::HEADING_SPEED); below it the heading of the
+    /// Heading ψ(t) = atan2(v_y, v_x) while the speed is at least `heading_speed`; below it the heading of the
     /// last faster instant is held (the first one at the very start), so that slowing
     /// down, stopping or a tiny reversal of the velocity never flips the formation.
     pub fn heading(&self, t: f64) -> f64 {
-        let v0 = skyguide_controllers::HEADING_SPEED;
+        let v0 = self.heading_speed;
         let at = |t: f64| {
             let v = self.velocity(t);
             (v[0].hypot(v[1]) >= v0).then(|| v[1].atan2(v[0]))

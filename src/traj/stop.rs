@@ -82,6 +82,7 @@ fn stop_of(traj: &Trajectory, tau: f64, t: f64) -> Trajectory {
         pieces,
         rest_heading: traj.heading(tau),
         end_heading: traj.heading(tau + 0.5 * t),
+        heading_speed: traj.heading_speed,
     }
 }
 

@@ -288,3 +288,48 @@ fn the_mission_gives_the_formation_law_the_filtered_positions() {
         err[0]
     );
 }
+
+#[test]
+fn at_the_papers_slow_limits_the_reference_heading_follows_t_r_within_its_turn_rate() {
+    // v_max 0.25 m/s is below the controllers' 0.3 m/s heading speed: T_r once had no
+    // heading at all, the formation held its start heading for half the mission and then
+    // turned 127° at 0.25 rad/s (slots at 1.25 m/s), and RGC lost the formation.
+    let w = World::load("paper_iv_b.ron").unwrap();
+    let s = setup(&w);
+    let plan = plan_of(&s);
+    let turn = skyguide::traj::turn_rate_max(w.spec.planner.v_max, w.spec.formation.r_max);
+    assert!(turn * w.spec.formation.r_max <= w.spec.planner.v_max + 1e-12);
+    let (mut worst, mut checked) = (0.0f64, 0);
+    let start = skyguide::sim::ACQUISITION_S;
+    let mut t = start;
+    while t < start + plan.trajectory_duration() {
+        let r = plan.reference(t);
+        assert!(r.omega.abs() <= turn + 1e-9, "ω {} at {t}", r.omega);
+        let v = r.velocity;
+        if v[0].hypot(v[1]) > 0.9 * w.spec.planner.v_max {
+            let mut d = v[1].atan2(v[0]) - r.heading;
+            d -= (d / std::f64::consts::TAU).round() * std::f64::consts::TAU;
+            worst = worst.max(d.abs());
+            checked += 1;
+        }
+        t += 1.0;
+    }
+    assert!(checked > 500, "{checked} samples at cruise speed");
+    assert!(
+        worst < 0.6,
+        "heading {:.1}° off T_r's direction",
+        worst.to_degrees()
+    );
+}
+
+#[test]
+fn rgc_flies_the_papers_iv_b_limits_to_the_goal() {
+    let r = fly("paper_iv_b.ron", "rgc", 1);
+    assert!(r.reached_goal, "{:?}", r.failure);
+    assert_eq!(r.collisions, 0);
+    assert!(
+        r.numbers.gmae_x < 0.1 && r.numbers.gmae_y < 0.1,
+        "{:?}",
+        r.numbers
+    );
+}

@@ -376,6 +376,34 @@ fn joins_a_moving_formation_from_a_given_state() {
     assert!(f.peaks[0] <= LIM.v * 1.001 && f.peaks[3] <= LIM.s * 1.001);
 }
 
+/// Random maps whose route dips a few centimetres below the fit's floor between its
+/// vertices (bilinear F_u): split nodes put on the path there were outside the corridor,
+/// every later split converged on the crossing, and the fit doubled its pieces each round
+/// to the cap (seed 521969: 5463 pieces outside after 64 rounds). Nodes are lifted into
+/// the corridor now, and the fit is inside within a few rounds.
+#[test]
+fn a_route_dipping_out_of_the_corridor_between_vertices_still_fits_inside() {
+    for (seed, count) in [
+        (521969, 18),
+        (7974, 24),
+        (11307, 22),
+        (34808, 18),
+        (39389, 19),
+    ] {
+        let w = super::planning::random_world(seed, count, false);
+        let pb = Problem::from_world(&w);
+        let p = Method::Proposed.planner().plan(&pb).unwrap();
+        match fit_method(&pb, &w, &p) {
+            Ok(tp) => {
+                assert!(tp.fit.rounds <= 8, "seed {seed}: {} rounds", tp.fit.rounds);
+                assert_inside(&tp, &pb);
+            }
+            Err(TrajError::CorridorTooNarrow { .. }) => {}
+            Err(e) => panic!("seed {seed}: {e}"),
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
     #[test]
