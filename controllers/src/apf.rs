@@ -10,6 +10,8 @@
 //! i.e. the negative gradient of a quadratic attraction to the slot plus Khatib's FIRAS
 //! repulsion between UAVs and from obstacles (o = distance, n_o = unit vector away), with
 //! the slot velocity as feed-forward. The leader (node 0) is virtual and repels nobody.
+//! The command is saturated at u_max with the repulsion first: the attraction and
+//! feed-forward get what the repulsion leaves.
 
 use crate::graph::Formation;
 use crate::{clamp_norm, norm, sub, ControlError, FormationLaw, FormationRef, V2};
@@ -91,7 +93,8 @@ impl Apf {
             let target = r.slot(slot);
             let ff = r.slot_velocity(slot);
             let att = clamp_norm(sub(target, followers[a]), g.e_max);
-            let mut u = [ff[0] + g.k_att * att[0], ff[1] + g.k_att * att[1]];
+            let u = [ff[0] + g.k_att * att[0], ff[1] + g.k_att * att[1]];
+            let mut rep = [0.0; 2];
             for (b, pb) in followers.iter().enumerate() {
                 if b == a {
                     continue;
@@ -100,8 +103,8 @@ impl Apf {
                 let dist = norm(d).max(1e-3);
                 if dist < g.rho {
                     let mag = g.k_rep * (1.0 / dist - 1.0 / g.rho) / (dist * dist);
-                    u[0] += mag * d[0] / dist;
-                    u[1] += mag * d[1] / dist;
+                    rep[0] += mag * d[0] / dist;
+                    rep[1] += mag * d[1] / dist;
                 }
             }
             if let Some(obs) = obstacles.get(a) {
@@ -109,12 +112,17 @@ impl Apf {
                     let dist = ob.distance.max(1e-3);
                     if dist < g.rho_obs && dist.is_finite() {
                         let mag = g.k_obs * (1.0 / dist - 1.0 / g.rho_obs) / (dist * dist);
-                        u[0] += mag * ob.away[0];
-                        u[1] += mag * ob.away[1];
+                        rep[0] += mag * ob.away[0];
+                        rep[1] += mag * ob.away[1];
                     }
                 }
             }
-            *o = clamp_norm(u, g.u_max);
+            // Repulsion first: the attraction gets what the saturation leaves (a UAV
+            // flying at u_max to a far slot from a scattered start went straight through
+            // another).
+            let rep = clamp_norm(rep, g.u_max);
+            let u = clamp_norm(u, (g.u_max - norm(rep)).max(0.0));
+            *o = [u[0] + rep[0], u[1] + rep[1]];
             if !(o[0].is_finite() && o[1].is_finite()) {
                 *o = [0.0, 0.0];
             }

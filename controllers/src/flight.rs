@@ -142,6 +142,11 @@ pub struct FlightGains {
     pub k_w: f64,
     /// Largest tilt the controller asks for (rad).
     pub tilt_max: f64,
+    /// Time constant (s) of the disturbance observer's low-pass
+    /// ([`DisturbanceObserver`]); 0 = no observer.
+    pub dob_tau: f64,
+    /// Largest horizontal acceleration (m/s²) the observer may cancel.
+    pub dob_max: f64,
 }
 
 impl Default for FlightGains {
@@ -153,7 +158,72 @@ impl Default for FlightGains {
             k_r: 400.0,
             k_w: 36.0,
             tilt_max: 0.5,
+            dob_tau: 1.0,
+            dob_max: 3.0,
         }
+    }
+}
+
+/// Disturbance observer on the horizontal acceleration: the acceleration the body
+/// actually had over the last step (its velocity change) less the one the controller's
+/// model gives for the thrust it commanded (R·e₃·Σf_i/m, nominal mass), low-passed with
+/// time constant τ and bounded, is an external acceleration d̂ (wind drag, a mass the
+/// controller does not know); the command then asks for a − d̂. It never reads the
+/// force itself. Without it a steady 2 m/s wind left each UAV a velocity error of
+/// F/(m·k_vxy) that the formation laws' position gains turned into a standing offset
+/// (GMAE x four times the calm value at the IV-B protocol). In calm air d̂ stays near
+/// zero (only the motor lag differs from the model), unlike an integral on the velocity
+/// error, which learned the tracking lag of every manoeuvre (forest.ron GMAE +6 %).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DisturbanceObserver {
+    /// Velocity and model acceleration at the last step.
+    last: Option<([f64; 2], [f64; 2])>,
+    estimate: [f64; 2],
+}
+
+impl DisturbanceObserver {
+    /// Update d̂ from the step since [`DisturbanceObserver::record`] (`dt` long) and
+    /// return it.
+    pub fn update(&mut self, g: &FlightGains, s: &QuadState, dt: f64) -> [f64; 2] {
+        let v = [s.velocity.x, s.velocity.y];
+        if let (Some((v0, model)), true) = (self.last, g.dob_tau > 0.0 && dt > 0.0) {
+            let k = (dt / g.dob_tau).min(1.0);
+            let d = [
+                (v[0] - v0[0]) / dt - model[0],
+                (v[1] - v0[1]) / dt - model[1],
+            ];
+            if d[0].is_finite() && d[1].is_finite() {
+                let e = [
+                    self.estimate[0] + k * (d[0] - self.estimate[0]),
+                    self.estimate[1] + k * (d[1] - self.estimate[1]),
+                ];
+                let n = e[0].hypot(e[1]);
+                let c = if n > g.dob_max && n > 0.0 {
+                    g.dob_max / n
+                } else {
+                    1.0
+                };
+                self.estimate = [e[0] * c, e[1] * c];
+            }
+        }
+        self.estimate
+    }
+
+    /// Remember the state and the model's horizontal acceleration for the rotor thrusts
+    /// just commanded.
+    pub fn record(&mut self, p: &QuadParams, s: &QuadState, rotors: [f64; 4]) {
+        let b3 = s
+            .attitude
+            .to_rotation_matrix()
+            .into_inner()
+            .column(2)
+            .into_owned();
+        let total: f64 = rotors.iter().sum();
+        let m = p.mass.max(1e-9);
+        self.last = Some((
+            [s.velocity.x, s.velocity.y],
+            [b3.x * total / m, b3.y * total / m],
+        ));
     }
 }
 

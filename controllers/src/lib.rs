@@ -14,6 +14,7 @@
 //! Positions are horizontal 2D vectors `[x, y]` in metres unless stated otherwise.
 
 pub mod apf;
+pub mod apf_pairwise;
 pub mod flight;
 pub mod graph;
 pub mod kinematic;

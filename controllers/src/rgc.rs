@@ -24,11 +24,25 @@
 //! product of the two has a positive mean along the spoke and pushes the formation
 //! outward (on forest.ron under the paper's noise, k_v 0.5, no acceleration feed-forward:
 //! mean radial error 0.065 m vs 0.054 m, GMAE 2 % higher).
+//!
+//! Acquisition from a scattered start (the paper's chaotic initial state) is not what
+//! (15) guarantees: V̇ = −4k_v V holds along R_F's full rank, the velocity saturation
+//! breaks it far from the formation, and a minimally rigid graph has flipped equilibria
+//! (each Henneberg node mirrored about its two anchors) that distances cannot tell from
+//! the right one. On paper_iv_b.ron from a disc three radii wide, RGC alone stalled with
+//! slot errors of 6-12 m or settled flipped (GMAE 4.9 m) and UAVs collided. Two optional
+//! terms, both zero in the formation, depart from the paper: beyond `acquire_radius` of
+//! its slot a UAV blends over to flying to the slot (k_acq·sat(s_a − p_a) with the slot
+//! velocity; it picks the right basin and hands back to (15) on the way in), and FIRAS
+//! separation below `separation` (the UAVs' own collision avoidance, which (15) lacks).
 
 use crate::graph::Formation;
 use crate::{
     clamp_norm, dot, rotate, rotate_sc, sub, ControlError, FormationLaw, FormationRef, V2,
 };
+
+/// Saturation of the acquisition term's slot error (m).
+const ACQUIRE_E_MAX: f64 = 5.0;
 
 /// Which form of the law to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -48,6 +62,15 @@ pub struct RgcGains {
     pub k_heading: f64,
     /// Saturation of each commanded velocity (m/s).
     pub u_max: f64,
+    /// Acquisition gain k_acq (1/s) of the slot attraction that flies a UAV far from its
+    /// slot into the right basin (see the module doc); 0 = the paper's law alone.
+    pub k_acquire: f64,
+    /// Distance from its slot (m) within which a UAV flies (15) alone; beyond it the
+    /// acquisition law takes over linearly, entirely at twice this distance.
+    pub acquire_radius: f64,
+    /// Distance (m) below which two UAVs repel each other (Khatib's FIRAS with unit gain,
+    /// as in APF); 0 = off.
+    pub separation: f64,
 }
 
 impl Default for RgcGains {
@@ -56,6 +79,9 @@ impl Default for RgcGains {
             k_v: 0.5,
             k_heading: 0.05,
             u_max: 8.0,
+            k_acquire: 0.0,
+            acquire_radius: 1.0,
+            separation: 0.0,
         }
     }
 }
@@ -94,6 +120,15 @@ impl Rgc {
     pub fn new(formation: Formation, gains: RgcGains, form: RgcForm) -> Result<Self, ControlError> {
         for (what, v) in [("k_v", gains.k_v), ("u_max", gains.u_max)] {
             if !(v.is_finite() && v > 0.0) {
+                return Err(ControlError::BadParameter { what, value: v });
+            }
+        }
+        for (what, v) in [
+            ("k_acquire", gains.k_acquire),
+            ("acquire_radius", gains.acquire_radius),
+            ("separation", gains.separation),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
                 return Err(ControlError::BadParameter { what, value: v });
             }
         }
@@ -258,6 +293,7 @@ impl Rgc {
                 }
             }
         }
+        self.acquire_and_separate(r, out);
         for o in out.iter_mut() {
             *o = clamp_norm(*o, g.u_max);
             if !(o[0].is_finite() && o[1].is_finite()) {
@@ -265,6 +301,50 @@ impl Rgc {
             }
         }
         Ok(())
+    }
+
+    /// Acquisition: u_a ← (1 − w_a)·u_a + w_a·(ṡ_a + k_acq·sat(s_a − p_a, 5 m)),
+    /// w_a = clamp(|e_a|/r_acq − 1, 0, 1), so a UAV far from its slot flies to it (slot
+    /// velocity as feed-forward) and hands over to (15) on the way in; then the
+    /// separation Σ_b (1/d_ab − 1/ρ)/d_ab² · p̂_ab below ρ. Both are zero in the formation
+    /// (every slot error under r_acq, every pair farther than ρ). The separation has
+    /// priority within the saturation u_max.
+    fn acquire_and_separate(&self, r: &FormationRef, out: &mut [V2]) {
+        let g = self.gains;
+        for (i, o) in out.iter_mut().enumerate() {
+            let p = self.pos[i + 1];
+            if g.k_acquire > 0.0 && g.acquire_radius > 0.0 {
+                let slot = self.formation.slots.get(i + 1).copied().unwrap_or([0.0; 2]);
+                let e = sub(r.slot(slot), p);
+                let w = (crate::norm(e) / g.acquire_radius - 1.0).clamp(0.0, 1.0);
+                if w > 0.0 {
+                    let e = clamp_norm(e, ACQUIRE_E_MAX);
+                    let ff = r.slot_velocity(slot);
+                    for k in 0..2 {
+                        o[k] = (1.0 - w) * o[k] + w * (ff[k] + g.k_acquire * e[k]);
+                    }
+                }
+            }
+            if g.separation > 0.0 {
+                let mut sep = [0.0; 2];
+                for (j, q) in self.pos.iter().enumerate().skip(1) {
+                    let d = sub(p, *q);
+                    let dist = crate::norm(d);
+                    if j == i + 1 || dist >= g.separation {
+                        continue;
+                    }
+                    let dist = dist.max(1e-3);
+                    let mag = (1.0 / dist - 1.0 / g.separation) / (dist * dist);
+                    sep[0] += mag * d[0] / dist;
+                    sep[1] += mag * d[1] / dist;
+                }
+                // Separation first: the rest gets what the saturation leaves (a UAV
+                // flying at u_max to a far slot went straight through another).
+                let sep = clamp_norm(sep, g.u_max);
+                let rest = clamp_norm(*o, (g.u_max - crate::norm(sep)).max(0.0));
+                *o = [rest[0] + sep[0], rest[1] + sep[1]];
+            }
+        }
     }
 
     /// Least-squares rotation angle from the desired spoke directions to the actual ones.

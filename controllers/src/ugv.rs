@@ -46,6 +46,10 @@ pub struct UgvGains {
     pub i_max: f64,
     /// Largest reversing speed (m/s).
     pub max_reverse: f64,
+    /// Time constant (s) of each of the two cascaded first-order low-passes on the
+    /// position error the PID acts on (the output of the second is the error, the
+    /// difference of the two over τ its derivative); 0 = none.
+    pub error_tau: f64,
 }
 
 impl Default for UgvGains {
@@ -53,12 +57,13 @@ impl Default for UgvGains {
         Self {
             kp: 0.8,
             ki: 0.05,
-            kd: 0.2,
+            kd: 0.0,
             k_steer: 1.5,
             max_speed: 5.0,
             max_steer: 0.6,
             i_max: 5.0,
             max_reverse: 1.5,
+            error_tau: 0.25,
         }
     }
 }
@@ -89,6 +94,8 @@ pub struct UgvCommand {
 pub struct UgvGuidance {
     pub gains: UgvGains,
     integral: V2,
+    /// The two stages of the low-passed error (see [`UgvGains::error_tau`]).
+    filtered: Option<[V2; 2]>,
     prev_error: Option<V2>,
     reversing: bool,
     /// Parked beside a target at rest (see [`PARK_ENTER_M`]).
@@ -107,6 +114,7 @@ impl UgvGuidance {
         Self {
             gains,
             integral: [0.0; 2],
+            filtered: None,
             prev_error: None,
             reversing: false,
             parked: false,
@@ -124,17 +132,41 @@ impl UgvGuidance {
         dt: f64,
     ) -> UgvCommand {
         let g = self.gains;
-        let e = sub(target, estimate);
-        if !(e[0].is_finite() && e[1].is_finite() && heading.is_finite() && dt > 0.0) {
+        let raw = sub(target, estimate);
+        if !(raw[0].is_finite() && raw[1].is_finite() && heading.is_finite() && dt > 0.0) {
             return UgvCommand::default();
         }
+        // Target and estimate both come from the UAVs' noisy broadcasts: at the paper's
+        // noise and 0.25 m/s the raw error's derivative term outweighed the feed-forward
+        // and the steering banged lock to lock (34 000 rad of steering effort on
+        // paper_iv_b.ron with APF); two low-passes take the white part out of the error
+        // and of its derivative.
+        let lp = |f: V2, x: V2| {
+            let k = (dt / g.error_tau).min(1.0);
+            [f[0] + k * (x[0] - f[0]), f[1] + k * (x[1] - f[1])]
+        };
+        let filtered_rate = match self.filtered {
+            Some([f1, f2]) if g.error_tau > 0.0 => {
+                let f1 = lp(f1, raw);
+                let f2 = lp(f2, f1);
+                self.filtered = Some([f1, f2]);
+                let r = 1.0 / g.error_tau;
+                Some((f2, [(f1[0] - f2[0]) * r, (f1[1] - f2[1]) * r]))
+            }
+            _ => {
+                self.filtered = Some([raw, raw]);
+                None
+            }
+        };
+        let e = filtered_rate.map_or(raw, |(e, _)| e);
         self.integral = crate::clamp_norm(
             [self.integral[0] + e[0] * dt, self.integral[1] + e[1] * dt],
             g.i_max,
         );
-        let de = match self.prev_error {
-            Some(pe) => [(e[0] - pe[0]) / dt, (e[1] - pe[1]) / dt],
-            None => [0.0, 0.0],
+        let de = match (filtered_rate, self.prev_error) {
+            (Some((_, rate)), _) => rate,
+            (None, Some(pe)) => [(e[0] - pe[0]) / dt, (e[1] - pe[1]) / dt],
+            (None, None) => [0.0, 0.0],
         };
         self.prev_error = Some(e);
         let v = [

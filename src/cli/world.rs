@@ -14,7 +14,7 @@ use std::process::ExitCode;
 pub struct WorldArgs {
     /// World file, or a bare name looked up in worlds/.
     pub world: String,
-    /// Formation law by registry name: rgc, rgc_distributed, apf (default: the world's
+    /// Formation law by registry name: rgc, rgc_distributed, apf, apf_pairwise (default: the world's
     /// `control.law`, rgc unless it says otherwise).
     #[arg(long)]
     pub controller: Option<String>,

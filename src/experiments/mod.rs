@@ -1,6 +1,6 @@
 //! The paper's experiments as data: Table I (planning time on five map sizes), Table II
 //! (controller time), Section IV-A (plans and trajectories of the three methods) and
-//! Section IV-B (formation accuracy of RGC against APF under sensor noise). Each returns
+//! Section IV-B (RGC against APF at the paper's protocol, paired seeds). Each returns
 //! its numbers; `report/` writes them as Markdown and figures.
 
 pub mod iv_a;
@@ -30,6 +30,8 @@ pub enum ExperimentError {
     Sim(#[from] SimError),
     #[error("controller: {0}")]
     Control(#[from] ControlError),
+    #[error("thread pool: {0}")]
+    Pool(String),
 }
 
 /// The median of `v` (the upper one of an even count; NaN when empty).

@@ -2,12 +2,14 @@
 //! one Markdown report beside the paper's numbers, with a sentence on each place where
 //! they differ, and the figures and data behind them.
 
+use super::iv_b_report::{iv_b_json, iv_b_section};
 use super::{io_err, min_max, mission_report, plan_report, ReportError};
 use crate::experiments::iv_a::{iv_a, Claims as _, IvA};
-use crate::experiments::iv_b::{iv_b, IvB, PAPER_IV_B_APF, PAPER_IV_B_RGC};
+use crate::experiments::iv_b::iv_b;
 use crate::experiments::table_i::{table_i_row, PAPER_TABLE_I, TABLE_I_MAPS, TABLE_I_SIZES};
 use crate::experiments::table_ii::{table_ii, TableIICell};
 use crate::experiments::ExperimentError;
+use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -26,14 +28,19 @@ pub struct ReproduceOptions {
     pub out: PathBuf,
     /// Repetitions per timed cell (the median is reported).
     pub repeats: usize,
+    /// Paired seeds per law and IV-B setting (twice as many with wind).
+    pub iv_b_runs: usize,
+    /// Threads for the IV-B missions.
+    pub jobs: usize,
     pub progress: bool,
 }
 
 // `writeln!` into a `String` cannot fail (`fmt::Write for String` never returns an
 // error), so its results below are discarded with `let _`.
 
-/// Run everything, write the figures and `report.md` into `opts.out`, and return the
-/// report's text.
+/// Run everything, write the figures, `report.md` and `report.json` (every number of
+/// the report, in sections `table_i`, `table_ii`, `iv_a`, `iv_b`) into `opts.out`, and
+/// return the report's text.
 pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
     let dir = &opts.out;
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
@@ -53,19 +60,33 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
         "# skyguide: the paper's experiments reproduced\n\nProduced by `skyguide reproduce` \
          (timings: medians of {reps} runs on this machine; the paper's figures beside ours).\n"
     );
-    table_i_section(&mut md, reps, &bar)?;
+    let mut doc = json!({});
+    doc["table_i"] = table_i_section(&mut md, reps, &bar)?;
     bar.set_message("Table II: controller time");
-    table_ii_section(&mut md, &table_ii(reps)?);
+    let cells = table_ii(reps)?;
+    table_ii_section(&mut md, &cells);
+    doc["table_ii"] = Value::Array(
+        cells
+            .iter()
+            .map(|c| {
+                json!({ "scenario": c.scenario.name(), "n": c.n, "rgc_ms": c.rgc_ms,
+                        "apf_ms": c.apf_ms, "paper_rgc_ms": c.paper_rgc_ms,
+                        "paper_apf_ms": c.paper_apf_ms })
+            })
+            .collect(),
+    );
     bar.inc(1);
     let _ = writeln!(
         md,
         "## Section IV-A: plans and trajectories\n\n| world | method | path (m) | min clearance (m) | max jerk (m/s³) | ∫j² dt | mean corridor half-width (m) |\n|---|---|---|---|---|---|---|"
     );
     let mut claims = Vec::new();
+    let mut iv_a_doc = Vec::new();
     for name in ["forest.ron", "paper_random.ron"] {
         bar.set_message(format!("Section IV-A: {name}"));
         let a = iv_a(name)?;
         iv_a_rows(&mut md, &a, &mut claims);
+        iv_a_doc.extend(iv_a_json(&a));
         let fig_dir = dir.join(format!("iv_a_{}", a.world.name()));
         plan_report::write_files(&fig_dir, &a.problem, &a.plans, &a.trajs)?;
         bar.inc(1);
@@ -82,22 +103,30 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
         "\nFigures: `iv_a_forest/` and `iv_a_paper_random/` (Fig. 5-style map with corridor \
          and trajectories, Fig. 6-style profiles, and the data behind them).\n"
     );
-    bar.set_message("Section IV-B: flying rgc and apf");
-    let b = iv_b("forest.ron")?;
+    doc["iv_a"] = Value::Array(iv_a_doc);
+    bar.set_message("Section IV-B: the paper's protocol, paired seeds");
+    let progress = |done: usize, total: usize| {
+        bar.set_message(format!("Section IV-B: mission {done}/{total}"));
+    };
+    let b = iv_b(opts.iv_b_runs, opts.jobs, &progress)?;
     bar.inc(2);
-    for run in &b.runs {
+    for (law, setup, samples) in &b.figures {
         mission_report::write_mission(
-            &dir.join(format!("iv_b_{}", run.law)),
-            &b.setup.world,
-            b.setup.traj(),
-            &run.samples,
-            &run.law,
+            &dir.join(format!("iv_b_{law}")),
+            &setup.world,
+            setup.traj(),
+            samples,
+            law,
         )?;
     }
     iv_b_section(&mut md, &b);
+    doc["iv_b"] = iv_b_json(&b);
     bar.finish_and_clear();
     let p = dir.join("report.md");
     std::fs::write(&p, &md).map_err(io_err(&p))?;
+    let p = dir.join("report.json");
+    let text = serde_json::to_string_pretty(&doc).unwrap_or_else(|_| "{}".to_string());
+    std::fs::write(&p, text).map_err(io_err(&p))?;
     Ok(md)
 }
 
@@ -105,7 +134,8 @@ fn table_i_section(
     md: &mut String,
     reps: usize,
     bar: &indicatif::ProgressBar,
-) -> Result<(), ReproduceError> {
+) -> Result<Value, ReproduceError> {
+    let mut doc = Vec::new();
     let _ = writeln!(
         md,
         "## Table I: planning time\n\nEach time is the mean over {TABLE_I_MAPS} random maps of the size (the paper averaged five \
@@ -125,6 +155,9 @@ fn table_i_section(
         theta_ratios.push(t / a);
         theta_explored.push(row.explored[2] / row.explored[1]);
         per_cell.push(p / (w * h));
+        doc.push(json!({ "map_m": [w, h], "proposed_ms": p, "astar_ms": a, "theta_star_ms": t,
+                         "proposed_over_astar": p / a, "ratio_range": [lo, hi],
+                         "paper_s": { "proposed": paper[0], "astar": paper[1], "theta_star": paper[2] } }));
         let _ = writeln!(
             md,
             "| {w:.0}×{h:.0} | {p:.2} | {a:.2} | {t:.2} | {:.2} ({lo:.2}–{hi:.2}) | {:.3} | {:.3} | {:.3} |",
@@ -153,7 +186,25 @@ fn table_i_section(
          integer Bresenham line-of-sight check. Time per cell at 800×400 is {growth:.2}× that at \
          400×200, so the cost grows about linearly with the map.\n"
     );
-    Ok(())
+    Ok(Value::Array(doc))
+}
+
+/// The IV-A rows of one world for report.json.
+fn iv_a_json(a: &IvA) -> Vec<Value> {
+    a.report
+        .methods
+        .iter()
+        .map(|m| {
+            let (j, ji) = m
+                .traj
+                .map_or((f64::NAN, f64::NAN), |t| (t.max_jerk, t.jerk_integral));
+            let num = |v: f64| if v.is_finite() { json!(v) } else { Value::Null };
+            json!({ "world": a.world.name(), "method": m.name, "path_m": num(m.path_length_m),
+                    "min_clearance_m": num(m.min_clearance_m), "max_jerk": num(j),
+                    "jerk_integral": num(ji),
+                    "corridor_half_width_mean_m": num(m.corridor_half_width_mean_m) })
+        })
+        .collect()
 }
 
 fn table_ii_section(md: &mut String, cells: &[TableIICell]) {
@@ -225,75 +276,6 @@ fn iv_a_rows(md: &mut String, a: &IvA, claims: &mut Vec<String>) {
             yes(c.widest_corridor())
         ));
     }
-}
-
-fn iv_b_section(md: &mut String, b: &IvB) {
-    let world = &b.setup.world;
-    let _ = writeln!(
-        md,
-        "## Section IV-B: formation accuracy with sensor noise (forest.ron, seed {})\n\n| controller | reached goal | collisions | GMAE x | GMAE y | FSE x | FSE y | paper GMAE x | paper GMAE y | paper FSE x | paper FSE y |\n|---|---|---|---|---|---|---|---|---|---|---|",
-        world.spec.sim.seed
-    );
-    for run in &b.runs {
-        let (r, p) = (&run.result, run.paper);
-        let [gx, gy, fx, fy] = r.numbers.accuracy();
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {gx:.3} | {gy:.3} | {fx:.3} | {fy:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
-            run.law, r.reached_goal, r.collisions, p[0], p[1], p[2], p[3]
-        );
-    }
-    if let [rgc, apf] = b.runs.as_slice() {
-        let (rgc, apf) = (rgc.numbers(), apf.numbers());
-        let better = rgc.iter().zip(&apf).filter(|(r, a)| r < a).count();
-        let below = |ours: &[f64; 4], paper: &[f64; 4]| {
-            ours.iter().zip(paper).filter(|(o, p)| o < p).count()
-        };
-        let (rgc_low, apf_low) = (below(&rgc, &PAPER_IV_B_RGC), below(&apf, &PAPER_IV_B_APF));
-        let lower = rgc_low + apf_low;
-        let rel = |k: usize| 100.0 * (rgc[k] - apf[k]) / apf[k];
-        let tau = world.spec.sensors.filter_tau_s;
-        let margin = if better == 4 {
-            ", by a smaller margin"
-        } else {
-            ""
-        };
-        let (reading, raw) = if tau > 0.0 {
-            (
-                format!("read their positions through the velocity-aided filter (τ = {tau} s)"),
-                "With raw measurements (`sensors.filter_tau_s: 0`) APF is ahead",
-            )
-        } else {
-            (
-                "read the raw measurements p_M".to_string(),
-                "With raw measurements, as here, APF is ahead",
-            )
-        };
-        let _ = writeln!(
-            md,
-            "\nWhere we differ: the paper finds RGC 36–42 % below [30] on all four; here RGC is \
-             below APF on {better} of 4{margin} (GMAE x {:+.0} %, y {:+.0} %, FSE x {:+.0} %, \
-             y {:+.0} %). The paper does not define [30]. Our APF attracts each UAV to its \
-             slot around the exact virtual leader using only its own measurement (a virtual \
-             structure): linearised, the same filter of each UAV's noise as RGC's (15) except \
-             on the rotation about the leader, which RGC's heading term holds at its own gain. \
-             Both laws {reading} and run at their best gains from a grid search on other \
-             seeds, with the slot's reference acceleration as feed-forward to the flight \
-             controllers. {raw}: RGC's law turns the noise into an outward offset of the \
-             formation that grows as the formation shrinks (ARCHITECTURE.md, \"RGC vs APF \
-             under noise\"). Of the paper's eight numbers, ours are lower in {lower} (RGC \
-             {rgc_low} of 4, APF against [30] {apf_low} of 4).\n",
-            rel(0),
-            rel(1),
-            rel(2),
-            rel(3)
-        );
-    }
-    let _ = writeln!(
-        md,
-        "Figures: `iv_b_rgc/` and `iv_b_apf/` (Fig. 7-style trajectories, Fig. 8-style errors, \
-         Fig. 9-style formation size and UGV clearance, and `mission.csv` behind them)."
-    );
 }
 
 fn yes(b: bool) -> &'static str {

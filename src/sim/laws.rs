@@ -9,6 +9,7 @@ use super::scheduler::{Component, Rate};
 use super::state::State;
 use crate::world::{Obstacle, World};
 use skyguide_controllers::apf::{Apf, ApfGains, ObstacleSense};
+use skyguide_controllers::apf_pairwise::{ApfPairwise, ApfPairwiseGains};
 use skyguide_controllers::graph::Formation;
 use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
 use skyguide_controllers::{ControlError, FormationLaw, FormationRef, V2};
@@ -70,16 +71,25 @@ pub struct LawRegistry {
 }
 
 impl Default for LawRegistry {
-    /// The laws of the scheme: `rgc` (eq. (15)), `rgc_distributed` (eq. (20)), `apf`.
+    /// The laws of the scheme: `rgc` (eq. (15)), `rgc_distributed` (eq. (20)), and the
+    /// baselines `apf` (slot tracking) and `apf_pairwise` (pairwise potentials).
     fn default() -> Self {
         let mut r = Self::empty();
         r.register("rgc", |cx| {
             let g = &cx.world.spec.control.rgc;
-            rgc(cx, g.k_v, g.k_heading, RgcForm::Pseudoinverse)
+            rgc(
+                cx,
+                [g.k_v, g.k_heading, g.k_acquire, g.acquire_radius],
+                RgcForm::Pseudoinverse,
+            )
         });
         r.register("rgc_distributed", |cx| {
             let g = &cx.world.spec.control.rgc_distributed;
-            rgc(cx, g.k_v, g.k_heading, RgcForm::Distributed)
+            rgc(
+                cx,
+                [g.k_v, g.k_heading, g.k_acquire, g.acquire_radius],
+                RgcForm::Distributed,
+            )
         });
         r.register("apf", |cx| {
             let a = &cx.world.spec.control.apf;
@@ -93,17 +103,47 @@ impl Default for LawRegistry {
                 u_max: cx.u_max,
             };
             let apf = Apf::new(cx.formation.clone(), gains).map_err(|e| cx.control_error(e))?;
-            Ok(Box::new(ApfInWorld::new(apf, cx.world.obstacles.clone())))
+            Ok(Box::new(ApfInWorld::new(
+                PotentialLaw::Slots(apf),
+                cx.world.obstacles.clone(),
+            )))
+        });
+        r.register("apf_pairwise", |cx| {
+            let a = &cx.world.spec.control.apf_pairwise;
+            let gains = ApfPairwiseGains {
+                k_d: a.k_d,
+                k_c: a.k_c,
+                k_rep: a.k_rep,
+                rho: a.rho,
+                k_obs: a.k_obs,
+                rho_obs: a.rho_obs,
+                u_max: cx.u_max,
+            };
+            let law =
+                ApfPairwise::new(cx.formation.clone(), gains).map_err(|e| cx.control_error(e))?;
+            Ok(Box::new(ApfInWorld::new(
+                PotentialLaw::Pairwise(law),
+                cx.world.obstacles.clone(),
+            )))
         });
         r
     }
 }
 
-fn rgc(cx: &LawContext<'_>, k_v: f64, k_heading: f64, form: RgcForm) -> Result<BoxedLaw, LawError> {
+/// RGC's separation range over the formation's safety distance.
+const SEPARATION_FACTOR: f64 = 1.5;
+
+/// RGC from its section's [k_v, k_heading, k_acquire, acquire_radius], separating UAVs
+/// below the formation's safety distance.
+fn rgc(cx: &LawContext<'_>, k: [f64; 4], form: RgcForm) -> Result<BoxedLaw, LawError> {
+    let [k_v, k_heading, k_acquire, acquire_radius] = k;
     let gains = RgcGains {
         k_v,
         k_heading,
         u_max: cx.u_max,
+        k_acquire,
+        acquire_radius,
+        separation: SEPARATION_FACTOR * cx.world.spec.formation.safety_distance,
     };
     let law = Rgc::new(cx.formation.clone(), gains, form).map_err(|e| cx.control_error(e))?;
     Ok(Box::new(law))
@@ -164,16 +204,27 @@ impl LawRegistry {
 
 /// APF with obstacle repulsion computed from measured positions and the obstacle list.
 pub struct ApfInWorld {
-    pub apf: Apf,
+    pub law: PotentialLaw,
     pub obstacles: Vec<Obstacle>,
     senses: Vec<Vec<ObstacleSense>>,
 }
 
+/// The potential-field laws that read obstacle senses.
+pub enum PotentialLaw {
+    /// Slot-tracking APF (`apf`).
+    Slots(Apf),
+    /// Pairwise potentials on the graph's edges (`apf_pairwise`).
+    Pairwise(ApfPairwise),
+}
+
 impl ApfInWorld {
-    pub fn new(apf: Apf, obstacles: Vec<Obstacle>) -> Self {
-        let n = apf.formation.followers();
+    pub fn new(law: PotentialLaw, obstacles: Vec<Obstacle>) -> Self {
+        let n = match &law {
+            PotentialLaw::Slots(a) => a.formation.followers(),
+            PotentialLaw::Pairwise(a) => a.formation.followers(),
+        };
         Self {
-            apf,
+            law,
             obstacles,
             senses: vec![Vec::new(); n],
         }
@@ -182,7 +233,10 @@ impl ApfInWorld {
 
 impl FormationLaw for ApfInWorld {
     fn name(&self) -> &str {
-        "apf"
+        match &self.law {
+            PotentialLaw::Slots(_) => "apf",
+            PotentialLaw::Pairwise(_) => "apf_pairwise",
+        }
     }
 
     fn step(
@@ -191,7 +245,10 @@ impl FormationLaw for ApfInWorld {
         r: &FormationRef,
         out: &mut [V2],
     ) -> Result<(), ControlError> {
-        let range = self.apf.gains.rho_obs;
+        let range = match &self.law {
+            PotentialLaw::Slots(a) => a.gains.rho_obs,
+            PotentialLaw::Pairwise(a) => a.gains.rho_obs,
+        };
         for (p, senses) in followers.iter().zip(self.senses.iter_mut()) {
             senses.clear();
             for o in &self.obstacles {
@@ -218,7 +275,10 @@ impl FormationLaw for ApfInWorld {
             }
         }
         let refs: Vec<&[ObstacleSense]> = self.senses.iter().map(Vec::as_slice).collect();
-        self.apf.control(followers, r, &refs, out)
+        match &mut self.law {
+            PotentialLaw::Slots(a) => a.control(followers, r, &refs, out),
+            PotentialLaw::Pairwise(a) => a.control(followers, r, &refs, out),
+        }
     }
 }
 

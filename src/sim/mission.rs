@@ -32,6 +32,7 @@ use super::replanning::Replanning;
 use super::safety::{SafetyMonitor, SafetyParams};
 use super::scheduler::{Component, ComponentError, Rate, Scheduler, Stage};
 use super::sensors::Sensing;
+use super::start::{start_positions, StartError};
 use super::state::{DriveCommand, Fleet, FormationState, Pose, Reference, State, Uav, Ugv, UgvId};
 use super::ugv::UgvDriver;
 use crate::metrics::{Derived, Metrics, MissionNumbers};
@@ -39,8 +40,6 @@ use crate::pipeline::MissionSetup;
 use crate::replan::Replanner;
 use crate::sensing::{Lidar, SensedMap};
 use crate::traj::Limits;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use skyguide_controllers::flight::{FlightCommand, FlightController, FlightGains};
 use skyguide_controllers::ugv::{UgvGains, UgvGuidance};
 use skyguide_controllers::{FormationRef, V2};
@@ -50,6 +49,8 @@ use skyguide_controllers::{FormationRef, V2};
 pub enum SimError {
     #[error(transparent)]
     Law(#[from] LawError),
+    #[error(transparent)]
+    Start(#[from] StartError),
 }
 
 /// Options of a mission.
@@ -133,7 +134,7 @@ impl<'a> MissionBuilder<'a> {
             feedforward,
         );
         let r0 = plan.reference(0.0);
-        let start = start_positions(setup, &r0, opts.seed);
+        let start = start_positions(setup, &r0, opts.seed)?;
         let flight = FlightController::new(quad_params(&setup.world), FlightGains::default());
         let mut physics = physics_of(setup, opts, &start, &r0, &flight);
         let mut state = initial_state(setup, opts, dt, start.len());
@@ -188,7 +189,7 @@ impl<'a> MissionBuilder<'a> {
         scheduler.add(Stage::Derive, Box::new(derive));
         let control_law = FormationControl::new(law, control);
         scheduler.add(Stage::Control, Box::new(control_law));
-        scheduler.add(Stage::Flight, Box::new(FlightControl::new(flight)));
+        scheduler.add(Stage::Flight, Box::new(FlightControl::new(flight, dt)));
         scheduler.add(Stage::Drive, Box::new(driver(setup, r0.leader, control)));
         scheduler.add(Stage::Metrics, Box::new(Accumulate::new(control)));
         scheduler.add(Stage::Physics, Box::new(physics));
@@ -211,25 +212,6 @@ impl<'a> MissionBuilder<'a> {
 
 /// Mixed into the mission seed for the range sensors' noise streams.
 const LIDAR_SEED: u64 = 0x11da_5eed;
-
-/// Each follower's start: its slot at the reference's start, pushed by up to 15 % of the
-/// formation radius per axis (seeded), at the flight altitude.
-fn start_positions(setup: &MissionSetup, r0: &FormationRef, seed: u64) -> Vec<[f64; 3]> {
-    let s = &setup.world.spec;
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x005e_ed0f_1417);
-    let amp = 0.15 * s.formation.r_max * r0.scale;
-    setup.world.formation.slots[1..]
-        .iter()
-        .map(|c| {
-            let p = r0.slot(*c);
-            [
-                p[0] + rng.random_range(-amp..=amp),
-                p[1] + rng.random_range(-amp..=amp),
-                s.mission.altitude,
-            ]
-        })
-        .collect()
-}
 
 /// The rapier world with the UAVs at `start` and the UGV at the reference's start, their
 /// motors, and (with `opts.disturbed`) the world's mass perturbation and wind.

@@ -22,6 +22,7 @@ pub mod replanning;
 pub mod safety;
 pub mod scheduler;
 pub mod sensors;
+pub mod start;
 pub mod state;
 pub mod ugv;
 

@@ -309,6 +309,8 @@ pub struct SimSpec {
     pub log_hz: u32,
     pub seed: u64,
     pub time_limit: f64,
+    /// Where the UAVs start (drawn from the mission's seed).
+    pub start: StartSpec,
 }
 
 impl Default for SimSpec {
@@ -320,7 +322,28 @@ impl Default for SimSpec {
             log_hz: 25,
             seed: 1,
             time_limit: 600.0,
+            start: StartSpec::default(),
         }
+    }
+}
+
+/// The UAVs' initial state.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum StartSpec {
+    /// Each UAV at its slot of the reference's start, pushed by up to `jitter`·r_max per
+    /// axis, at the flight altitude.
+    Slots { jitter: f64 },
+    /// The paper's chaotic initial state: each UAV drawn uniformly over a disc of radius
+    /// `spread`·r_max around the leader's start, at least r_max from its own slot, at
+    /// least twice the safety distance from every other UAV and d_min from every
+    /// obstacle, at the flight altitude ± `altitude` m; the formation is acquired in flight.
+    Scattered { spread: f64, altitude: f64 },
+}
+
+impl Default for StartSpec {
+    fn default() -> Self {
+        Self::Slots { jitter: 0.15 }
     }
 }
 
@@ -343,6 +366,8 @@ pub struct ControlSpec {
     pub rgc_distributed: RgcDistributedSpec,
     /// The slot-tracking APF baseline.
     pub apf: ApfSpec,
+    /// The textbook pairwise-potential baseline (`controllers/src/apf_pairwise.rs`).
+    pub apf_pairwise: ApfPairwiseSpec,
     /// Give each flight controller its slot's reference acceleration as feed-forward
     /// (the same for every law). Off: the flight controllers track the commanded
     /// velocity alone, as the paper's velocity-level laws assume.
@@ -359,6 +384,7 @@ impl Default for ControlSpec {
             rgc: RgcSpec::default(),
             rgc_distributed: RgcDistributedSpec::default(),
             apf: ApfSpec::default(),
+            apf_pairwise: ApfPairwiseSpec::default(),
             acceleration_feedforward: true,
             plugins: Default::default(),
         }
@@ -373,6 +399,12 @@ pub struct RgcSpec {
     pub k_v: f64,
     /// Weak heading gain (1/s) that fixes the rotation distances leave free; 0 = off.
     pub k_heading: f64,
+    /// Acquisition: slot attraction gain (1/s) for a UAV farther than `acquire_radius`
+    /// from its slot (zero in the formation; our departure, see `controllers/src/rgc.rs`);
+    /// 0 = the paper's law alone. UAVs closer than `formation.safety_distance` also repel.
+    pub k_acquire: f64,
+    /// Slot distance (m) below which the acquisition term is off.
+    pub acquire_radius: f64,
 }
 
 impl Default for RgcSpec {
@@ -380,6 +412,8 @@ impl Default for RgcSpec {
         Self {
             k_v: 1.4,
             k_heading: 2.0,
+            k_acquire: 0.5,
+            acquire_radius: 1.0,
         }
     }
 }
@@ -393,6 +427,9 @@ pub struct RgcDistributedSpec {
     pub k_v: f64,
     /// Weak heading gain (1/s); 0 = off.
     pub k_heading: f64,
+    /// Acquisition gain (1/s) and radius (m), as for `rgc`.
+    pub k_acquire: f64,
+    pub acquire_radius: f64,
 }
 
 impl Default for RgcDistributedSpec {
@@ -400,6 +437,8 @@ impl Default for RgcDistributedSpec {
         Self {
             k_v: 0.01,
             k_heading: 2.0,
+            k_acquire: 0.5,
+            acquire_radius: 1.0,
         }
     }
 }
@@ -427,6 +466,35 @@ impl Default for ApfSpec {
         Self {
             k_att: 3.0,
             e_max: g.e_max,
+            k_rep: g.k_rep,
+            rho: g.rho,
+            k_obs: g.k_obs,
+            rho_obs: g.rho_obs,
+        }
+    }
+}
+
+/// Gains of the pairwise-potential baseline: springs toward d_ab(t) on the graph's
+/// edges, centroid attraction, FIRAS repulsion between UAVs and from obstacles.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ApfPairwiseSpec {
+    /// Spring gain k_d (1/s).
+    pub k_d: f64,
+    /// Centroid attraction k_c (1/s).
+    pub k_c: f64,
+    pub k_rep: f64,
+    pub rho: f64,
+    pub k_obs: f64,
+    pub rho_obs: f64,
+}
+
+impl Default for ApfPairwiseSpec {
+    fn default() -> Self {
+        let g = skyguide_controllers::apf_pairwise::ApfPairwiseGains::default();
+        Self {
+            k_d: g.k_d,
+            k_c: g.k_c,
             k_rep: g.k_rep,
             rho: g.rho,
             k_obs: g.k_obs,

@@ -1,7 +1,7 @@
 //! Validation of a [`WorldSpec`] into a [`World`]: ranges, finiteness, feasibility of the
 //! start and goal, and the drawing of the seeded random forest.
 
-use super::{Obstacle, World, WorldError, WorldSpec};
+use super::{Obstacle, StartSpec, World, WorldError, WorldSpec};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use skyguide_controllers::graph::Formation;
@@ -350,6 +350,18 @@ fn check_sim(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
         }
     }
     ck.positive("sim.time_limit", sim.time_limit)?;
+    match sim.start {
+        StartSpec::Slots { jitter } => ck.within("sim.start.jitter", jitter, 0.0, 1.0)?,
+        StartSpec::Scattered { spread, altitude } => {
+            ck.within("sim.start.spread", spread, 1.5, 50.0)?;
+            ck.within(
+                "sim.start.altitude",
+                altitude,
+                0.0,
+                (spec.mission.altitude - 1.0).max(0.0),
+            )?;
+        }
+    }
     let steps = sim.time_limit * f64::from(sim.physics_hz);
     let samples = sim.time_limit * f64::from(sim.control_hz);
     if steps > MAX_PHYSICS_STEPS || samples > MAX_CONTROL_STEPS {
@@ -431,6 +443,17 @@ fn check_control(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
         "control.rgc_distributed.k_heading",
         c.rgc_distributed.k_heading,
     )?;
+    for (law, k, r) in [
+        ("rgc", c.rgc.k_acquire, c.rgc.acquire_radius),
+        (
+            "rgc_distributed",
+            c.rgc_distributed.k_acquire,
+            c.rgc_distributed.acquire_radius,
+        ),
+    ] {
+        ck.non_negative(&format!("control.{law}.k_acquire"), k)?;
+        ck.positive(&format!("control.{law}.acquire_radius"), r)?;
+    }
     let a = &c.apf;
     ck.positive("control.apf.k_att", a.k_att)?;
     ck.positive("control.apf.e_max", a.e_max)?;
@@ -438,6 +461,13 @@ fn check_control(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
     ck.positive("control.apf.rho", a.rho)?;
     ck.non_negative("control.apf.k_obs", a.k_obs)?;
     ck.positive("control.apf.rho_obs", a.rho_obs)?;
+    let q = &c.apf_pairwise;
+    ck.positive("control.apf_pairwise.k_d", q.k_d)?;
+    ck.non_negative("control.apf_pairwise.k_c", q.k_c)?;
+    ck.non_negative("control.apf_pairwise.k_rep", q.k_rep)?;
+    ck.positive("control.apf_pairwise.rho", q.rho)?;
+    ck.non_negative("control.apf_pairwise.k_obs", q.k_obs)?;
+    ck.positive("control.apf_pairwise.rho_obs", q.rho_obs)?;
     Ok(())
 }
 

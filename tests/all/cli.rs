@@ -245,6 +245,8 @@ fn reproduce_writes_the_report_with_every_table_and_the_figures() {
         dir.to_str().unwrap(),
         "--repeats",
         "1",
+        "--iv-b-runs",
+        "2",
     ]);
     assert!(
         out.status.success(),
@@ -271,8 +273,48 @@ fn reproduce_writes_the_report_with_every_table_and_the_figures() {
     assert_eq!(rows("| 400×200 |") + rows("| 800×400 |"), 2);
     assert_eq!(rows("| FM |") + rows("| DF |") + rows("| DFM |"), 9);
     assert_eq!(rows("| forest |") + rows("| paper_random |"), 6);
-    assert_eq!(rows("| rgc | true |") + rows("| apf | true |"), 2, "{md}");
+    // IV-B: four settings × two laws, every run of the protocol successful and acquired.
+    for setting in [
+        "paper protocol",
+        "with filter",
+        "with wind",
+        "ours: forest.ron",
+    ] {
+        assert_eq!(rows(&format!("| {setting} | rgc |")), 1, "{setting}\n{md}");
+        assert_eq!(rows(&format!("| {setting} | apf |")), 1, "{setting}");
+    }
+    assert!(md.contains("| paper protocol | rgc | 2 | 2 | 2 |"), "{md}");
+    assert!(md.contains("| paper protocol | apf | 2 | 2 | 2 |"), "{md}");
     assert!(!md.contains("NaN"), "{md}");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    assert_eq!(doc["table_i"].as_array().map(Vec::len), Some(5));
+    assert_eq!(doc["table_ii"].as_array().map(Vec::len), Some(9));
+    assert_eq!(doc["iv_a"].as_array().map(Vec::len), Some(6));
+    let iv_b = doc["iv_b"]["rows"].as_array().unwrap();
+    assert_eq!(iv_b.len(), 8);
+    for r in iv_b {
+        for m in [
+            "gmae_x",
+            "gmae_y",
+            "fse_x",
+            "fse_y",
+            "size_error_std_m",
+            "ugv_steering_effort",
+            "ugv_energy_j",
+            "acquisition_time_s",
+        ] {
+            assert!(
+                r[m]["mean"].as_f64().is_some_and(f64::is_finite),
+                "{m} of {r}"
+            );
+            assert_eq!(r[m]["ci95"].as_array().map(Vec::len), Some(2));
+        }
+    }
+    assert_eq!(
+        doc["iv_b"]["paired_rgc_minus_apf"].as_array().map(Vec::len),
+        Some(4)
+    );
     for f in [
         "iv_a_forest/plan.png",
         "iv_b_rgc/fig7_trajectories.png",

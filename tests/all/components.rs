@@ -148,8 +148,9 @@ fn an_unknown_law_or_a_bad_plugin_section_is_a_clear_error() {
         .err()
         .expect("`hold` is not in the standard registry");
     assert!(
-        err.to_string()
-            .contains("unknown formation law `hold` (registered: apf, rgc, rgc_distributed)"),
+        err.to_string().contains(
+            "unknown formation law `hold` (registered: apf, apf_pairwise, rgc, rgc_distributed)"
+        ),
         "{err}"
     );
     let mut laws = LawRegistry::default();

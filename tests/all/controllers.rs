@@ -93,6 +93,9 @@ fn rgc_converges_exponentially_at_the_proven_rate() {
         k_v,
         k_heading: 0.0,
         u_max: 1e3,
+        k_acquire: 0.0,
+        acquire_radius: 1.0,
+        separation: 0.0,
     };
     let mut rgc = Rgc::new(f.clone(), gains, RgcForm::Pseudoinverse).unwrap();
     let init = perturbed_slots(&f, 1.0, 3);
@@ -177,6 +180,9 @@ fn rgc_solves_are_the_pseudoinverse_of_eq_15() {
                 k_v: 0.5,
                 k_heading: 0.0,
                 u_max: 1e9,
+                k_acquire: 0.0,
+                acquire_radius: 1.0,
+                separation: 0.0,
             };
             let mut rgc = Rgc::new(f.clone(), gains, RgcForm::Pseudoinverse).unwrap();
             if general {
@@ -218,6 +224,9 @@ fn distributed_form_converges_too() {
             k_v: 0.03,
             k_heading: 0.0,
             u_max: 10.0,
+            k_acquire: 0.0,
+            acquire_radius: 1.0,
+            separation: 0.0,
         },
         RgcForm::Distributed,
     )
@@ -599,6 +608,9 @@ fn rgc_matches_apf_to_first_order_and_raw_noise_pushes_it_outward() {
                 k_v: 0.2,
                 k_heading,
                 u_max: 8.0,
+                k_acquire: 0.0,
+                acquire_radius: 1.0,
+                separation: 0.0,
             };
             Box::new(Rgc::new(f.clone(), gains, RgcForm::Pseudoinverse).unwrap())
         }
@@ -655,4 +667,83 @@ fn rgc_matches_apf_to_first_order_and_raw_noise_pushes_it_outward() {
             shrunk.1
         );
     }
+}
+
+#[test]
+fn the_disturbance_observer_learns_a_steady_external_acceleration() {
+    use skyguide_controllers::flight::DisturbanceObserver;
+    let p = QuadParams {
+        mass: 1.5,
+        inertia: [0.03, 0.03, 0.05],
+        arm: 0.25,
+        rotor_thrust_max: 10.0,
+        drag_coefficient: 0.016,
+    };
+    let g = FlightGains::default();
+    let mut o = DisturbanceObserver::default();
+    let mut s = QuadState::default();
+    let (d, dt) = ([0.4, -0.2], 0.002);
+    let mut est = [0.0; 2];
+    // Level and at hover thrust the model's horizontal acceleration is zero: the body's
+    // whole velocity change is the disturbance.
+    for _ in 0..(10.0 * g.dob_tau / dt) as usize {
+        est = o.update(&g, &s, dt);
+        o.record(&p, &s, [p.mass * GRAVITY / 4.0; 4]);
+        s.velocity.x += d[0] * dt;
+        s.velocity.y += d[1] * dt;
+    }
+    assert!(
+        (est[0] - d[0]).abs() < 1e-3 && (est[1] - d[1]).abs() < 1e-3,
+        "{est:?}"
+    );
+    // Bounded by dob_max.
+    let mut o = DisturbanceObserver::default();
+    let mut s = QuadState::default();
+    for _ in 0..10_000 {
+        est = o.update(&g, &s, dt);
+        o.record(&p, &s, [p.mass * GRAVITY / 4.0; 4]);
+        s.velocity.x += 50.0 * dt;
+    }
+    assert!(est[0].hypot(est[1]) <= g.dob_max + 1e-9);
+}
+
+#[test]
+fn the_ugv_follows_a_slow_target_through_noisy_broadcasts_without_banging_its_steering() {
+    // The IV-B setting: target at 0.25 m/s, the UGV's estimate and the target both from
+    // noisy broadcasts (σ 0.3 m and 0.1 m per step at 50 Hz). A kinematic bicycle.
+    let mut guid = UgvGuidance::new(UgvGains::default());
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let (dt, wheelbase) = (0.02, 2.5);
+    let (mut x, mut y, mut th) = (0.0f64, 0.0f64, 0.0f64);
+    let (mut effort, mut last, mut dist_sum) = (0.0, 0.0, 0.0);
+    let steps = 10_000;
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        let target = [0.25 * t, 2.0 * (0.01 * t).sin()];
+        let tv = [0.25, 0.02 * (0.01 * t).cos()];
+        let noisy = |rng: &mut ChaCha8Rng, p: [f64; 2], s: f64| {
+            [
+                p[0] + s * rng.random_range(-1.7..1.7),
+                p[1] + s * rng.random_range(-1.7..1.7),
+            ]
+        };
+        let est = noisy(&mut rng, [x, y], 0.3);
+        let seen = noisy(&mut rng, target, 0.1);
+        let c = guid.step(est, th, seen, tv, dt);
+        x += c.speed * th.cos() * dt;
+        y += c.speed * th.sin() * dt;
+        th += c.speed / wheelbase * c.steer.tan() * dt;
+        if k > 0 {
+            effort += (c.steer - last).abs();
+        }
+        last = c.steer;
+        dist_sum += (target[0] - x).hypot(target[1] - y);
+    }
+    let mean_dist = dist_sum / steps as f64;
+    let per_s = effort / (steps as f64 * dt);
+    assert!(
+        mean_dist < 1.0,
+        "mean distance to the target {mean_dist:.2} m"
+    );
+    assert!(per_s < 1.5, "steering effort {per_s:.2} rad/s");
 }

@@ -323,13 +323,110 @@ fn at_the_papers_slow_limits_the_reference_heading_follows_t_r_within_its_turn_r
 }
 
 #[test]
-fn rgc_flies_the_papers_iv_b_limits_to_the_goal() {
-    let r = fly("paper_iv_b.ron", "rgc", 1);
-    assert!(r.reached_goal, "{:?}", r.failure);
-    assert_eq!(r.collisions, 0);
+fn both_laws_acquire_from_the_scattered_start_and_reach_the_goal_at_the_iv_b_protocol() {
+    // paper_iv_b.ron: raw measurements, UAVs scattered over a disc three radii wide.
+    for law in ["rgc", "apf"] {
+        let r = fly("paper_iv_b.ron", law, 1);
+        assert!(r.reached_goal, "{law}: {:?}", r.failure);
+        assert_eq!(r.collisions, 0, "{law}");
+        let n = &r.numbers;
+        assert!(
+            n.acquisition_time_s > 5.0 && n.acquisition_time_s < 120.0,
+            "{law}: acquired at {} s",
+            n.acquisition_time_s
+        );
+        assert!(n.gmae_x < 0.2 && n.gmae_y < 0.2, "{law}: {n:?}");
+        // The UGV no longer bangs its steering on the broadcast noise at 0.25 m/s
+        // (15 600 rad over the mission with APF before the guidance's error filter).
+        assert!(
+            n.ugv_steering_effort < 2000.0,
+            "{law}: {}",
+            n.ugv_steering_effort
+        );
+    }
+}
+
+#[test]
+fn a_scattered_start_keeps_its_stated_distances() {
+    let w = World::load("paper_iv_b.ron").unwrap();
+    let s = setup(&w);
+    let r0 = plan_of(&s).reference(0.0);
+    let f = &w.spec.formation;
+    let skyguide::world::StartSpec::Scattered { spread, altitude } = w.spec.sim.start else {
+        panic!("paper_iv_b.ron starts scattered");
+    };
+    for seed in 0..20 {
+        let p = skyguide::sim::start::start_positions(&s, &r0, seed).unwrap();
+        assert_eq!(
+            p,
+            skyguide::sim::start::start_positions(&s, &r0, seed).unwrap()
+        );
+        for (i, q) in p.iter().enumerate() {
+            let slot = r0.slot(w.formation.slots[i + 1]);
+            assert!(
+                (q[0] - slot[0]).hypot(q[1] - slot[1]) >= f.r_max,
+                "{seed} {i}"
+            );
+            assert!((q[0] - r0.leader[0]).hypot(q[1] - r0.leader[1]) <= spread * f.r_max);
+            assert!((q[2] - w.spec.mission.altitude).abs() <= altitude);
+            for o in &w.obstacles {
+                assert!(o.signed_distance([q[0], q[1]]) >= w.spec.planner.d_min);
+            }
+            for q2 in &p[..i] {
+                assert!((q[0] - q2[0]).hypot(q[1] - q2[1]) >= 2.0 * f.safety_distance);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_disturbance_observer_keeps_the_formation_in_a_steady_wind() {
+    // A 2 m/s wind with 1 m/s gusts (no mass perturbation): GMAE and FSE within 1.5× of
+    // calm for both laws. Without the observer GMAE x was about 4× calm at IV-B.
+    let calm = World::load("narrow_gap.ron").unwrap();
+    let mut windy = calm.clone();
+    windy.spec.montecarlo = Some(skyguide::world::MonteCarloSpec {
+        mass_perturbation: 0.0,
+        ..skyguide::experiments::iv_b::iv_b_wind()
+    });
+    let s_calm = setup(&calm);
+    let s_windy = setup(&windy);
+    for law in ["rgc", "apf"] {
+        let opts = MissionOptions {
+            disturbed: true,
+            ..MissionOptions::new(law, 3)
+        };
+        let c = Mission::new(&s_calm, &opts).unwrap().run();
+        let w = Mission::new(&s_windy, &opts).unwrap().run();
+        assert!(
+            w.reached_goal && w.collisions == 0,
+            "{law}: {:?}",
+            w.failure
+        );
+        let (cn, wn) = (c.numbers.accuracy(), w.numbers.accuracy());
+        for k in 0..4 {
+            assert!(
+                wn[k] <= 1.5 * cn[k],
+                "{law}: metric {k}: wind {} vs calm {}",
+                wn[k],
+                cn[k]
+            );
+        }
+    }
+}
+
+#[test]
+fn apf_pairwise_lets_the_formation_size_fluctuate_more_than_rgc_on_the_same_run() {
+    let rgc = fly("narrow_gap.ron", "rgc", 1);
+    let pairwise = fly("narrow_gap.ron", "apf_pairwise", 1);
     assert!(
-        r.numbers.gmae_x < 0.1 && r.numbers.gmae_y < 0.1,
+        pairwise.reached_goal && pairwise.collisions == 0,
         "{:?}",
-        r.numbers
+        pairwise.failure
     );
+    let (r, p) = (
+        rgc.numbers.size_error_std_m,
+        pairwise.numbers.size_error_std_m,
+    );
+    assert!(p > 2.0 * r, "size error std: apf_pairwise {p} vs rgc {r}");
 }

@@ -117,6 +117,16 @@ fn invalid_values_name_field_and_line() {
         ("r_max: 8.0", "r_max: 0.0", "formation.r_max"),
         ("beta: 0.6", "beta: 1.5", "sensors.beta"),
         ("control_hz: 50", "control_hz: 7", "sim.control_hz"),
+        (
+            "time_limit: 600.0",
+            "time_limit: 600.0, start: Scattered(spread: 0.5, altitude: 1.0)",
+            "sim.start.spread",
+        ),
+        (
+            "time_limit: 600.0",
+            "time_limit: 600.0, start: Scattered(spread: 3.0, altitude: 9.0)",
+            "sim.start.altitude",
+        ),
     ];
     for (from, to, field) in cases {
         let src = forest_text().replacen(from, to, 1);
