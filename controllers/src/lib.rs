@@ -18,6 +18,7 @@ pub mod apf_pairwise;
 pub mod flight;
 pub mod graph;
 pub mod kinematic;
+pub mod reconfigure;
 pub mod rgc;
 pub mod ugv;
 
@@ -128,6 +129,8 @@ pub enum ControlError {
     WrongAgentCount { expected: usize, got: usize },
     #[error("{what} must be finite and positive, got {value}")]
     BadParameter { what: &'static str, value: f64 },
+    #[error("follower {lost} cannot be lost: the formation has followers 1..={followers}")]
+    BadLostNode { lost: usize, followers: usize },
 }
 
 /// The checks every formation law makes of its inputs: one position and one command per

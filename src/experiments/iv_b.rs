@@ -1,8 +1,8 @@
 //! Section IV-B as the paper ran it: RGC against APF at the IV-B limits with the UAVs
 //! starting scattered and the laws reading raw measurements (`paper_iv_b.ron`), for
 //! paired seeds (both laws fly the same noise and start); then the same with the
-//! position filter, with wind and mass perturbation, and our fast forest setting, as
-//! further rows. Means with 95 % intervals per law and the paired differences.
+//! paper-exact options (F_r rule, ω_0 of eq. (19)), with the position filter, with wind
+//! and mass perturbation, and our fast forest setting, as further rows. Means with 95 % intervals per law and the paired differences.
 
 use super::ExperimentError;
 use crate::metrics::{MissionNumbers, Sample};
@@ -56,8 +56,9 @@ pub struct IvBSetting {
     pub runs: usize,
 }
 
-/// The settings: the paper's protocol, with the filter, with wind (twice the runs), and
-/// our forest.ron setting.
+/// The settings: the paper's protocol; the same with the paper's F_r rule and eq. (19)'s
+/// ω_0 for the reference rotation; with the filter; with wind (twice the runs); and our
+/// forest.ron setting.
 pub fn iv_b_settings(runs: usize) -> Result<Vec<IvBSetting>, ExperimentError> {
     let paper = World::load("paper_iv_b.ron")?;
     let mut filtered = paper.clone();
@@ -65,10 +66,19 @@ pub fn iv_b_settings(runs: usize) -> Result<Vec<IvBSetting>, ExperimentError> {
     filtered.spec.control = ControlSpec::default();
     let mut windy = paper.clone();
     windy.spec.montecarlo = Some(iv_b_wind());
+    let mut exact = paper.clone();
+    exact.spec.planner.paper_formation_rule = true;
+    exact.spec.planner.rotation_from_curvature = true;
     Ok(vec![
         IvBSetting {
             name: "paper protocol",
             world: paper,
+            disturbed: false,
+            runs,
+        },
+        IvBSetting {
+            name: "paper-exact options",
+            world: exact,
             disturbed: false,
             runs,
         },

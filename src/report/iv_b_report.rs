@@ -73,7 +73,10 @@ pub fn iv_b_section(md: &mut String, b: &IvB) {
          the laws reading the raw measurements p_M = p + N(0, σ_s²) + R(t), and the UAVs \
          starting scattered over a disc three formation radii wide at altitudes ±2 m, at \
          least r_max from their slots, so acquisition is part of every run. Both laws fly \
-         the same seeds (noise and start). Then the same with the velocity-aided filter \
+         the same seeds (noise and start). Then the same with the paper-exact options \
+         (`planner.paper_formation_rule`: F_r = 1 while d_min ≥ r_max, else c·d_min/r_max; \
+         `planner.rotation_from_curvature`: the reference turns at eq. (19)'s ω_0 with no \
+         rate limit), with the velocity-aided filter \
          (τ = 3 s, the filtered gains), with wind (mean 2 m/s, gusts 1 m/s, mass ±15 %; \
          twice the runs) and our fast forest.ron setting. Means ± 95 % interval (Student \
          t) over the successful runs.\n"

@@ -9,7 +9,7 @@ use super::outcome::Stop;
 use super::scheduler::{Component, Rate};
 use super::state::{Reference, State};
 use crate::traj::{FormationPlan, Trajectory};
-use skyguide_controllers::{FormationRef, V2};
+use skyguide_controllers::{turn_rate as turn_rate_19, FormationRef, V2};
 
 /// Formation acquisition time before the leader starts along T_r (s).
 pub const ACQUISITION_S: f64 = 10.0;
@@ -18,17 +18,40 @@ const HEADING_DT: f64 = 0.1;
 /// Half-width of the central difference of the slot feed-forward (s).
 const FEEDFORWARD_H: f64 = 0.05;
 
-/// The reference heading ψ̃(t): the trajectory heading ψ(t), unwrapped and rate-limited
-/// to `turn_rate` (the plan's [`FormationPlan::turn_rate`]; forward pass), sampled every 0.1 s, starting from `initial`
-/// (a replanned trajectory continues the heading its predecessor had reached) or from
-/// ψ(0). A sharp turn of T_r at low speed would otherwise ask the whole formation to
-/// rotate almost instantly.
-fn heading_table(traj: &Trajectory, turn_rate: f64, initial: Option<f64>) -> Vec<f64> {
+/// How the reference heading follows T_r.
+#[derive(Debug, Clone, Copy)]
+enum HeadingRule {
+    /// T_r's heading, rate-limited to this turn rate (rad/s).
+    RateLimited(f64),
+    /// ψ̇ = ω_0 of eq. (19), integrated.
+    Curvature,
+}
+
+/// The reference heading ψ̃(t), sampled every 0.1 s from `initial` (a replanned
+/// trajectory continues the heading its predecessor had reached) or from ψ(0): the
+/// trajectory heading ψ(t), unwrapped and rate-limited to the plan's
+/// [`FormationPlan::turn_rate`] (forward pass), or with `planner.rotation_from_curvature`
+/// eq. (19)'s ω_0 integrated. A sharp turn of T_r at low speed would otherwise ask the
+/// whole formation to rotate almost instantly.
+fn heading_table(traj: &Trajectory, rule: HeadingRule, initial: Option<f64>) -> Vec<f64> {
     let n = ((traj.duration() / HEADING_DT).ceil() as usize).max(1);
     let mut out: Vec<f64> = Vec::with_capacity(n + 1);
     if let Some(h) = initial.filter(|h| h.is_finite()) {
         out.push(h);
     }
+    let HeadingRule::RateLimited(turn_rate) = rule else {
+        // Eq. (19): ψ̇ = ω_0 = (v × a)/|v|², integrated (trapezoid) without a limit.
+        if out.is_empty() {
+            out.push(traj.heading(0.0));
+        }
+        let rate = |t: f64| turn_rate_19(traj.velocity(t), traj.acceleration(t));
+        for k in out.len()..=n {
+            let (t0, t1) = ((k - 1) as f64 * HEADING_DT, k as f64 * HEADING_DT);
+            let prev = out.last().copied().unwrap_or(0.0);
+            out.push(prev + 0.5 * HEADING_DT * (rate(t0) + rate(t1.min(traj.duration()))));
+        }
+        return out;
+    };
     let step = turn_rate * HEADING_DT;
     for k in out.len()..=n {
         let raw = traj.heading((k as f64 * HEADING_DT).min(traj.duration()));
@@ -63,7 +86,15 @@ impl PlanReference {
     pub fn new(traj: Trajectory, formation: FormationPlan, t0: f64, heading: Option<f64>) -> Self {
         let v = traj.velocity(0.0);
         Self {
-            headings: heading_table(&traj, formation.turn_rate, heading),
+            headings: heading_table(
+                &traj,
+                if formation.rotation_from_curvature {
+                    HeadingRule::Curvature
+                } else {
+                    HeadingRule::RateLimited(formation.turn_rate)
+                },
+                heading,
+            ),
             moving_start: v[0] != 0.0 || v[1] != 0.0,
             traj,
             formation,

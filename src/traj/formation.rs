@@ -22,6 +22,8 @@ pub struct FormationPlan {
     pub rate: f64,
     /// Largest turn rate of the formation's reference heading (rad/s).
     pub turn_rate: f64,
+    /// The reference heading integrates eq. (19)'s ω_0 (see [`FormationParams`]).
+    pub rotation_from_curvature: bool,
 }
 
 /// Largest turn rate of a formation's reference heading (rad/s), whatever its limits.
@@ -85,6 +87,10 @@ pub struct FormationParams {
     pub rate: f64,
     /// Largest turn rate of the reference heading (rad/s), see [`turn_rate_max`].
     pub turn_rate: f64,
+    /// F_r as the paper writes it (1 while d_min ≥ r_max, else c·d_min/r_max).
+    pub paper_rule: bool,
+    /// The reference heading integrates eq. (19)'s ω_0 instead of following T_r's heading.
+    pub rotation_from_curvature: bool,
 }
 
 /// Corridor half-width d_min(T_r(t)) = F_u at the trajectory point.
@@ -122,7 +128,16 @@ pub fn gen_formation_along(
         let t = (k as f64 * PLAN_DT).min(traj.duration());
         let q = traj.position(t);
         let d = size(q);
-        let r = (p.c * d / p.r_max).min(1.0);
+        // The plan: ours is continuous; the paper's steps from 1 to c at r_max.
+        let r = if p.paper_rule {
+            if d >= p.r_max {
+                1.0
+            } else {
+                p.c * d / p.r_max
+            }
+        } else {
+            (p.c * d / p.r_max).min(1.0)
+        };
         if !r.is_finite() {
             return Err(TrajError::NonFinite);
         }
@@ -169,5 +184,6 @@ pub fn gen_formation_along(
         floor,
         rate: p.rate,
         turn_rate: p.turn_rate,
+        rotation_from_curvature: p.rotation_from_curvature,
     })
 }

@@ -136,6 +136,8 @@ pub fn formation_params(world: &World) -> FormationParams {
         safety_distance: world.spec.formation.safety_distance,
         rate: world.spec.planner.formation_rate,
         turn_rate: turn_rate_max(world.spec.planner.v_max, world.spec.formation.r_max),
+        paper_rule: world.spec.planner.paper_formation_rule,
+        rotation_from_curvature: world.spec.planner.rotation_from_curvature,
     }
 }
 

@@ -141,6 +141,16 @@ pub struct PlannerSpec {
     /// Largest rate of change |Ḟ_r| of the formation scale (1/s).
     #[serde(default = "default_formation_rate")]
     pub formation_rate: f64,
+    /// The formation plan as the paper writes it: F_r = 1 while d_min ≥ r_max, else
+    /// c·d_min/r_max (a step from 1 to c at d_min = r_max), through the same rate limit.
+    /// Default (false): F_r = min(1, c·d_min/r_max), continuous.
+    #[serde(default)]
+    pub paper_formation_rule: bool,
+    /// The reference rotation as eq. (19) gives it: ψ̇ = ω_0 = (v × a)/|v|² (regularised
+    /// below the heading speed), integrated without a turn-rate limit. Default (false):
+    /// the trajectory's heading, rate-limited to `turn_rate_max`.
+    #[serde(default)]
+    pub rotation_from_curvature: bool,
     /// Rate of the in-flight replans of a world with `sensing` (Hz); a replan also runs at
     /// once when the committed trajectory meets a newly seen obstacle.
     #[serde(default = "one")]

@@ -273,7 +273,7 @@ fn reproduce_writes_the_report_with_every_table_and_the_figures() {
     assert_eq!(rows("| 400×200 |") + rows("| 800×400 |"), 2);
     assert_eq!(rows("| FM |") + rows("| DF |") + rows("| DFM |"), 9);
     assert_eq!(rows("| forest |") + rows("| paper_random |"), 6);
-    // IV-B: four settings × two laws, every run of the protocol successful and acquired.
+    // IV-B: five settings × two laws, every run of the protocol successful and acquired.
     for setting in [
         "paper protocol",
         "with filter",
@@ -292,7 +292,7 @@ fn reproduce_writes_the_report_with_every_table_and_the_figures() {
     assert_eq!(doc["table_ii"].as_array().map(Vec::len), Some(9));
     assert_eq!(doc["iv_a"].as_array().map(Vec::len), Some(6));
     let iv_b = doc["iv_b"]["rows"].as_array().unwrap();
-    assert_eq!(iv_b.len(), 8);
+    assert_eq!(iv_b.len(), 10);
     for r in iv_b {
         for m in [
             "gmae_x",

@@ -1,0 +1,231 @@
+//! Reconfiguration after a UAV is lost: new slots for the survivors (a regular polygon of
+//! n − 1, or the old slots kept), slots assigned to minimise the total squared travel
+//! (Hungarian method), and a new minimally rigid graph grown by Henneberg type-I steps.
+//! The simulator's fault handling (issue 19) builds on these; the RGC precomputation is
+//! [`crate::rgc::Rgc::new`] on the result.
+
+use crate::graph::Formation;
+use crate::{sub, ControlError, V2};
+
+/// How the survivors' slots are chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SlotRule {
+    /// A regular polygon of the survivors at the same radius (first slot at angle 0);
+    /// with two survivors (a "2-gon" is collinear with the leader, not rigid) the old
+    /// slots are kept.
+    RegularPolygon,
+    /// Each survivor may take any of the old slots of the survivors (the lost UAV's slot
+    /// stays empty).
+    KeepSlots,
+}
+
+/// The rebuilt formation and who flies where.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reconfiguration {
+    pub formation: Formation,
+    /// `node_of[k]`: the new node (1-based follower index) of the k-th survivor.
+    pub node_of: Vec<usize>,
+    /// Total squared distance from the survivors' positions to their new slots (m²).
+    pub cost: f64,
+}
+
+/// Optimal assignment for a square cost matrix (row-major, `n`×`n`): `col_of[row]`,
+/// minimising Σ cost[row][col_of[row]]. The Hungarian method with potentials
+/// (Kuhn–Munkres, O(n³)). Non-finite costs count as +∞ (never chosen while a finite
+/// assignment exists).
+pub fn hungarian(cost: &[f64], n: usize) -> Vec<usize> {
+    if n == 0 || cost.len() != n * n {
+        return Vec::new();
+    }
+    let big = cost
+        .iter()
+        .filter(|c| c.is_finite())
+        .fold(0.0f64, |m, c| m.max(c.abs()))
+        * (n as f64 + 1.0)
+        + 1.0;
+    let c = |i: usize, j: usize| {
+        let v = cost[i * n + j];
+        if v.is_finite() {
+            v
+        } else {
+            big
+        }
+    };
+    // 1-based potentials u (rows), v (columns); p[j] = row matched to column j.
+    let (mut u, mut v) = (vec![0.0; n + 1], vec![0.0; n + 1]);
+    let mut p = vec![0usize; n + 1];
+    let mut way = vec![0usize; n + 1];
+    for i in 1..=n {
+        p[0] = i;
+        let mut j0 = 0;
+        let mut minv = vec![f64::INFINITY; n + 1];
+        let mut used = vec![false; n + 1];
+        loop {
+            used[j0] = true;
+            let i0 = p[j0];
+            let (mut delta, mut j1) = (f64::INFINITY, 0);
+            for j in 1..=n {
+                if !used[j] {
+                    let cur = c(i0 - 1, j - 1) - u[i0] - v[j];
+                    if cur < minv[j] {
+                        minv[j] = cur;
+                        way[j] = j0;
+                    }
+                    if minv[j] < delta {
+                        delta = minv[j];
+                        j1 = j;
+                    }
+                }
+            }
+            if j1 == 0 {
+                break; // only on NaN input; the costs are sanitised above
+            }
+            for j in 0..=n {
+                if used[j] {
+                    u[p[j]] += delta;
+                    v[j] -= delta;
+                } else {
+                    minv[j] -= delta;
+                }
+            }
+            j0 = j1;
+            if p[j0] == 0 {
+                break;
+            }
+        }
+        loop {
+            let j1 = way[j0];
+            p[j0] = p[j1];
+            j0 = j1;
+            if j0 == 0 {
+                break;
+            }
+        }
+    }
+    let mut col_of = vec![0usize; n];
+    for (j, &row) in p.iter().enumerate().skip(1) {
+        if let Some(r) = row.checked_sub(1).and_then(|r| col_of.get_mut(r)) {
+            *r = j - 1;
+        }
+    }
+    col_of
+}
+
+/// The two placed nodes nearest to `p` whose directions from it are not (nearly)
+/// collinear, if any.
+fn anchors(slots: &[V2], placed: &[usize], p: V2) -> Option<(usize, usize)> {
+    let mut near: Vec<(f64, usize)> = placed
+        .iter()
+        .map(|&j| {
+            let d = sub(slots[j], p);
+            (d[0].hypot(d[1]), j)
+        })
+        .collect();
+    near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let (_, first) = *near.first()?;
+    let u = sub(slots[first], p);
+    let second = near[1..].iter().map(|&(_, j)| j).find(|&j| {
+        let w = sub(slots[j], p);
+        let cross = u[0] * w[1] - u[1] * w[0];
+        cross.abs() > 1e-3 * (u[0].hypot(u[1]) * w[0].hypot(w[1]))
+    })?;
+    Some((first, second))
+}
+
+/// Reordered slots and the edges over them.
+pub type Grown = (Vec<V2>, Vec<(usize, usize)>);
+
+/// A minimally rigid graph over `slots` (node 0 = leader) by Henneberg type-I steps:
+/// the slots reordered so that node 1 is tied to the leader and every later node to the
+/// two nearest earlier nodes whose directions from it are not (nearly) collinear (each
+/// step keeps the rank: 2n − 3 edges). Returns the reordered slots and the edges.
+pub fn henneberg(slots: &[V2]) -> Result<Grown, ControlError> {
+    let n = slots.len();
+    if n < 3 {
+        return Err(ControlError::TooFewNodes(n));
+    }
+    // `order[k]`: the input index of node k.
+    let mut order = vec![0usize, 1];
+    let mut edges = vec![(0, 1)];
+    let mut rest: Vec<usize> = (2..n).collect();
+    while !rest.is_empty() {
+        let next = rest
+            .iter()
+            .enumerate()
+            .find_map(|(i, &c)| anchors(slots, &order, slots[c]).map(|a| (i, c, a)));
+        let Some((i, c, (a, b))) = next else {
+            return Err(ControlError::NotRigid {
+                rank: 2 * order.len() - 3,
+                needed: 2 * n - 3,
+            });
+        };
+        rest.remove(i);
+        let k = order.len();
+        let node = |input: usize| order.iter().position(|&o| o == input).unwrap_or(0);
+        edges.push((node(a), k));
+        edges.push((node(b), k));
+        order.push(c);
+    }
+    Ok((order.iter().map(|&i| slots[i]).collect(), edges))
+}
+
+/// Rebuild a formation for the survivors: `old` the formation before the loss, `lost`
+/// the lost follower's node (1-based), `positions[k]` the k-th survivor's position in the
+/// template frame (Rot(−ψ)(p − p_L)/F_r), survivors in the order of their old nodes.
+pub fn reconfigure(
+    old: &Formation,
+    lost: usize,
+    positions: &[V2],
+    rule: SlotRule,
+) -> Result<Reconfiguration, ControlError> {
+    let n_old = old.followers();
+    if lost == 0 || lost > n_old {
+        return Err(ControlError::BadLostNode {
+            lost,
+            followers: n_old,
+        });
+    }
+    let m = n_old - 1;
+    if positions.len() != m {
+        return Err(ControlError::WrongAgentCount {
+            expected: m,
+            got: positions.len(),
+        });
+    }
+    if m < 2 {
+        return Err(ControlError::TooFewNodes(m + 1));
+    }
+    let slots: Vec<V2> = match rule {
+        SlotRule::RegularPolygon if m >= 3 => Formation::regular_polygon(m, old.radius())?.slots,
+        _ => std::iter::once([0.0, 0.0])
+            .chain(
+                old.slots
+                    .iter()
+                    .enumerate()
+                    .skip(1)
+                    .filter(|(i, _)| *i != lost)
+                    .map(|(_, s)| *s),
+            )
+            .collect(),
+    };
+    let (slots, edges) = henneberg(&slots)?;
+    let mut cost = Vec::with_capacity(m * m);
+    for p in positions {
+        for s in &slots[1..] {
+            let d = sub(*p, *s);
+            cost.push(d[0] * d[0] + d[1] * d[1]);
+        }
+    }
+    let col_of = hungarian(&cost, m);
+    let total = col_of
+        .iter()
+        .enumerate()
+        .map(|(r, &c)| cost.get(r * m + c).copied().unwrap_or(f64::INFINITY))
+        .sum();
+    let formation = Formation::new(slots, edges)?;
+    Ok(Reconfiguration {
+        formation,
+        node_of: col_of.iter().map(|c| c + 1).collect(),
+        cost: total,
+    })
+}
