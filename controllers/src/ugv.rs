@@ -102,6 +102,11 @@ pub struct UgvGuidance {
     parked: bool,
 }
 
+/// Look-ahead time (s) and largest distance (m) of the steering's aim point along the
+/// target's velocity.
+pub const LOOKAHEAD_S: f64 = 8.0;
+pub const LOOKAHEAD_M: f64 = 2.0;
+
 /// A UGV within this distance (m) of a target at rest parks: no drive and the wheels
 /// straight, until the target moves or is [`PARK_EXIT_M`] away. Without it the error
 /// direction was the localisation noise, and the steering banged from lock to lock at
@@ -184,7 +189,19 @@ impl UgvGuidance {
         if speed_des < 1e-3 || self.parked {
             return UgvCommand::default();
         }
-        let err = wrap_angle(v[1].atan2(v[0]) - heading);
+        // Steer for the point the target will be at in LOOKAHEAD_S, at most LOOKAHEAD_M
+        // ahead (pure pursuit; a farther point cut the forest's corners): at
+        // 0.25 m/s the direction of v was the broadcast noise on e, and the steering
+        // swung lock to lock; the look-ahead point is metres away, so the same noise
+        // turns it by a few degrees. At rest it is the target itself.
+        let tv = norm(target_vel);
+        let ahead = if tv > 1e-9 {
+            (LOOKAHEAD_S * tv).min(LOOKAHEAD_M) / tv
+        } else {
+            0.0
+        };
+        let aim = [e[0] + ahead * target_vel[0], e[1] + ahead * target_vel[1]];
+        let err = wrap_angle(aim[1].atan2(aim[0]) - heading);
         self.reversing = at_rest
             && if self.reversing {
                 err.abs() > REVERSE_EXIT

@@ -313,7 +313,7 @@ fn reproduce_writes_the_report_with_every_table_and_the_figures() {
     }
     assert_eq!(
         doc["iv_b"]["paired_rgc_minus_apf"].as_array().map(Vec::len),
-        Some(4)
+        Some(5)
     );
     for f in [
         "iv_a_forest/plan.png",

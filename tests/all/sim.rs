@@ -337,9 +337,9 @@ fn both_laws_acquire_from_the_scattered_start_and_reach_the_goal_at_the_iv_b_pro
         );
         assert!(n.gmae_x < 0.2 && n.gmae_y < 0.2, "{law}: {n:?}");
         // The UGV no longer bangs its steering on the broadcast noise at 0.25 m/s
-        // (15 600 rad over the mission with APF before the guidance's error filter).
+        // (15 600 rad over the mission with APF before its error filter and look-ahead).
         assert!(
-            n.ugv_steering_effort < 2000.0,
+            n.ugv_steering_effort < 400.0,
             "{law}: {}",
             n.ugv_steering_effort
         );
