@@ -126,6 +126,29 @@ impl UgvGuidance {
         }
     }
 
+    /// The two-stage low-pass of the error and its rate ((f₁ − f₂)/τ); `None` on the
+    /// first step or without a filter (τ = 0).
+    fn filter(&mut self, raw: V2, dt: f64) -> Option<(V2, V2)> {
+        let g = self.gains;
+        let lp = |f: V2, x: V2| {
+            let k = (dt / g.error_tau).min(1.0);
+            [f[0] + k * (x[0] - f[0]), f[1] + k * (x[1] - f[1])]
+        };
+        match self.filtered {
+            Some([f1, f2]) if g.error_tau > 0.0 => {
+                let f1 = lp(f1, raw);
+                let f2 = lp(f2, f1);
+                self.filtered = Some([f1, f2]);
+                let r = 1.0 / g.error_tau;
+                Some((f2, [(f1[0] - f2[0]) * r, (f1[1] - f2[1]) * r]))
+            }
+            _ => {
+                self.filtered = Some([raw, raw]);
+                None
+            }
+        }
+    }
+
     /// One step: `estimate` of the UGV position, its `heading`, the `target` (formation
     /// centre) and the target's velocity as feed-forward.
     pub fn step(
@@ -146,23 +169,7 @@ impl UgvGuidance {
         // and the steering banged lock to lock (34 000 rad of steering effort on
         // paper_iv_b.ron with APF); two low-passes take the white part out of the error
         // and of its derivative.
-        let lp = |f: V2, x: V2| {
-            let k = (dt / g.error_tau).min(1.0);
-            [f[0] + k * (x[0] - f[0]), f[1] + k * (x[1] - f[1])]
-        };
-        let filtered_rate = match self.filtered {
-            Some([f1, f2]) if g.error_tau > 0.0 => {
-                let f1 = lp(f1, raw);
-                let f2 = lp(f2, f1);
-                self.filtered = Some([f1, f2]);
-                let r = 1.0 / g.error_tau;
-                Some((f2, [(f1[0] - f2[0]) * r, (f1[1] - f2[1]) * r]))
-            }
-            _ => {
-                self.filtered = Some([raw, raw]);
-                None
-            }
-        };
+        let filtered_rate = self.filter(raw, dt);
         let e = filtered_rate.map_or(raw, |(e, _)| e);
         self.integral = crate::clamp_norm(
             [self.integral[0] + e[0] * dt, self.integral[1] + e[1] * dt],

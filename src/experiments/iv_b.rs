@@ -69,6 +69,7 @@ pub fn iv_b_settings(runs: usize) -> Result<Vec<IvBSetting>, ExperimentError> {
     let mut exact = paper.clone();
     exact.spec.planner.paper_formation_rule = true;
     exact.spec.planner.rotation_from_curvature = true;
+    exact.spec.planner.paper_opt_recon = true;
     Ok(vec![
         IvBSetting {
             name: "paper protocol",

@@ -548,10 +548,12 @@ fn attempt(pb: &Problem, need: f64, stages: &mut Vec<Stage>) -> Result<ProposedP
     let w_ini = turning_points(&first.path, pb.map.nx);
     lap("gen_astar", stages);
     // optRecon: LOS inside the explored region, as far from obstacles.
+    // As the paper writes it: lines of sight clear by d_min, the whole run scanned.
     let recon = ReconParams {
-        d_min: need,
+        d_min: if p.paper_opt_recon { p.d_min } else { need },
         explored_ratio: p.explored_ratio,
         window: p.window,
+        full_scan: p.paper_opt_recon,
     };
     let w_opt = opt_recon(&w_ini, &first.explored, &pb.f_o, recon);
     lap("opt_recon", stages);

@@ -47,6 +47,9 @@ pub struct ReconParams {
     pub d_min: f64,
     pub explored_ratio: f64,
     pub window: usize,
+    /// Scan the whole skippable run (the paper's greedy farthest visible waypoint)
+    /// instead of stopping after [`MAX_MISSES`] blocked candidates.
+    pub full_scan: bool,
 }
 
 /// How many consecutive blocked candidates end the forward scan from one waypoint.
@@ -92,7 +95,7 @@ pub fn opt_recon(
                 misses = 0;
             } else {
                 misses += 1;
-                if misses >= MAX_MISSES {
+                if misses >= MAX_MISSES && !p.full_scan {
                     break;
                 }
             }

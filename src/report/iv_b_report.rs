@@ -76,7 +76,8 @@ pub fn iv_b_section(md: &mut String, b: &IvB) {
          the same seeds (noise and start). Then the same with the paper-exact options \
          (`planner.paper_formation_rule`: F_r = 1 while d_min ≥ r_max, else c·d_min/r_max; \
          `planner.rotation_from_curvature`: the reference turns at eq. (19)'s ω_0 with no \
-         rate limit), with the velocity-aided filter \
+         rate limit; `planner.paper_opt_recon`: optRecon's whole run scanned, lines of \
+         sight clear by d_min), with the velocity-aided filter \
          (τ = 3 s, the filtered gains), with wind (mean 2 m/s, gusts 1 m/s, mass ±15 %; \
          twice the runs) and our fast forest.ron setting. Means ± 95 % interval (Student \
          t) over the successful runs.\n"

@@ -151,6 +151,11 @@ pub struct PlannerSpec {
     /// the trajectory's heading, rate-limited to `turn_rate_max`.
     #[serde(default)]
     pub rotation_from_curvature: bool,
+    /// optRecon as Section III-B writes it: the farthest visible waypoint over the whole
+    /// skippable run (no cut-off after 6 blocked candidates), lines of sight clear of
+    /// obstacles by d_min (not by d_min plus the formation's width). Default (false): ours.
+    #[serde(default)]
+    pub paper_opt_recon: bool,
     /// Rate of the in-flight replans of a world with `sensing` (Hz); a replan also runs at
     /// once when the committed trajectory meets a newly seen obstacle.
     #[serde(default = "one")]

@@ -8,6 +8,7 @@ mod log;
 mod map;
 mod montecarlo;
 mod planning;
+mod reconfigure;
 mod sensing;
 mod sim;
 mod traj;
