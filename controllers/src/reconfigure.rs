@@ -7,11 +7,14 @@
 use crate::graph::Formation;
 use crate::{sub, ControlError, V2};
 
+/// Rotations of the new polygon tried over one symmetry period.
+const POLYGON_TURNS: usize = 24;
+
 /// How the survivors' slots are chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SlotRule {
-    /// A regular polygon of the survivors at the same radius (first slot at angle 0);
-    /// with two survivors (a "2-gon" is collinear with the leader, not rigid) the old
+    /// A regular polygon of the survivors at the same radius, turned (in 1/24 steps of
+    /// its symmetry period) to the least total travel; with two survivors (a "2-gon" is collinear with the leader, not rigid) the old
     /// slots are kept.
     RegularPolygon,
     /// Each survivor may take any of the old slots of the survivors (the lost UAV's slot
@@ -195,9 +198,20 @@ pub fn reconfigure(
     if m < 2 {
         return Err(ControlError::TooFewNodes(m + 1));
     }
-    let slots: Vec<V2> = match rule {
-        SlotRule::RegularPolygon if m >= 3 => Formation::regular_polygon(m, old.radius())?.slots,
-        _ => std::iter::once([0.0, 0.0])
+    let candidates: Vec<Vec<V2>> = match rule {
+        SlotRule::RegularPolygon if m >= 3 => {
+            // The polygon's rotation is free: try POLYGON_TURNS turns over one symmetry
+            // period and keep the one with the least total travel.
+            let base = Formation::regular_polygon(m, old.radius())?.slots;
+            let period = std::f64::consts::TAU / m as f64;
+            (0..POLYGON_TURNS)
+                .map(|k| {
+                    let a = period * k as f64 / POLYGON_TURNS as f64;
+                    base.iter().map(|&q| crate::rotate(q, a)).collect()
+                })
+                .collect()
+        }
+        _ => vec![std::iter::once([0.0, 0.0])
             .chain(
                 old.slots
                     .iter()
@@ -206,22 +220,41 @@ pub fn reconfigure(
                     .filter(|(i, _)| *i != lost)
                     .map(|(_, s)| *s),
             )
-            .collect(),
+            .collect()],
     };
-    let (slots, edges) = henneberg(&slots)?;
-    let mut cost = Vec::with_capacity(m * m);
-    for p in positions {
-        for s in &slots[1..] {
-            let d = sub(*p, *s);
-            cost.push(d[0] * d[0] + d[1] * d[1]);
+    let mut best: Option<(f64, Vec<V2>, Vec<usize>)> = None;
+    for slots in candidates {
+        let mut cost = Vec::with_capacity(m * m);
+        for p in positions {
+            for s in &slots[1..] {
+                let d = sub(*p, *s);
+                cost.push(d[0] * d[0] + d[1] * d[1]);
+            }
+        }
+        let col_of = hungarian(&cost, m);
+        let total: f64 = col_of
+            .iter()
+            .enumerate()
+            .map(|(r, &c)| cost.get(r * m + c).copied().unwrap_or(f64::INFINITY))
+            .sum();
+        if best.as_ref().is_none_or(|b| total < b.0) {
+            best = Some((total, slots, col_of));
         }
     }
-    let col_of = hungarian(&cost, m);
-    let total = col_of
+    let Some((total, slots, col_of)) = best else {
+        return Err(ControlError::TooFewNodes(m + 1));
+    };
+    // Grow the graph on the chosen slots; the order it picks renumbers the nodes.
+    let (ordered, edges) = henneberg(&slots)?;
+    let node_of_slot: Vec<usize> = slots[1..]
         .iter()
-        .enumerate()
-        .map(|(r, &c)| cost.get(r * m + c).copied().unwrap_or(f64::INFINITY))
-        .sum();
+        .map(|q| ordered.iter().position(|o| o == q).unwrap_or(0))
+        .collect();
+    let col_of: Vec<usize> = col_of
+        .iter()
+        .map(|&c| node_of_slot.get(c).copied().unwrap_or(0).saturating_sub(1))
+        .collect();
+    let slots = ordered;
     let formation = Formation::new(slots, edges)?;
     Ok(Reconfiguration {
         formation,

@@ -121,7 +121,7 @@ fn announce_recording(path: &Path, spawn: bool) -> anyhow::Result<()> {
 
 fn summary(world: &str, r: &MissionResult) -> String {
     format!(
-        "world {world}: {} with {}, seed {}\n  reached goal: {}\n  collisions: {}\n  GMAE x/y: {:.3} / {:.3} m\n  FSE  x/y: {:.3} / {:.3} m\n  UGV min clearance: {:.2} m\n  mission time: {:.1} s (simulated/wall {:.0}x)\n  rotation drift: {:.2} deg\n  distance flown: {:.0} m\n{}{}",
+        "world {world}: {} with {}, seed {}\n  reached goal: {}\n  collisions: {}\n  GMAE x/y: {:.3} / {:.3} m\n  FSE  x/y: {:.3} / {:.3} m\n  UGV min clearance: {:.2} m\n  mission time: {:.1} s (simulated/wall {:.0}x)\n  rotation drift: {:.2} deg\n  distance flown: {:.0} m\n{}{}{}",
         if r.reached_goal { "mission complete" } else { "mission FAILED" },
         r.controller,
         r.seed,
@@ -137,8 +137,28 @@ fn summary(world: &str, r: &MissionResult) -> String {
         r.numbers.rotation_drift_deg,
         r.numbers.distance_flown_m,
         replanning(r),
+        faults(r),
         r.failure.as_ref().map(|f| format!("  failure: {f}\n")).unwrap_or_default(),
     )
+}
+
+/// One line per injected fault (nothing without faults).
+fn faults(r: &MissionResult) -> String {
+    let secs =
+        |v: Option<f64>, what: &str| v.map_or(format!("never {what}"), |x| format!("{x:.2} s"));
+    r.faults
+        .iter()
+        .map(|f| {
+            format!(
+                "  fault: {} of UAV {} at {:.2} s; detected: {}; recovered {} after detection\n",
+                f.kind,
+                f.uav,
+                f.at,
+                secs(f.detected_at, "detected"),
+                secs(f.recovery_s, "recovered"),
+            )
+        })
+        .collect()
 }
 
 /// The replanning lines of a sensing mission (nothing on a known map).

@@ -44,6 +44,7 @@ pub fn iv_b_wind() -> MonteCarloSpec {
             gust_tau: 2.0,
             drag: 0.3,
         }),
+        lose_uav: None,
     }
 }
 

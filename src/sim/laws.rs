@@ -14,6 +14,7 @@ use skyguide_controllers::graph::Formation;
 use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
 use skyguide_controllers::{ControlError, FormationLaw, FormationRef, V2};
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 /// Why a law could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -63,9 +64,10 @@ impl LawContext<'_> {
 /// A boxed law as the simulator holds it.
 pub type BoxedLaw = Box<dyn FormationLaw + Send>;
 
-type Factory = Box<dyn Fn(&LawContext<'_>) -> Result<BoxedLaw, LawError> + Send + Sync>;
+type Factory = Arc<dyn Fn(&LawContext<'_>) -> Result<BoxedLaw, LawError> + Send + Sync>;
 
 /// Formation laws by name.
+#[derive(Clone)]
 pub struct LawRegistry {
     factories: BTreeMap<String, Factory>,
 }
@@ -162,7 +164,7 @@ impl LawRegistry {
     where
         F: Fn(&LawContext<'_>) -> Result<BoxedLaw, LawError> + Send + Sync + 'static,
     {
-        self.factories.insert(name.to_string(), Box::new(factory));
+        self.factories.insert(name.to_string(), Arc::new(factory));
     }
 
     /// The registered names, sorted.
@@ -192,11 +194,21 @@ impl LawRegistry {
 
     /// Build the law `name` for the world's formation.
     pub fn build(&self, name: &str, world: &World) -> Result<BoxedLaw, LawError> {
+        self.build_for(name, world, &world.formation)
+    }
+
+    /// The law `name` for another formation than the world's (a rebuilt one).
+    pub fn build_for(
+        &self,
+        name: &str,
+        world: &World,
+        formation: &Formation,
+    ) -> Result<BoxedLaw, LawError> {
         let factory = self.factories.get(name).ok_or_else(|| self.unknown(name))?;
         factory(&LawContext {
             name,
             world,
-            formation: &world.formation,
+            formation,
             u_max: 2.0 * world.spec.planner.v_max,
         })
     }
@@ -289,6 +301,17 @@ pub struct FormationControl {
     rate: Rate,
     followers: Vec<V2>,
     commands: Vec<V2>,
+    /// How to build the law again for a rebuilt formation, and the formation version
+    /// the law was built for.
+    rebuild: Option<Rebuild>,
+    version: u32,
+}
+
+/// What rebuilding the law takes: the registry, the law's name and the world.
+pub struct Rebuild {
+    pub registry: LawRegistry,
+    pub name: String,
+    pub world: Arc<World>,
 }
 
 impl FormationControl {
@@ -298,7 +321,15 @@ impl FormationControl {
             rate,
             followers: Vec::new(),
             commands: Vec::new(),
+            rebuild: None,
+            version: 0,
         }
+    }
+
+    /// Rebuild the law (its precomputation included) whenever the formation is rebuilt.
+    pub fn rebuilding(mut self, rebuild: Rebuild) -> Self {
+        self.rebuild = Some(rebuild);
+        self
     }
 }
 
@@ -312,6 +343,15 @@ impl Component for FormationControl {
     }
 
     fn step(&mut self, state: &mut State) -> Result<(), Stop> {
+        if state.formation.version != self.version {
+            if let Some(r) = &self.rebuild {
+                self.law = r
+                    .registry
+                    .build_for(&r.name, &r.world, &state.formation.template)
+                    .map_err(|e| Failure::Reconfiguration(e.to_string()))?;
+            }
+            self.version = state.formation.version;
+        }
         self.followers.clear();
         self.followers
             .extend(state.members().map(|(_, u)| u.measured));

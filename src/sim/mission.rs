@@ -19,8 +19,9 @@
 //! | Physics | [`Physics`] (motors, wind, rapier, copy back; the range scans at `sensing.rate_hz`) | `sim.physics_hz` | `vehicles`, `montecarlo`, `sensing` |
 
 use super::disturbance::{mass_factors, Wind};
+use super::faults::{FaultInjector, FaultMonitor};
 use super::flight::FlightControl;
-use super::laws::{FormationControl, LawError, LawRegistry};
+use super::laws::{FormationControl, LawError, LawRegistry, Rebuild};
 use super::mapping::Mapping;
 use super::observe::{Accumulate, Derive};
 use super::outcome::{Failure, MissionMonitor, MissionResult, Stop};
@@ -40,9 +41,12 @@ use crate::pipeline::MissionSetup;
 use crate::replan::Replanner;
 use crate::sensing::{Lidar, SensedMap};
 use crate::traj::Limits;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use skyguide_controllers::flight::{FlightCommand, FlightController, FlightGains};
 use skyguide_controllers::ugv::{UgvGains, UgvGuidance};
 use skyguide_controllers::{FormationRef, V2};
+use std::sync::Arc;
 
 /// What can stop a mission from being set up.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -141,43 +145,15 @@ impl<'a> MissionBuilder<'a> {
         physics.copy_back(&mut state);
         let mut scheduler = Scheduler::new();
         scheduler.add(Stage::Monitor, Box::new(monitor(setup)));
-        match &s.sensing {
-            None => scheduler.add(Stage::Reference, Box::new(plan)),
-            Some(spec) => {
-                let w = &setup.world;
-                let lidars = (0..start.len())
-                    .map(|i| Lidar::new(spec, opts.seed ^ LIDAR_SEED ^ ((i as u64) << 32)))
-                    .collect();
-                physics = physics.with_range_sensors(RangeSensors {
-                    lidars,
-                    rate: Rate::hz(spec.rate_hz, s.sim.physics_hz),
-                });
-                let map = &setup.problem.map;
-                state.sensed = Some(SensedMap::unknown(map.nx, map.ny, map.cell, s.planner.r_f));
-                scheduler.add(Stage::Map, Box::new(Mapping));
-                let replanning = Replanning::new(
-                    Replanner::new(w, spec.horizon_m),
-                    setup.traj().clone(),
-                    setup.formation_plan().clone(),
-                    s.planner.replan_hz,
-                    s.sim.physics_hz,
-                    feedforward,
-                    s.planner.d_min,
-                );
-                scheduler.add(Stage::Reference, Box::new(replanning));
-                let params = SafetyParams {
-                    horizon_s: spec.safety_horizon_s,
-                    centre_clearance: s.planner.d_min,
-                    slot_clearance: (0.5 * s.planner.d_min).max(2.0 * s.vehicles.uav.radius),
-                    limits: Limits::of(&s.planner),
-                };
-                let rate = Rate::hz(spec.safety_hz, s.sim.physics_hz);
-                scheduler.add(
-                    Stage::Safety,
-                    Box::new(SafetyMonitor::new(rate, dt, params)),
-                );
-            }
-        }
+        physics = add_reference(
+            &mut scheduler,
+            physics,
+            &mut state,
+            setup,
+            opts,
+            plan,
+            feedforward,
+        );
         let sense = Rate::hz(s.sim.sensor_hz, s.sim.physics_hz);
         let sensing = Sensing::new(&s.sensors, start.len(), opts.seed, sense, dt);
         scheduler.add(Stage::Sense, Box::new(sensing));
@@ -187,9 +163,20 @@ impl<'a> MissionBuilder<'a> {
             setup.world.obstacles.clone(),
         );
         scheduler.add(Stage::Derive, Box::new(derive));
-        let control_law = FormationControl::new(law, control);
-        scheduler.add(Stage::Control, Box::new(control_law));
+        let faults = faults_of(setup, opts);
+        add_control(
+            &mut scheduler,
+            setup,
+            opts,
+            (law, laws),
+            control,
+            !faults.is_empty(),
+        );
         scheduler.add(Stage::Flight, Box::new(FlightControl::new(flight, dt)));
+        if !faults.is_empty() {
+            let injector = FaultInjector::new(&faults, &state.formation.members);
+            scheduler.add(Stage::Flight, Box::new(injector));
+        }
         scheduler.add(Stage::Drive, Box::new(driver(setup, r0.leader, control)));
         scheduler.add(Stage::Metrics, Box::new(Accumulate::new(control)));
         scheduler.add(Stage::Physics, Box::new(physics));
@@ -209,6 +196,113 @@ impl<'a> MissionBuilder<'a> {
         })
     }
 }
+
+/// The reference stage: the fixed plan, or with `sensing` the lidars on the physics, the
+/// mapping, the replanner and the safety monitor. Returns the physics (with its range
+/// sensors when there are any).
+fn add_reference(
+    scheduler: &mut Scheduler,
+    mut physics: Physics,
+    state: &mut State,
+    setup: &MissionSetup,
+    opts: &MissionOptions,
+    plan: FixedPlan,
+    feedforward: Option<Rate>,
+) -> Physics {
+    let s = &setup.world.spec;
+    let dt = 1.0 / s.sim.physics_hz as f64;
+    let n = state.uavs.len();
+    match &s.sensing {
+        None => scheduler.add(Stage::Reference, Box::new(plan)),
+        Some(spec) => {
+            let w = &setup.world;
+            let lidars = (0..n)
+                .map(|i| Lidar::new(spec, opts.seed ^ LIDAR_SEED ^ ((i as u64) << 32)))
+                .collect();
+            physics = physics.with_range_sensors(RangeSensors {
+                lidars,
+                rate: Rate::hz(spec.rate_hz, s.sim.physics_hz),
+            });
+            let map = &setup.problem.map;
+            state.sensed = Some(SensedMap::unknown(map.nx, map.ny, map.cell, s.planner.r_f));
+            scheduler.add(Stage::Map, Box::new(Mapping));
+            let replanning = Replanning::new(
+                Replanner::new(w, spec.horizon_m),
+                setup.traj().clone(),
+                setup.formation_plan().clone(),
+                s.planner.replan_hz,
+                s.sim.physics_hz,
+                feedforward,
+                s.planner.d_min,
+            );
+            scheduler.add(Stage::Reference, Box::new(replanning));
+            let params = SafetyParams {
+                horizon_s: spec.safety_horizon_s,
+                centre_clearance: s.planner.d_min,
+                slot_clearance: (0.5 * s.planner.d_min).max(2.0 * s.vehicles.uav.radius),
+                limits: Limits::of(&s.planner),
+            };
+            let rate = Rate::hz(spec.safety_hz, s.sim.physics_hz);
+            scheduler.add(
+                Stage::Safety,
+                Box::new(SafetyMonitor::new(rate, dt, params)),
+            );
+        }
+    }
+    physics
+}
+
+/// The control stage: with faults, the fault monitor before the law and the law rebuilt
+/// whenever the monitor rebuilds the formation.
+fn add_control(
+    scheduler: &mut Scheduler,
+    setup: &MissionSetup,
+    opts: &MissionOptions,
+    (law, laws): (super::laws::BoxedLaw, &LawRegistry),
+    control: Rate,
+    faults: bool,
+) {
+    let mut control_law = FormationControl::new(law, control);
+    if faults {
+        let monitor = FaultMonitor::new(control, setup.world.spec.mission.altitude);
+        scheduler.add(Stage::Control, Box::new(monitor));
+        control_law = control_law.rebuilding(Rebuild {
+            registry: laws.clone(),
+            name: opts.law.clone(),
+            world: Arc::new(setup.world.clone()),
+        });
+    }
+    scheduler.add(Stage::Control, Box::new(control_law));
+}
+
+/// The world's faults; with the disturbances on and `montecarlo.lose_uav`, its UAV
+/// losses replaced by one drawn from the mission seed (UAV and time in the window).
+fn faults_of(setup: &MissionSetup, opts: &MissionOptions) -> Vec<crate::world::FaultSpec> {
+    use crate::world::FaultSpec;
+    let s = &setup.world.spec;
+    let window = s
+        .montecarlo
+        .as_ref()
+        .filter(|_| opts.disturbed)
+        .and_then(|m| m.lose_uav);
+    let Some((a, b)) = window else {
+        return s.faults.clone();
+    };
+    let mut faults: Vec<FaultSpec> = s
+        .faults
+        .iter()
+        .filter(|f| !matches!(f, FaultSpec::UavLost { .. }))
+        .copied()
+        .collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ LOSS_SEED);
+    let uav = rng.random_range(0..s.formation.followers.max(1));
+    let at = if b > a { rng.random_range(a..b) } else { a };
+    faults.push(FaultSpec::UavLost { uav, at });
+    faults
+}
+
+/// Mixed into the mission seed for a drawn UAV loss.
+const LOSS_SEED: u64 = 0x1055_0f0a7;
 
 /// Mixed into the mission seed for the range sensors' noise streams.
 const LIDAR_SEED: u64 = 0x11da_5eed;
@@ -294,6 +388,9 @@ fn initial_state(setup: &MissionSetup, opts: &MissionOptions, dt: f64, n: usize)
                     ..FlightCommand::default()
                 },
                 rotors: [0.0; 4],
+                broadcasting: true,
+                sensor_dropout: false,
+                failed: false,
             })
         })
         .collect();
@@ -315,6 +412,7 @@ fn initial_state(setup: &MissionSetup, opts: &MissionOptions, dt: f64, n: usize)
             template: setup.world.formation.clone(),
             members,
             r_max: s.formation.r_max,
+            version: 0,
         },
         reference: Reference::default(),
         derived: Derived::default(),
@@ -325,6 +423,8 @@ fn initial_state(setup: &MissionSetup, opts: &MissionOptions, dt: f64, n: usize)
         scan_version: 0,
         sensed: None,
         planning: Default::default(),
+        faults: Vec::new(),
+        wrecks: Vec::new(),
     }
 }
 
@@ -452,6 +552,7 @@ impl Mission {
             controller: self.law.clone(),
             seed: self.seed,
             failure,
+            faults: self.state.faults.clone(),
         }
     }
 }

@@ -8,6 +8,7 @@
 //! assembles them ([`mission`]).
 
 pub mod disturbance;
+pub mod faults;
 pub mod flight;
 pub mod laws;
 pub mod mapping;

@@ -21,6 +21,8 @@ pub enum Failure {
     NoPlan {
         reason: String,
     },
+    /// The formation could not be rebuilt after a loss.
+    Reconfiguration(String),
 }
 
 /// What became non-finite.
@@ -47,6 +49,7 @@ impl std::fmt::Display for Failure {
             Failure::NonFinite(w) => write!(f, "non-finite {w}"),
             Failure::Controller(e) => write!(f, "controller: {e}"),
             Failure::NoPlan { reason } => write!(f, "no plan on the sensed map: {reason}"),
+            Failure::Reconfiguration(e) => write!(f, "reconfiguration: {e}"),
         }
     }
 }
@@ -97,13 +100,19 @@ impl Component for MissionMonitor {
     }
 
     fn step(&mut self, state: &mut State) -> Result<(), Stop> {
+        // A lost UAV falling to the ground (or into a tree) is the fault itself, not a
+        // collision of the mission; hitting another UAV or the UGV is.
+        let failed = |id: UavId| state.uavs.get(id).is_some_and(|u| u.failed);
         let collision = state
             .events
             .iter()
             .map(|e| match e {
                 Event::Collision(c) => *c,
             })
-            .next();
+            .find(|c| match c {
+                Collision::UavGround(i) | Collision::UavObstacle(i) => !failed(*i),
+                _ => true,
+            });
         if let Some(c) = collision {
             return Err(Failure::Collision(c).into());
         }
@@ -143,6 +152,8 @@ pub struct MissionResult {
     /// Why the mission failed, if it did (its `Display` text in JSON).
     #[serde(serialize_with = "display_or_null")]
     pub failure: Option<Failure>,
+    /// The injected faults: when, when detected, how long the formation took to recover.
+    pub faults: Vec<super::state::FaultRecord>,
 }
 
 fn display_or_null<S: serde::Serializer>(f: &Option<Failure>, s: S) -> Result<S::Ok, S::Error> {

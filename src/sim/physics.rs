@@ -16,6 +16,9 @@ use std::sync::mpsc::{channel, Receiver};
 
 /// Collision groups: what may touch what.
 pub const GROUP_GROUND: Group = Group::GROUP_1;
+/// Below this height (m) a failed UAV's body is damped to rest (1/s).
+const WRECK_DAMPING_HEIGHT: f32 = 1.0;
+const WRECK_DAMPING: f32 = 20.0;
 pub const GROUP_OBSTACLE: Group = Group::GROUP_2;
 pub const GROUP_UAV: Group = Group::GROUP_3;
 pub const GROUP_UGV: Group = Group::GROUP_4;
@@ -134,9 +137,10 @@ fn insert_uavs(
             .can_sleep(false);
         let col = ColliderBuilder::ball(u.radius as f32)
             .density(0.0)
+            // The UGV too: a UAV falling on it (or lying where it drives) is a collision.
             .collision_groups(InteractionGroups::new(
                 GROUP_UAV,
-                GROUP_OBSTACLE | GROUP_UAV | GROUP_GROUND,
+                GROUP_OBSTACLE | GROUP_UAV | GROUP_GROUND | GROUP_UGV,
                 InteractionTestMode::And,
             ))
             .active_events(ActiveEvents::COLLISION_EVENTS);
@@ -174,7 +178,7 @@ fn insert_ugv(
         // collides with the ground, so a wheel losing contact cannot drop it through.
         .collision_groups(InteractionGroups::new(
             GROUP_UGV,
-            GROUP_OBSTACLE | GROUP_GROUND,
+            GROUP_OBSTACLE | GROUP_GROUND | GROUP_UAV,
             InteractionTestMode::And,
         ))
         .active_events(ActiveEvents::COLLISION_EVENTS);
@@ -326,6 +330,8 @@ impl Physics {
             (Some(i), Some(j)) => Some(Collision::UavUav(i, j)),
             (Some(i), None) | (None, Some(i)) => Some(if ground(a) || ground(b) {
                 Collision::UavGround(i)
+            } else if ugv(a) || ugv(b) {
+                Collision::UavUgv(i, UgvId(0))
             } else {
                 Collision::UavObstacle(i)
             }),
@@ -360,6 +366,12 @@ impl Component for Physics {
                 continue;
             };
             act.apply(body, u.rotors, self.dt);
+            // A crashed UAV lies where it fell: its ball collider would otherwise roll on
+            // across the ground (rapier has no rolling resistance) into the UGV's way.
+            if u.failed && body.translation().z < WRECK_DAMPING_HEIGHT {
+                body.set_linear_damping(WRECK_DAMPING);
+                body.set_angular_damping(WRECK_DAMPING);
+            }
             if let Some(w) = &self.wind {
                 let v = body.linvel();
                 let f = w.force([v.x as f64, v.y as f64]);

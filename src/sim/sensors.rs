@@ -136,6 +136,18 @@ impl Component for Sensing {
         self.truth.extend(state.uavs.values().map(|u| u.position()));
         self.reading.resize(self.truth.len(), [0.0; 2]);
         self.sensors.measure(&self.truth, &mut self.reading);
+        // A UAV whose sensor has dropped out reads nothing: it dead-reckons its last
+        // estimate with its IMU velocity (the noise streams still advance, so the other
+        // UAVs' readings do not depend on the fault).
+        for (r, u) in self.reading.iter_mut().zip(state.uavs.values()) {
+            if u.sensor_dropout {
+                let v = u.velocity();
+                *r = [
+                    u.measured[0] + v[0] * self.period,
+                    u.measured[1] + v[1] * self.period,
+                ];
+            }
+        }
         if self.filter.active() {
             self.velocity.clear();
             self.velocity
@@ -143,8 +155,11 @@ impl Component for Sensing {
             self.filter
                 .update(&mut self.reading, &self.velocity, self.period);
         }
+        // A silent UAV's last broadcast is all the others have of it.
         for (u, m) in state.uavs.values_mut().zip(&self.reading) {
-            u.measured = *m;
+            if u.broadcasting {
+                u.measured = *m;
+            }
         }
         Ok(())
     }

@@ -147,6 +147,12 @@ pub struct Uav {
     pub command: FlightCommand,
     /// Rotor thrusts the flight controller asks of the motors (N).
     pub rotors: [f64; 4],
+    /// Its radio works: the others and the ground station hear its broadcast `measured`.
+    pub broadcasting: bool,
+    /// Its position sensor gives nothing (it dead-reckons from its IMU).
+    pub sensor_dropout: bool,
+    /// Truth the formation does not see: its motors are off (a fault was injected).
+    pub failed: bool,
 }
 
 impl Uav {
@@ -193,6 +199,8 @@ pub struct FormationState {
     pub members: Vec<UavId>,
     /// Radius at full size (m).
     pub r_max: f64,
+    /// Counts the rebuilds (0: the world's formation).
+    pub version: u32,
 }
 
 impl FormationState {
@@ -265,6 +273,7 @@ pub enum Collision {
     UavUav(UavId, UavId),
     UavGround(UavId),
     UavObstacle(UavId),
+    UavUgv(UavId, UgvId),
     UgvObstacle(UgvId),
 }
 
@@ -274,6 +283,7 @@ impl std::fmt::Display for Collision {
             Collision::UavUav(a, b) => write!(f, "{a} hit {b}"),
             Collision::UavGround(a) => write!(f, "{a} hit the ground"),
             Collision::UavObstacle(a) => write!(f, "{a} hit an obstacle"),
+            Collision::UavUgv(a, g) => write!(f, "{a} hit {g}"),
             Collision::UgvObstacle(g) => write!(f, "{g} hit an obstacle"),
         }
     }
@@ -283,6 +293,22 @@ impl std::fmt::Display for Collision {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Event {
     Collision(Collision),
+}
+
+/// One injected fault and what the formation made of it.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct FaultRecord {
+    /// `uav_lost` or `sensor_dropout`.
+    pub kind: &'static str,
+    /// The UAV (its id).
+    pub uav: u32,
+    /// When it was injected (s).
+    pub at: f64,
+    /// When the formation declared it (`None`: not detected, or nothing to detect).
+    pub detected_at: Option<f64>,
+    /// From detection until the formation's mean slot error (1 s mean) is back within
+    /// 10 % of its mean over the 10 s before the fault (s); `None` if it never was.
+    pub recovery_s: Option<f64>,
 }
 
 /// The whole mission state at tick `tick`.
@@ -310,6 +336,11 @@ pub struct State {
     pub sensed: Option<SensedMap>,
     /// The committed plan and the requests made of the reference source.
     pub planning: Planning,
+    /// The faults injected so far.
+    pub faults: Vec<FaultRecord>,
+    /// Where lost UAVs are expected to lie, as the formation estimates it (their last
+    /// broadcast position and velocity, carried through the fall).
+    pub wrecks: Vec<V2>,
 }
 
 impl State {

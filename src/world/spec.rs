@@ -33,6 +33,21 @@ pub struct WorldSpec {
     /// What a Monte-Carlo sweep randomises beyond sensor noise and the initial positions.
     #[serde(default)]
     pub montecarlo: Option<MonteCarloSpec>,
+    /// Faults injected during the mission, in any order.
+    #[serde(default)]
+    pub faults: Vec<FaultSpec>,
+}
+
+/// A fault the simulator injects (the formation learns of it only from what it sees).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum FaultSpec {
+    /// UAV `uav` (0-based, in slot order at the start) loses its motors and its radio at
+    /// time `at` (s): it falls under gravity and stops broadcasting.
+    UavLost { uav: usize, at: f64 },
+    /// UAV `uav`'s position sensor gives nothing from `at` for `duration` s: it flies on
+    /// its estimate dead-reckoned from its IMU and broadcasts that.
+    SensorDropout { uav: usize, at: f64, duration: f64 },
 }
 
 /// Extent of the rectangular map `[0, size.0] × [0, size.1]` and its raster cell size.
@@ -529,6 +544,10 @@ pub struct MonteCarloSpec {
     pub mass_perturbation: f64,
     /// Wind acting on the UAVs as a horizontal drag force.
     pub wind: Option<WindSpec>,
+    /// Lose one UAV per run, drawn uniformly, at a time drawn uniformly from this window
+    /// (s), in place of the world's `UavLost` faults.
+    #[serde(default)]
+    pub lose_uav: Option<(f64, f64)>,
 }
 
 impl Default for MonteCarloSpec {
@@ -537,6 +556,7 @@ impl Default for MonteCarloSpec {
             regenerate_forest: false,
             mass_perturbation: 0.0,
             wind: None,
+            lose_uav: None,
         }
     }
 }

@@ -1,7 +1,7 @@
 //! Validation of a [`WorldSpec`] into a [`World`]: ranges, finiteness, feasibility of the
 //! start and goal, and the drawing of the seeded random forest.
 
-use super::{Obstacle, StartSpec, World, WorldError, WorldSpec};
+use super::{FaultSpec, Obstacle, StartSpec, World, WorldError, WorldSpec};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use skyguide_controllers::graph::Formation;
@@ -122,6 +122,7 @@ pub(super) fn validate(spec: WorldSpec, path: &Path, src: &str) -> Result<World,
     check_sensing(&ck, &spec)?;
     check_control(&ck, &spec)?;
     check_montecarlo(&ck, &spec)?;
+    check_faults(&ck, &spec)?;
     let obstacles = obstacles(&ck, &spec)?;
     Ok(World {
         source: path.to_path_buf(),
@@ -594,4 +595,49 @@ pub fn random_forest(
         }
     }
     out
+}
+
+fn check_faults(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
+    let n = spec.formation.followers;
+    if let Some((a, b)) = spec.montecarlo.as_ref().and_then(|m| m.lose_uav) {
+        ck.within("montecarlo.lose_uav", a, 0.0, spec.sim.time_limit)?;
+        ck.within("montecarlo.lose_uav", b, a, spec.sim.time_limit)?;
+    }
+    let mut lost = std::collections::BTreeSet::new();
+    for f in &spec.faults {
+        let (uav, at) = match *f {
+            FaultSpec::UavLost { uav, at } => {
+                if !lost.insert(uav) {
+                    return Err(ck.fail("faults.uav", format!("UAV {uav} is lost twice")));
+                }
+                (uav, at)
+            }
+            FaultSpec::SensorDropout { uav, at, duration } => {
+                ck.within("faults.duration", duration, 1e-3, spec.sim.time_limit)?;
+                (uav, at)
+            }
+        };
+        if uav >= n {
+            return Err(ck.fail(
+                "faults.uav",
+                format!("expected a UAV index below the {n} followers, got {uav}"),
+            ));
+        }
+        ck.within("faults.at", at, 0.0, spec.sim.time_limit)?;
+    }
+    let drawn = usize::from(
+        spec.montecarlo
+            .as_ref()
+            .is_some_and(|m| m.lose_uav.is_some()),
+    );
+    if n.saturating_sub(lost.len().max(drawn)) < 2 {
+        return Err(ck.fail(
+            "faults",
+            format!(
+                "{} of {n} UAVs lost: a formation needs two survivors",
+                lost.len()
+            ),
+        ));
+    }
+    Ok(())
 }

@@ -132,6 +132,7 @@ fn failed_runs_are_rows_with_a_reason_and_the_sweep_goes_on() {
         controller: "rgc".into(),
         seed: 1,
         failure: None,
+        faults: Vec::new(),
     };
     let row = RunRow::from_result(7, &nan);
     assert!(

@@ -430,3 +430,46 @@ fn apf_pairwise_lets_the_formation_size_fluctuate_more_than_rgc_on_the_same_run(
     );
     assert!(p > 2.0 * r, "size error std: apf_pairwise {p} vs rgc {r}");
 }
+
+#[test]
+fn a_uav_lost_at_120_s_is_detected_within_1_s_and_the_formation_recovers_within_5_s() {
+    // forest_uav_loss.ron: UAV 2 of 5 loses motors and radio at 120 s; it falls (never
+    // onto the UGV: UAV-UGV contact is a collision) and the others notice its silence.
+    for law in ["rgc", "apf"] {
+        let r = fly("forest_uav_loss.ron", law, 1);
+        assert!(r.reached_goal, "{law}: {:?}", r.failure);
+        assert_eq!(r.collisions, 0, "{law}");
+        let [f] = r.faults.as_slice() else {
+            panic!("{law}: one fault, got {:?}", r.faults);
+        };
+        assert_eq!((f.kind, f.uav, f.at), ("uav_lost", 2, 120.0));
+        let detected = f.detected_at.expect("detected");
+        assert!(
+            detected > f.at && detected - f.at <= 1.0,
+            "{law}: detected at {detected}"
+        );
+        let rec = f.recovery_s.expect("recovered");
+        assert!(rec <= 5.0, "{law}: recovery {rec} s");
+    }
+}
+
+#[test]
+fn a_two_second_sensor_dropout_is_flown_through_without_collision() {
+    let mut w = World::load("forest.ron").unwrap();
+    w.spec.faults = vec![skyguide::world::FaultSpec::SensorDropout {
+        uav: 1,
+        at: 60.0,
+        duration: 2.0,
+    }];
+    let calm = fly("forest.ron", "rgc", 1);
+    let r = fly_world(&w, "rgc", 1);
+    assert!(r.reached_goal && r.collisions == 0, "{:?}", r.failure);
+    assert_eq!(r.faults.len(), 1);
+    assert_eq!(r.faults[0].kind, "sensor_dropout");
+    // The UAV dead-reckons on its IMU: the formation's accuracy barely moves.
+    assert!(
+        r.numbers.gmae_x < 1.2 * calm.numbers.gmae_x,
+        "{:?}",
+        r.numbers
+    );
+}

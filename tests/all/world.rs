@@ -127,6 +127,16 @@ fn invalid_values_name_field_and_line() {
             "time_limit: 600.0, start: Scattered(spread: 3.0, altitude: 9.0)",
             "sim.start.altitude",
         ),
+        (
+            "time_limit: 600.0),",
+            "time_limit: 600.0), faults: [UavLost(uav: 7, at: 10.0)],",
+            "faults.uav",
+        ),
+        (
+            "time_limit: 600.0),",
+            "time_limit: 600.0), faults: [SensorDropout(uav: 1, at: 10.0, duration: -1.0)],",
+            "faults.duration",
+        ),
     ];
     for (from, to, field) in cases {
         let src = forest_text().replacen(from, to, 1);
