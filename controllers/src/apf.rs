@@ -54,6 +54,53 @@ pub struct ObstacleSense {
     pub away: V2,
 }
 
+/// Khatib's FIRAS repulsion of one follower from the others within ρ and from the
+/// obstacles it senses within ρ_o: Σ k·(1/d − 1/ρ)/d² along the direction away.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Repulsion {
+    pub k_rep: f64,
+    pub rho: f64,
+    pub k_obs: f64,
+    pub rho_obs: f64,
+}
+
+impl Repulsion {
+    /// The repulsion on follower `a` of `followers`.
+    pub fn of(&self, followers: &[V2], a: usize, obstacles: &[ObstacleSense]) -> V2 {
+        let mut rep = [0.0; 2];
+        let Some(&pa) = followers.get(a) else {
+            return rep;
+        };
+        for (b, pb) in followers.iter().enumerate() {
+            let d = sub(pa, *pb);
+            let dist = norm(d).max(1e-3);
+            if b != a && dist < self.rho {
+                let mag = self.k_rep * (1.0 / dist - 1.0 / self.rho) / (dist * dist);
+                rep[0] += mag * d[0] / dist;
+                rep[1] += mag * d[1] / dist;
+            }
+        }
+        for ob in obstacles {
+            let dist = ob.distance.max(1e-3);
+            if dist < self.rho_obs && dist.is_finite() {
+                let mag = self.k_obs * (1.0 / dist - 1.0 / self.rho_obs) / (dist * dist);
+                rep[0] += mag * ob.away[0];
+                rep[1] += mag * ob.away[1];
+            }
+        }
+        rep
+    }
+}
+
+/// `rep + u` saturated at `u_max` with the repulsion first: `u` gets what the saturated
+/// repulsion leaves (a UAV flying at u_max to a far slot from a scattered start went
+/// straight through another).
+pub fn with_priority(rep: V2, u: V2, u_max: f64) -> V2 {
+    let rep = clamp_norm(rep, u_max);
+    let u = clamp_norm(u, (u_max - norm(rep)).max(0.0));
+    [u[0] + rep[0], u[1] + rep[1]]
+}
+
 /// The APF formation law.
 #[derive(Debug, Clone)]
 pub struct Apf {
@@ -94,35 +141,14 @@ impl Apf {
             let ff = r.slot_velocity(slot);
             let att = clamp_norm(sub(target, followers[a]), g.e_max);
             let u = [ff[0] + g.k_att * att[0], ff[1] + g.k_att * att[1]];
-            let mut rep = [0.0; 2];
-            for (b, pb) in followers.iter().enumerate() {
-                if b == a {
-                    continue;
-                }
-                let d = sub(followers[a], *pb);
-                let dist = norm(d).max(1e-3);
-                if dist < g.rho {
-                    let mag = g.k_rep * (1.0 / dist - 1.0 / g.rho) / (dist * dist);
-                    rep[0] += mag * d[0] / dist;
-                    rep[1] += mag * d[1] / dist;
-                }
+            let rep = Repulsion {
+                k_rep: g.k_rep,
+                rho: g.rho,
+                k_obs: g.k_obs,
+                rho_obs: g.rho_obs,
             }
-            if let Some(obs) = obstacles.get(a) {
-                for ob in obs.iter() {
-                    let dist = ob.distance.max(1e-3);
-                    if dist < g.rho_obs && dist.is_finite() {
-                        let mag = g.k_obs * (1.0 / dist - 1.0 / g.rho_obs) / (dist * dist);
-                        rep[0] += mag * ob.away[0];
-                        rep[1] += mag * ob.away[1];
-                    }
-                }
-            }
-            // Repulsion first: the attraction gets what the saturation leaves (a UAV
-            // flying at u_max to a far slot from a scattered start went straight through
-            // another).
-            let rep = clamp_norm(rep, g.u_max);
-            let u = clamp_norm(u, (g.u_max - norm(rep)).max(0.0));
-            *o = [u[0] + rep[0], u[1] + rep[1]];
+            .of(followers, a, obstacles.get(a).copied().unwrap_or(&[]));
+            *o = with_priority(rep, u, g.u_max);
             if !(o[0].is_finite() && o[1].is_finite()) {
                 *o = [0.0, 0.0];
             }

@@ -17,9 +17,9 @@
 //! formation's rotation or reflection: the potential depends on distances only, so the
 //! formation keeps the orientation it acquired and GMAE counts any turn as error.
 
-use crate::apf::ObstacleSense;
+use crate::apf::{with_priority, ObstacleSense, Repulsion};
 use crate::graph::Formation;
-use crate::{clamp_norm, norm, sub, ControlError, FormationLaw, FormationRef, V2};
+use crate::{norm, sub, ControlError, FormationLaw, FormationRef, V2};
 
 /// Gains of the pairwise potential law.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -137,28 +137,15 @@ impl ApfPairwise {
                 o[1] -= f * d[1];
             }
         }
+        let repulsion = Repulsion {
+            k_rep: g.k_rep,
+            rho: g.rho,
+            k_obs: g.k_obs,
+            rho_obs: g.rho_obs,
+        };
         for (a, o) in out.iter_mut().enumerate() {
-            let mut rep = [0.0; 2];
-            for (b, pb) in followers.iter().enumerate() {
-                let d = sub(followers[a], *pb);
-                let dist = norm(d).max(1e-3);
-                if b != a && dist < g.rho {
-                    let mag = g.k_rep * (1.0 / dist - 1.0 / g.rho) / (dist * dist);
-                    rep[0] += mag * d[0] / dist;
-                    rep[1] += mag * d[1] / dist;
-                }
-            }
-            for ob in obstacles.get(a).copied().unwrap_or(&[]) {
-                let dist = ob.distance.max(1e-3);
-                if dist < g.rho_obs && dist.is_finite() {
-                    let mag = g.k_obs * (1.0 / dist - 1.0 / g.rho_obs) / (dist * dist);
-                    rep[0] += mag * ob.away[0];
-                    rep[1] += mag * ob.away[1];
-                }
-            }
-            let rep = clamp_norm(rep, g.u_max);
-            let u = clamp_norm(*o, (g.u_max - norm(rep)).max(0.0));
-            *o = [u[0] + rep[0], u[1] + rep[1]];
+            let rep = repulsion.of(followers, a, obstacles.get(a).copied().unwrap_or(&[]));
+            *o = with_priority(rep, *o, g.u_max);
             if !(o[0].is_finite() && o[1].is_finite()) {
                 *o = [0.0, 0.0];
             }

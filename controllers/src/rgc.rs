@@ -36,6 +36,7 @@
 //! velocity; it picks the right basin and hands back to (15) on the way in), and FIRAS
 //! separation below `separation` (the UAVs' own collision avoidance, which (15) lacks).
 
+use crate::apf::{with_priority, Repulsion};
 use crate::graph::Formation;
 use crate::{
     clamp_norm, dot, rotate, rotate_sc, sub, ControlError, FormationLaw, FormationRef, V2,
@@ -326,23 +327,14 @@ impl Rgc {
                 }
             }
             if g.separation > 0.0 {
-                let mut sep = [0.0; 2];
-                for (j, q) in self.pos.iter().enumerate().skip(1) {
-                    let d = sub(p, *q);
-                    let dist = crate::norm(d);
-                    if j == i + 1 || dist >= g.separation {
-                        continue;
-                    }
-                    let dist = dist.max(1e-3);
-                    let mag = (1.0 / dist - 1.0 / g.separation) / (dist * dist);
-                    sep[0] += mag * d[0] / dist;
-                    sep[1] += mag * d[1] / dist;
+                let sep = Repulsion {
+                    k_rep: 1.0,
+                    rho: g.separation,
+                    k_obs: 0.0,
+                    rho_obs: 1.0,
                 }
-                // Separation first: the rest gets what the saturation leaves (a UAV
-                // flying at u_max to a far slot went straight through another).
-                let sep = clamp_norm(sep, g.u_max);
-                let rest = clamp_norm(*o, (g.u_max - crate::norm(sep)).max(0.0));
-                *o = [rest[0] + sep[0], rest[1] + sep[1]];
+                .of(&self.pos[1..], i, &[]);
+                *o = with_priority(sep, *o, g.u_max);
             }
         }
     }
