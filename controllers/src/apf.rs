@@ -110,17 +110,16 @@ pub struct Apf {
 
 impl Apf {
     pub fn new(formation: Formation, gains: ApfGains) -> Result<Self, ControlError> {
-        for (what, v) in [
-            ("k_att", gains.k_att),
-            ("rho", gains.rho),
-            ("rho_obs", gains.rho_obs),
-            ("u_max", gains.u_max),
-            ("e_max", gains.e_max),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ControlError::BadParameter { what, value: v });
-            }
-        }
+        crate::check_gains(
+            crate::GainRule::Positive,
+            &[
+                ("k_att", gains.k_att),
+                ("rho", gains.rho),
+                ("rho_obs", gains.rho_obs),
+                ("u_max", gains.u_max),
+                ("e_max", gains.e_max),
+            ],
+        )?;
         Ok(Self { formation, gains })
     }
 

@@ -63,25 +63,23 @@ pub struct ApfPairwise {
 
 impl ApfPairwise {
     pub fn new(formation: Formation, gains: ApfPairwiseGains) -> Result<Self, ControlError> {
-        for (what, v) in [
-            ("k_d", gains.k_d),
-            ("rho", gains.rho),
-            ("rho_obs", gains.rho_obs),
-            ("u_max", gains.u_max),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ControlError::BadParameter { what, value: v });
-            }
-        }
-        for (what, v) in [
-            ("k_c", gains.k_c),
-            ("k_rep", gains.k_rep),
-            ("k_obs", gains.k_obs),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(ControlError::BadParameter { what, value: v });
-            }
-        }
+        crate::check_gains(
+            crate::GainRule::Positive,
+            &[
+                ("k_d", gains.k_d),
+                ("rho", gains.rho),
+                ("rho_obs", gains.rho_obs),
+                ("u_max", gains.u_max),
+            ],
+        )?;
+        crate::check_gains(
+            crate::GainRule::NonNegative,
+            &[
+                ("k_c", gains.k_c),
+                ("k_rep", gains.k_rep),
+                ("k_obs", gains.k_obs),
+            ],
+        )?;
         Ok(Self {
             d_star: formation.distances(),
             pos: vec![[0.0; 2]; formation.nodes()],

@@ -133,6 +133,31 @@ pub enum ControlError {
     BadLostNode { lost: usize, followers: usize },
 }
 
+/// What a gain must be.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum GainRule {
+    Positive,
+    NonNegative,
+}
+
+/// Each named gain finite and positive (or non-negative), else the first that is not.
+pub(crate) fn check_gains(
+    rule: GainRule,
+    gains: &[(&'static str, f64)],
+) -> Result<(), ControlError> {
+    for &(what, v) in gains {
+        let ok = v.is_finite()
+            && match rule {
+                GainRule::Positive => v > 0.0,
+                GainRule::NonNegative => v >= 0.0,
+            };
+        if !ok {
+            return Err(ControlError::BadParameter { what, value: v });
+        }
+    }
+    Ok(())
+}
+
 /// The checks every formation law makes of its inputs: one position and one command per
 /// follower, everything finite. `law` names the law in the error.
 pub(crate) fn check_inputs(

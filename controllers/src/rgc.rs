@@ -119,20 +119,18 @@ pub struct Rgc {
 
 impl Rgc {
     pub fn new(formation: Formation, gains: RgcGains, form: RgcForm) -> Result<Self, ControlError> {
-        for (what, v) in [("k_v", gains.k_v), ("u_max", gains.u_max)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ControlError::BadParameter { what, value: v });
-            }
-        }
-        for (what, v) in [
-            ("k_acquire", gains.k_acquire),
-            ("acquire_radius", gains.acquire_radius),
-            ("separation", gains.separation),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(ControlError::BadParameter { what, value: v });
-            }
-        }
+        crate::check_gains(
+            crate::GainRule::Positive,
+            &[("k_v", gains.k_v), ("u_max", gains.u_max)],
+        )?;
+        crate::check_gains(
+            crate::GainRule::NonNegative,
+            &[
+                ("k_acquire", gains.k_acquire),
+                ("acquire_radius", gains.acquire_radius),
+                ("separation", gains.separation),
+            ],
+        )?;
         if !(gains.k_heading.is_finite() && gains.k_heading >= 0.0) {
             return Err(ControlError::BadParameter {
                 what: "k_heading",
