@@ -1,13 +1,14 @@
 //! Reconfiguration after a UAV loss, 8 followers → 7: slots (regular polygon), Hungarian
 //! assignment, Henneberg graph, the RGC precomputation and the formation plan F_r(t)
-//! recomputed on forest.ron's T_r for the new formation. Target ≤ 1 ms.
+//! recomputed on forest.ron's T_r for the new formation; and after a lost radio link, the
+//! graph rebuilt without its edge with the RGC precomputation. Target ≤ 1 ms.
 
 use criterion::{criterion_group, Criterion};
 use skyguide::pipeline::{MissionSetup, SetupOptions};
 use skyguide::traj::{formation_params, gen_formation_along};
 use skyguide::world::World;
 use skyguide_controllers::graph::Formation;
-use skyguide_controllers::reconfigure::{reconfigure, SlotRule};
+use skyguide_controllers::reconfigure::{reconfigure, without_edges, SlotRule};
 use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
 use std::hint::black_box;
 
@@ -53,6 +54,15 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    // A lost link between nodes 2 and 3 (an edge of the default graph): the graph rebuilt
+    // on the same slots without it, and the RGC precomputation.
+    g.bench_function("8_link_lost_graph_and_rgc", |b| {
+        b.iter(|| {
+            let f = without_edges(&old, &[(2, 3)]).expect("graph");
+            let rgc = Rgc::new(f, RgcGains::default(), RgcForm::Pseudoinverse).expect("rgc");
+            black_box(rgc.formation.edges.len())
+        })
+    });
     g.finish();
 }
 

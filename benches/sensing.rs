@@ -27,7 +27,7 @@ fn scan_scene() -> (rapier3d::prelude::PhysicsWorld, Vec<Lidar>, Vec<[f64; 3]>) 
             [120.0 + 6.0 * a.cos(), 60.0 + 6.0 * a.sin(), 6.0]
         })
         .collect();
-    let (mut pw, _) = physics::build(&w, &starts, &[], [2.0, 50.0], 0.0, 0.002);
+    let (mut pw, _) = physics::build(&w, &starts, &[], &[([2.0, 50.0], 0.0)], 0.002);
     // One step puts the colliders into the broad phase the rays are cast through.
     pw.step();
     let spec = SensingSpec {

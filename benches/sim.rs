@@ -25,8 +25,7 @@ fn bare(w: &World) -> rapier3d::prelude::PhysicsWorld {
         w,
         &starts,
         &[],
-        [2.0, 50.0],
-        0.0,
+        &[([2.0, 50.0], 0.0)],
         1.0 / w.spec.sim.physics_hz as f64,
     );
     pw

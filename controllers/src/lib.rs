@@ -7,6 +7,7 @@
 //! - [`apf`]: the artificial-potential-field baseline;
 //! - [`flight`]: quadrotor flight control (velocity → attitude → rotor thrusts), eqs. (1)–(2);
 //! - [`ugv`]: UGV guidance from distances to the UAVs (least squares + PID);
+//! - [`convoy`]: the UGVs' slots under the formation and their spacing;
 //! - [`kinematic`]: single-integrator runner (the paper's "ideal" validation).
 //!
 //! Every formation law implements [`FormationLaw`].
@@ -15,6 +16,7 @@
 
 pub mod apf;
 pub mod apf_pairwise;
+pub mod convoy;
 pub mod flight;
 pub mod graph;
 pub mod kinematic;

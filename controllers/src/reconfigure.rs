@@ -262,3 +262,40 @@ pub fn reconfigure(
         cost: total,
     })
 }
+
+/// The formation's graph without the edges in `lost` (node pairs, either order; pairs
+/// that are not edges are ignored), made minimally rigid again on the same slots: each
+/// removed edge is replaced by the first pair (edges to the virtual leader first, then
+/// the others in node order) that is neither an edge nor lost and restores the rank
+/// 2n − 3. The virtual leader is every UAV's own reference, so its edges never fail.
+pub fn without_edges(old: &Formation, lost: &[(usize, usize)]) -> Result<Formation, ControlError> {
+    let same = |e: (usize, usize), f: (usize, usize)| e == f || (e.1, e.0) == f;
+    let banned = |e: (usize, usize)| lost.iter().any(|&l| same(e, l));
+    let mut edges: Vec<(usize, usize)> =
+        old.edges.iter().copied().filter(|&e| !banned(e)).collect();
+    let n = old.nodes();
+    let needed = (2 * n).saturating_sub(3);
+    let mut rank = crate::graph::rigidity_rank(&old.slots, &edges);
+    for i in 0..n {
+        for j in i + 1..n {
+            if rank >= needed {
+                break;
+            }
+            let e = (i, j);
+            if banned(e) || edges.iter().any(|&f| same(e, f)) {
+                continue;
+            }
+            edges.push(e);
+            let r = crate::graph::rigidity_rank(&old.slots, &edges);
+            if r > rank {
+                rank = r;
+            } else {
+                edges.pop();
+            }
+        }
+    }
+    if rank < needed {
+        return Err(ControlError::NotRigid { rank, needed });
+    }
+    Formation::new(old.slots.clone(), edges)
+}

@@ -159,6 +159,21 @@ impl UgvGuidance {
         target_vel: V2,
         dt: f64,
     ) -> UgvCommand {
+        self.step_avoiding(estimate, heading, target, target_vel, dt, &[])
+    }
+
+    /// [`UgvGuidance::step`], steering clear of the points in `avoid` (other vehicles, a
+    /// wreck): the direction it steers for is turned just enough that its ray passes
+    /// each point ahead at least that point's radius away ([`deflect`]).
+    pub fn step_avoiding(
+        &mut self,
+        estimate: V2,
+        heading: f64,
+        target: V2,
+        target_vel: V2,
+        dt: f64,
+        avoid: &[Avoid],
+    ) -> UgvCommand {
         let g = self.gains;
         let raw = sub(target, estimate);
         if !(raw[0].is_finite() && raw[1].is_finite() && heading.is_finite() && dt > 0.0) {
@@ -208,6 +223,7 @@ impl UgvGuidance {
             0.0
         };
         let aim = [e[0] + ahead * target_vel[0], e[1] + ahead * target_vel[1]];
+        let aim = deflect(aim, estimate, avoid);
         let err = wrap_angle(aim[1].atan2(aim[0]) - heading);
         self.reversing = at_rest
             && if self.reversing {
@@ -249,4 +265,49 @@ fn wrap_angle(a: f64) -> f64 {
     } else {
         w
     }
+}
+
+/// A point a UGV keeps clear of by `radius` (m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Avoid {
+    pub point: V2,
+    pub radius: f64,
+}
+
+/// How far ahead (m) [`deflect`] looks along the aim, beyond the aim point itself.
+pub const AVOID_AHEAD_M: f64 = 6.0;
+
+/// Turn `aim` (from the UGV at `from`) so that its ray passes every point of `avoid`
+/// that lies ahead within [`AVOID_AHEAD_M`] (or the aim's length) at least its radius
+/// away: onto the tangent of that point's circle on the side the aim already passes.
+/// Inside a circle the aim points straight out of it. Points are taken in order.
+pub fn deflect(aim: V2, from: V2, avoid: &[Avoid]) -> V2 {
+    let mut a = aim;
+    for o in avoid {
+        let len = norm(a);
+        let q = sub(o.point, from);
+        let d = norm(q);
+        if len < 1e-9 || d < 1e-9 || o.radius.is_nan() || o.radius <= 0.0 {
+            continue;
+        }
+        let along = (q[0] * a[0] + q[1] * a[1]) / len;
+        // Signed distance of the point from the aim's ray (> 0: left of it).
+        let side = (a[0] * q[1] - a[1] * q[0]) / len;
+        if along <= 0.0 || along > len.max(AVOID_AHEAD_M) + o.radius || side.abs() >= o.radius {
+            continue;
+        }
+        if d <= o.radius {
+            a = [-q[0] * len / d, -q[1] * len / d];
+            continue;
+        }
+        let half = (o.radius / d).asin();
+        let bearing = q[1].atan2(q[0]);
+        let angle = if side > 0.0 {
+            bearing - half
+        } else {
+            bearing + half
+        };
+        a = [len * angle.cos(), len * angle.sin()];
+    }
+    a
 }

@@ -142,23 +142,48 @@ fn summary(world: &str, r: &MissionResult) -> String {
     )
 }
 
-/// One line per injected fault (nothing without faults).
+/// One line per injected fault (nothing without faults), then one per UGV when there
+/// are several.
 fn faults(r: &MissionResult) -> String {
-    let secs =
-        |v: Option<f64>, what: &str| v.map_or(format!("never {what}"), |x| format!("{x:.2} s"));
-    r.faults
+    let mut out: String = r
+        .faults
         .iter()
         .map(|f| {
+            let who = match f.other {
+                Some(b) => format!("UAVs {} and {b}", f.uav),
+                None => format!("UAV {}", f.uav),
+            };
+            let detected = f.detected_at.map_or("never detected".to_string(), |d| {
+                format!("detected at {d:.2} s")
+            });
+            let recovered = match (f.detected_at, f.recovery_s) {
+                (None, _) => String::new(),
+                (Some(_), Some(x)) => format!("; formation error recovered {x:.2} s later"),
+                (Some(_), None) => "; formation error never recovered".to_string(),
+            };
             format!(
-                "  fault: {} of UAV {} at {:.2} s; detected: {}; recovered {} after detection\n",
-                f.kind,
-                f.uav,
-                f.at,
-                secs(f.detected_at, "detected"),
-                secs(f.recovery_s, "recovered"),
+                "  fault: {} of {who} at {:.2} s; {detected}{recovered}\n",
+                f.kind, f.at
             )
         })
-        .collect()
+        .collect();
+    if r.ugvs.len() > 1 {
+        out.push_str(&format!(
+            "  UGVs: closest pair {:.2} m apart\n",
+            r.numbers.ugv_ugv_min_distance_m
+        ));
+        for g in &r.ugvs {
+            out.push_str(&format!(
+                "  UGV {}: clearance {:.2} m, inside {:.0} %, energy {:.0} J, {:.2} m from its slot at the end\n",
+                g.ugv,
+                g.min_clearance_m,
+                100.0 * g.inside_fraction,
+                g.energy_j,
+                g.final_slot_distance_m
+            ));
+        }
+    }
+    out
 }
 
 /// The replanning lines of a sensing mission (nothing on a known map).

@@ -45,6 +45,9 @@ pub fn iv_b_wind() -> MonteCarloSpec {
             drag: 0.3,
         }),
         lose_uav: None,
+        lose_uav_keeps_radio: false,
+        lose_link: None,
+        drop_sensor: None,
     }
 }
 

@@ -1,7 +1,8 @@
 //! Rerun recordings of a mission: the static scene (obstacles, corridor, waypoints of each
 //! planning stage, fitting nodes, T_r) and, at the log rate, every UAV's pose and body,
-//! the formation polygon and its ground projection, the UGV, desired slots, noisy
-//! measurements, and scalar series (per-UAV errors, formation sizes, UGV clearance,
+//! the formation polygon, its rigid graph and its ground projection, each UGV
+//! (`world/ugvs/<id>`), desired slots, noisy measurements, the faults (UAVs lost red,
+//! sensor out orange; the graph before and after a rebuild), and scalar series (per-UAV errors, formation sizes, UGV clearance,
 //! speed) on the `sim_time` timeline, Z up. The recorder is a component of the mission's
 //! scheduler (stage `Log`) that reads only the mission state; the file is complete once
 //! the mission is finished (or the recorder dropped).
@@ -11,6 +12,7 @@
 //! colours, radii) is logged once as static data. Row-wise `log` calls, one per entity
 //! and step, cost more than the simulation itself.
 
+mod faults;
 mod scene;
 mod sensing;
 
@@ -58,6 +60,7 @@ pub struct Recorder {
     /// known then).
     statics_done: bool,
     sensing: sensing::SensingViews,
+    faults: faults::FaultViews,
 }
 
 /// Buffered per-step data, one entry (or one entry per UAV) per row.
@@ -67,12 +70,24 @@ struct Columns {
     n: usize,
     uav_centers: Vec<[f32; 3]>,
     uav_quats: Vec<rerun::components::RotationQuat>,
+    /// Per UAV per row: blue, or red once lost, orange while its sensor is out.
+    uav_colors: Vec<rerun::Color>,
+    /// The rigid graph's edges, `graph_n[row]` of them per row.
+    graph: Vec<[[f32; 3]; 2]>,
+    graph_n: Vec<usize>,
     polygon: Vec<Vec<[f32; 3]>>,
     ground: Vec<Vec<[f32; 3]>>,
     slots: Vec<[f32; 3]>,
     measured: Vec<[f32; 3]>,
-    ugv_pos: Vec<[f32; 3]>,
-    ugv_quat: Vec<rerun::components::RotationQuat>,
+    /// Per UGV (by id): its pose at each row.
+    ugv_pos: Vec<Vec<[f32; 3]>>,
+    ugv_quat: Vec<Vec<rerun::components::RotationQuat>>,
+    scalars: Scalars,
+}
+
+/// The buffered scalar series.
+#[derive(Default)]
+struct Scalars {
     error_x: Vec<f64>,
     error_y: Vec<f64>,
     size: Vec<f64>,
@@ -117,13 +132,19 @@ impl Recorder {
         scene::log_obstacles(&rec, &world.obstacles)?;
         scene::log_plan(&rec, setup)?;
         let arm = world.spec.vehicles.uav.arm as f32;
-        let g = &world.spec.vehicles.ugv;
-        rec.log_static(
-            "world/ugv/body",
-            &rerun::Boxes3D::from_half_sizes([[g.length as f32 / 2.0, g.width as f32 / 2.0, 0.15]])
-                .with_colors([rerun::Color::from_rgb(230, 160, 20)]),
-        )
-        .map_err(err)?;
+        for (j, g) in world.spec.vehicles.ugv_specs().iter().enumerate() {
+            rec.log_static(
+                format!("world/ugvs/{j}/body"),
+                &rerun::Boxes3D::from_half_sizes([[
+                    g.length as f32 / 2.0,
+                    g.width as f32 / 2.0,
+                    0.15,
+                ]])
+                .with_colors([rerun::Color::from_rgb(230, 160, 20)])
+                .with_labels([format!("UGV {j}")]),
+            )
+            .map_err(err)?;
+        }
         let sim = &world.spec.sim;
         Ok(Self {
             rec: Some(rec),
@@ -134,6 +155,7 @@ impl Recorder {
             buf: Columns::default(),
             statics_done: false,
             sensing: sensing::SensingViews::default(),
+            faults: faults::FaultViews::default(),
         })
     }
 
@@ -153,15 +175,20 @@ impl Recorder {
         let rec = self.stream()?;
         rec.log_static(
             "world/uavs",
-            &rerun::Boxes3D::update_fields()
-                .with_half_sizes(vec![[self.arm, self.arm, 0.05]; n])
-                .with_colors([rerun::Color::from_rgb(40, 40, 200)]),
+            &rerun::Boxes3D::update_fields().with_half_sizes(vec![[self.arm, self.arm, 0.05]; n]),
         )
         .map_err(err)?;
         rec.log_static(
             "world/formation/ground",
             &rerun::LineStrips3D::update_fields()
                 .with_colors([rerun::Color::from_rgb(200, 200, 40)]),
+        )
+        .map_err(err)?;
+        rec.log_static(
+            "world/formation/graph",
+            &rerun::LineStrips3D::update_fields()
+                .with_colors([rerun::Color::from_rgb(120, 120, 230)])
+                .with_radii([0.04]),
         )
         .map_err(err)?;
         rec.log_static(
@@ -198,10 +225,14 @@ impl Recorder {
         b.n = n;
         b.times.push(st.time());
         let first = b.uav_centers.len();
-        for u in st.uavs.values() {
+        for (id, u) in st.uavs.iter() {
             b.uav_centers.push(u.pose.position);
             b.uav_quats.push(rot(u.pose.rotation));
+            b.uav_colors.push(faults::uav_color(st, id));
         }
+        let graph = faults::graph_edges(st, alt);
+        b.graph_n.push(graph.len());
+        b.graph.extend(graph);
         let mut ring = b.uav_centers[first..].to_vec();
         if let Some(f) = ring.first().copied() {
             ring.push(f);
@@ -216,20 +247,28 @@ impl Recorder {
                 _ => ([f32::NAN; 3], [f64::NAN; 2]),
             };
             b.slots.push(s);
-            b.error_x.push(e[0]);
-            b.error_y.push(e[1]);
+            b.scalars.error_x.push(e[0]);
+            b.scalars.error_y.push(e[1]);
         }
         for u in st.uavs.values() {
             b.measured
                 .push([u.measured[0] as f32, u.measured[1] as f32, alt]);
         }
-        let ugv = st.ugvs.values().next().map(|g| g.pose).unwrap_or_default();
-        b.ugv_pos.push(ugv.position);
-        b.ugv_quat.push(rot(ugv.rotation));
-        b.size.push(d.ideal_size);
-        b.size.push(d.actual_size);
-        b.clearance.push(d.ugv_clearance);
-        b.speed.push(r.velocity[0].hypot(r.velocity[1]));
+        b.ugv_pos.resize(st.ugvs.len(), Vec::new());
+        b.ugv_quat.resize(st.ugvs.len(), Vec::new());
+        for ((g, pos), quat) in st
+            .ugvs
+            .values()
+            .zip(b.ugv_pos.iter_mut())
+            .zip(b.ugv_quat.iter_mut())
+        {
+            pos.push(g.pose.position);
+            quat.push(rot(g.pose.rotation));
+        }
+        b.scalars.size.push(d.ideal_size);
+        b.scalars.size.push(d.actual_size);
+        b.scalars.clearance.push(d.ugv_clearance);
+        b.scalars.speed.push(r.velocity[0].hypot(r.velocity[1]));
         if b.times.len() >= FLUSH_ROWS {
             self.flush()?;
         }
@@ -237,12 +276,13 @@ impl Recorder {
             .rec
             .as_ref()
             .ok_or_else(|| LogError::Write("the recording is already complete".into()))?;
+        self.faults.log(rec, st, alt)?;
         self.sensing.log(rec, st, alt)
     }
 
     /// Send the buffered rows as columns on `sim_time` and clear the buffer.
     fn flush(&mut self) -> Result<(), LogError> {
-        let b = std::mem::take(&mut self.buf);
+        let mut b = std::mem::take(&mut self.buf);
         let rows = b.times.len();
         if rows == 0 {
             return Ok(());
@@ -263,7 +303,16 @@ impl Recorder {
             rerun::Boxes3D::update_fields()
                 .with_centers(b.uav_centers)
                 .with_quaternions(b.uav_quats)
+                .with_colors(b.uav_colors)
                 .columns(per_uav()),
+        )?;
+        send_columns(
+            rec,
+            time(),
+            "world/formation/graph",
+            rerun::LineStrips3D::update_fields()
+                .with_strips(b.graph)
+                .columns(b.graph_n),
         )?;
         send_columns(
             rec,
@@ -297,16 +346,34 @@ impl Recorder {
                 .with_positions(b.measured)
                 .columns(per_uav()),
         )?;
-        send_columns(
-            rec,
-            time(),
-            "world/ugv",
-            rerun::Transform3D::update_fields()
-                .with_many_translation(b.ugv_pos)
-                .with_many_quaternion(b.ugv_quat)
-                .columns(ones()),
-        )?;
-        // One entity per scalar family, one series per UAV.
+        let (ugv_pos, ugv_quat) = (
+            std::mem::take(&mut b.ugv_pos),
+            std::mem::take(&mut b.ugv_quat),
+        );
+        for (j, (pos, quat)) in ugv_pos.into_iter().zip(ugv_quat).enumerate() {
+            send_columns(
+                rec,
+                time(),
+                &format!("world/ugvs/{j}"),
+                rerun::Transform3D::update_fields()
+                    .with_many_translation(pos)
+                    .with_many_quaternion(quat)
+                    .columns(ones()),
+            )?;
+        }
+        Self::flush_scalars(rec, b.scalars, time, b.n)
+    }
+
+    /// The scalar series of the buffered rows: one entity per family, one series per UAV.
+    fn flush_scalars(
+        rec: &rerun::RecordingStream,
+        b: Scalars,
+        time: impl Fn() -> [rerun::TimeColumn; 1],
+        n: usize,
+    ) -> Result<(), LogError> {
+        let rows = b.speed.len();
+        let per_uav = || std::iter::repeat_n(n, rows);
+        let ones = || std::iter::repeat_n(1usize, rows);
         send_columns(
             rec,
             time(),

@@ -6,6 +6,17 @@
 /// Largest slot error (m) at which the formation counts as acquired.
 pub const ACQUIRED_ERROR_M: f64 = 0.5;
 
+/// One UGV at one control tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UgvTick {
+    pub position: [f64; 2],
+    /// Front-wheel steering angle (rad).
+    pub steering: f64,
+    /// Total wheel force (N) and speed along the heading (m/s).
+    pub force: f64,
+    pub speed: f64,
+}
+
 /// What one control tick adds.
 #[derive(Debug, Clone, Copy)]
 pub struct GuidanceTick<'a> {
@@ -20,8 +31,42 @@ pub struct GuidanceTick<'a> {
     pub max_error: f64,
     /// The members' true positions in node order (the polygon's corners).
     pub polygon: &'a [[f64; 2]],
-    /// The UGV: position, steering angle (rad), total wheel force (N) and speed (m/s).
-    pub ugv: Option<([f64; 2], f64, f64, f64)>,
+    /// The UGVs, in id order.
+    pub ugvs: &'a [UgvTick],
+}
+
+/// One UGV's running sums.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct UgvGuidance {
+    last_steering: Option<f64>,
+    /// ∫|δ̇| dt: the total steering-angle change (rad).
+    pub steering_effort: f64,
+    /// ∫ max(0, F·v) dt (J).
+    pub energy: f64,
+    inside: usize,
+    ticks: usize,
+}
+
+impl UgvGuidance {
+    fn record(&mut self, u: &UgvTick, polygon: &[[f64; 2]], dt: f64, after: bool) {
+        if let Some(last) = self.last_steering {
+            self.steering_effort += (u.steering - last).abs();
+        }
+        self.last_steering = Some(u.steering);
+        self.energy += (u.force * u.speed).max(0.0) * dt;
+        if after {
+            self.ticks += 1;
+            self.inside += usize::from(inside(u.position, polygon));
+        }
+    }
+
+    /// Share of the ticks after acquisition inside the formation's ground projection.
+    pub fn inside_fraction(&self) -> f64 {
+        match self.ticks {
+            0 => 0.0,
+            n => self.inside as f64 / n as f64,
+        }
+    }
 }
 
 /// The running sums.
@@ -30,13 +75,8 @@ pub struct GuidanceMetrics {
     size_n: usize,
     size_sum: f64,
     size_sq: f64,
-    last_steering: Option<f64>,
-    /// ∫|δ̇| dt: the total steering-angle change (rad).
-    pub steering_effort: f64,
-    /// ∫ max(0, F·v) dt (J).
-    pub energy: f64,
-    inside: usize,
-    ugv_ticks: usize,
+    /// Each UGV's steering, energy and inside share, in id order.
+    pub ugvs: Vec<UgvGuidance>,
     /// First time the largest slot error was at most [`ACQUIRED_ERROR_M`].
     pub acquired_at: Option<f64>,
 }
@@ -52,16 +92,11 @@ impl GuidanceMetrics {
             self.size_sum += e;
             self.size_sq += e * e;
         }
-        if let Some((p, steering, force, speed)) = g.ugv {
-            if let Some(last) = self.last_steering {
-                self.steering_effort += (steering - last).abs();
-            }
-            self.last_steering = Some(steering);
-            self.energy += (force * speed).max(0.0) * g.dt;
-            if g.after_acquisition {
-                self.ugv_ticks += 1;
-                self.inside += usize::from(inside(p, g.polygon));
-            }
+        if self.ugvs.len() < g.ugvs.len() {
+            self.ugvs.resize(g.ugvs.len(), UgvGuidance::default());
+        }
+        for (m, u) in self.ugvs.iter_mut().zip(g.ugvs) {
+            m.record(u, g.polygon, g.dt, g.after_acquisition);
         }
     }
 
@@ -75,12 +110,24 @@ impl GuidanceMetrics {
         (self.size_sq / n - mean * mean).max(0.0).sqrt()
     }
 
-    /// Share of the ticks after acquisition with the UGV inside the ground projection.
+    /// Total steering effort of the UGVs (rad).
+    pub fn steering_effort(&self) -> f64 {
+        self.ugvs.iter().map(|u| u.steering_effort).sum()
+    }
+
+    /// Total wheel energy of the UGVs (J).
+    pub fn energy(&self) -> f64 {
+        self.ugvs.iter().map(|u| u.energy).sum()
+    }
+
+    /// The smallest share of the ticks after acquisition with a UGV inside the ground
+    /// projection (the UGV least often inside).
     pub fn inside_fraction(&self) -> f64 {
-        match self.ugv_ticks {
-            0 => 0.0,
-            n => self.inside as f64 / n as f64,
-        }
+        self.ugvs
+            .iter()
+            .map(UgvGuidance::inside_fraction)
+            .reduce(f64::min)
+            .unwrap_or(0.0)
     }
 }
 

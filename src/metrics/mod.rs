@@ -8,7 +8,7 @@
 mod guidance;
 mod numbers;
 
-pub use guidance::{inside, GuidanceMetrics, GuidanceTick, ACQUIRED_ERROR_M};
+pub use guidance::{inside, GuidanceMetrics, GuidanceTick, UgvGuidance, UgvTick, ACQUIRED_ERROR_M};
 pub use numbers::MissionNumbers;
 
 use crate::world::Obstacle;
@@ -32,6 +32,10 @@ pub struct Derived {
     pub rotation: f64,
     /// Smallest distance of a UGV centre to an obstacle surface (m).
     pub ugv_clearance: f64,
+    /// Each UGV's distance to the nearest obstacle surface (m), in id order.
+    pub ugv_clearances: Vec<f64>,
+    /// Smallest distance between two UGV centres (m; infinite with one UGV).
+    pub ugv_spacing: f64,
     /// The formation centre: the members' mean true position.
     pub centre: V2,
 }
@@ -76,11 +80,20 @@ impl Derived {
             .map(|p| (p[0] - r.leader[0]).hypot(p[1] - r.leader[1]))
             .sum::<f64>()
             / s.positions.len().max(1) as f64;
-        self.ugv_clearance = s
-            .ugvs
+        self.ugv_clearances.clear();
+        self.ugv_clearances
+            .extend(s.ugvs.iter().map(|&g| clearance(g, s.obstacles)));
+        self.ugv_clearance = self
+            .ugv_clearances
             .iter()
-            .map(|&g| clearance(g, s.obstacles))
+            .copied()
             .fold(f64::INFINITY, f64::min);
+        self.ugv_spacing = f64::INFINITY;
+        for (j, a) in s.ugvs.iter().enumerate() {
+            for b in s.ugvs.iter().skip(j + 1) {
+                self.ugv_spacing = self.ugv_spacing.min((a[0] - b[0]).hypot(a[1] - b[1]));
+            }
+        }
         let (mut sn, mut cs) = (0.0, 0.0);
         for (p, c) in s.positions.iter().zip(s.offsets) {
             let want = rotate(*c, r.heading);
@@ -121,6 +134,9 @@ pub struct Sample {
     pub ugv: [f64; 2],
     /// The UGV's front-wheel steering angle (rad; set by the metrics component).
     pub ugv_steering: f64,
+    /// The positions of UGVs 1, 2, ... when there are several (`ugv` is UGV 0's; set by
+    /// the metrics component).
+    pub more_ugvs: Vec<[f64; 2]>,
 }
 
 impl Sample {
@@ -140,6 +156,7 @@ impl Sample {
             slots: d.slots.clone(),
             ugv,
             ugv_steering: 0.0,
+            more_ugvs: Vec::new(),
         }
     }
 }
@@ -153,6 +170,10 @@ pub struct Metrics {
     fse_count: usize,
     rot_abs_sum: f64,
     pub ugv_min_clearance: f64,
+    /// Each UGV's smallest clearance (m), in id order.
+    pub ugv_min_clearances: Vec<f64>,
+    /// Smallest distance between two UGV centres so far (m; infinite with one UGV).
+    pub ugv_ugv_min_distance: f64,
     /// Path length of the formation centre so far (m), and where it was last.
     pub distance_flown: f64,
     last_centre: Option<V2>,
@@ -169,6 +190,7 @@ impl Metrics {
     pub fn new(keep_samples: bool) -> Self {
         Self {
             ugv_min_clearance: f64::INFINITY,
+            ugv_ugv_min_distance: f64::INFINITY,
             keep_samples,
             ..Default::default()
         }
@@ -181,6 +203,14 @@ impl Metrics {
             self.record_errors(&d.errors);
         }
         self.ugv_min_clearance = self.ugv_min_clearance.min(d.ugv_clearance);
+        self.ugv_ugv_min_distance = self.ugv_ugv_min_distance.min(d.ugv_spacing);
+        if self.ugv_min_clearances.len() < d.ugv_clearances.len() {
+            self.ugv_min_clearances
+                .resize(d.ugv_clearances.len(), f64::INFINITY);
+        }
+        for (m, c) in self.ugv_min_clearances.iter_mut().zip(&d.ugv_clearances) {
+            *m = m.min(*c);
+        }
         if let Some(c) = self.last_centre {
             self.distance_flown += (d.centre[0] - c[0]).hypot(d.centre[1] - c[1]);
         }

@@ -42,7 +42,7 @@ mission_numbers! {
     fse_x,
     /// The same for e_y (m).
     fse_y,
-    /// Smallest distance of the UGV centre to an obstacle surface (m).
+    /// Smallest distance of a UGV centre to an obstacle surface (m; over the UGVs).
     ugv_min_clearance_m,
     /// Simulated time at the end (s).
     mission_time_s,
@@ -62,16 +62,19 @@ mission_numbers! {
     /// Standard deviation of actual − ideal formation size after acquisition (m): the
     /// size fluctuation of the paper's Fig. 9a.
     size_error_std_m,
-    /// ∫|δ̇| dt of the UGV's steering angle (rad), Fig. 9b's steering.
+    /// ∫|δ̇| dt of the UGV's steering angle (rad), Fig. 9b's steering (summed over the
+    /// UGVs).
     ugv_steering_effort,
-    /// ∫ max(0, F·v) dt of the UGV's wheel force F and speed v (J).
+    /// ∫ max(0, F·v) dt of the UGV's wheel force F and speed v (J; summed over the UGVs).
     ugv_energy_j,
     /// Share of the control steps after acquisition with the UGV inside the polygon of
-    /// the members' true positions.
+    /// the members' true positions (the smallest over the UGVs).
     ugv_inside_fraction,
     /// First time every slot error was at most 0.5 m (s; the mission's end when it
     /// never was).
     acquisition_time_s,
+    /// Smallest distance between two UGV centres (m; +∞ with one UGV, `null` in JSON).
+    ugv_ugv_min_distance_m,
 }
 
 impl MissionNumbers {
@@ -92,8 +95,14 @@ impl MissionNumbers {
         [self.gmae_x, self.gmae_y, self.fse_x, self.fse_y]
     }
 
-    /// Whether every number is finite.
+    /// The numbers that are +∞ where they do not apply (one UGV has no UGV–UGV distance).
+    pub const MAY_NOT_APPLY: [&'static str; 1] = ["ugv_ugv_min_distance_m"];
+
+    /// Whether every number is finite (those of [`MissionNumbers::MAY_NOT_APPLY`] may also
+    /// be +∞).
     pub fn all_finite(&self) -> bool {
-        self.values().iter().all(|v| v.is_finite())
+        Self::NAMES.iter().zip(self.values()).all(|(name, v)| {
+            v.is_finite() || (v == f64::INFINITY && Self::MAY_NOT_APPLY.contains(name))
+        })
     }
 }

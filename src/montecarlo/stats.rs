@@ -5,13 +5,27 @@ use super::RunRow;
 use crate::metrics::MissionNumbers;
 use serde::Serialize;
 
-/// Statistics of one metric.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// Statistics of one metric (all NaN when no run had a value).
+#[derive(Debug, Clone, Serialize)]
 pub struct MetricStats {
     pub mean: f64,
     pub std: f64,
     pub median: f64,
     pub p95: f64,
+}
+
+/// Equal bit for bit: the statistics of the same runs are the same, NaN included.
+impl PartialEq for MetricStats {
+    fn eq(&self, o: &Self) -> bool {
+        [
+            (self.mean, o.mean),
+            (self.std, o.std),
+            (self.median, o.median),
+            (self.p95, o.p95),
+        ]
+        .iter()
+        .all(|(a, b)| a.to_bits() == b.to_bits())
+    }
 }
 
 /// One controller's summary.
@@ -68,6 +82,16 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
 
 fn stats(mut v: Vec<f64>) -> MetricStats {
     v.retain(|x| x.is_finite());
+    if v.is_empty() {
+        // Nothing to summarise (a metric that does not apply, such as the UGV–UGV
+        // distance with one UGV): NaN throughout, `null` in JSON.
+        return MetricStats {
+            mean: f64::NAN,
+            std: f64::NAN,
+            median: f64::NAN,
+            p95: f64::NAN,
+        };
+    }
     v.sort_by(f64::total_cmp);
     let n = v.len() as f64;
     let mean = v.iter().sum::<f64>() / n.max(1.0);
@@ -158,13 +182,13 @@ pub fn table(s: &[ControllerSummary]) -> String {
         );
         let _ = writeln!(
             out,
-            "  {:<20} {:>9} {:>9} {:>9} {:>9}",
+            "  {:<22} {:>9} {:>9} {:>9} {:>9}",
             "metric (successes)", "mean", "std", "median", "p95"
         );
-        for (name, m) in c.metrics.iter() {
+        for (name, m) in c.metrics.iter().filter(|(_, m)| !m.mean.is_nan()) {
             let _ = writeln!(
                 out,
-                "  {:<20} {:>9.4} {:>9.4} {:>9.4} {:>9.4}",
+                "  {:<22} {:>9.4} {:>9.4} {:>9.4} {:>9.4}",
                 name, m.mean, m.std, m.median, m.p95
             );
         }

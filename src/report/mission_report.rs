@@ -12,7 +12,8 @@ use std::path::Path;
 
 /// The CSV: `t,after_acquisition,leader_x,leader_y`, then per UAV i
 /// `uav{i}_x,uav{i}_y,meas{i}_x,meas{i}_y,slot{i}_x,slot{i}_y`, then
-/// `ugv_x,ugv_y,ideal_size_m,actual_size_m,ugv_clearance_m,ugv_steering_rad`. GMAE_x is the mean of
+/// `ugv_x,ugv_y,ideal_size_m,actual_size_m,ugv_clearance_m,ugv_steering_rad` (UGV 0), then
+/// `ugv{j}_x,ugv{j}_y` for each further UGV j. GMAE_x is the mean of
 /// |uav_x − slot_x| over the rows with after_acquisition = 1, FSE_x the mean over those
 /// rows of the population standard deviation over i of (uav_x − slot_x).
 pub fn series_csv(samples: &[Sample]) -> String {
@@ -26,7 +27,12 @@ pub fn series_csv(samples: &[Sample]) -> String {
             ",uav{i}_x,uav{i}_y,meas{i}_x,meas{i}_y,slot{i}_x,slot{i}_y"
         );
     }
-    s.push_str(",ugv_x,ugv_y,ideal_size_m,actual_size_m,ugv_clearance_m,ugv_steering_rad\n");
+    s.push_str(",ugv_x,ugv_y,ideal_size_m,actual_size_m,ugv_clearance_m,ugv_steering_rad");
+    let more = samples.first().map_or(0, |s| s.more_ugvs.len());
+    for j in 1..=more {
+        let _ = write!(s, ",ugv{j}_x,ugv{j}_y");
+    }
+    s.push('\n');
     for r in samples {
         // Shortest round-trip forms: every number as the simulation had it.
         let _ = write!(
@@ -51,11 +57,16 @@ pub fn series_csv(samples: &[Sample]) -> String {
                 f(q, 1)
             );
         }
-        let _ = writeln!(
+        let _ = write!(
             s,
             ",{},{},{},{},{},{}",
             r.ugv[0], r.ugv[1], r.ideal_size, r.actual_size, r.ugv_clearance, r.ugv_steering
         );
+        for j in 0..more {
+            let g = r.more_ugvs.get(j).copied().unwrap_or([f64::NAN; 2]);
+            let _ = write!(s, ",{},{}", g[0], g[1]);
+        }
+        s.push('\n');
     }
     s
 }
@@ -132,7 +143,17 @@ fn fig7(
         labelled_line(&mut chart, track, color(i), 1, &format!("UAV {i}"), &e)?;
     }
     let ugv = samples.iter().map(|s| (s.ugv[0], s.ugv[1]));
-    labelled_line(&mut chart, ugv, RGBColor(230, 160, 20), 2, "UGV", &e)?;
+    let more = samples.first().map_or(0, |s| s.more_ugvs.len());
+    let name = if more > 0 { "UGV 0" } else { "UGV" };
+    labelled_line(&mut chart, ugv, RGBColor(230, 160, 20), 2, name, &e)?;
+    for j in 0..more {
+        let track = samples
+            .iter()
+            .filter_map(|s| s.more_ugvs.get(j).map(|p| (p[0], p[1])));
+        let k = (j % 3) as u8;
+        let shade = RGBColor(150 - 45 * k, 100 - 30 * k, 30 - 10 * k);
+        labelled_line(&mut chart, track, shade, 2, &format!("UGV {}", j + 1), &e)?;
+    }
     legend(&mut chart, SeriesLabelPosition::UpperLeft, &e)?;
     root.present().map_err(|x| e(x.to_string()))?;
     Ok(())

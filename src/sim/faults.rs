@@ -1,44 +1,40 @@
-//! Faults on the scheduler (`faults` of the world file): the [`FaultInjector`] makes them
-//! happen (truth the formation does not see: motors and radio off, a sensor silent), and
-//! the [`FaultMonitor`] finds a lost UAV from what the others hear (its broadcasts
-//! stop) and rebuilds the formation on the survivors (`skyguide_controllers::reconfigure`:
-//! a regular polygon of n − 1, Hungarian slot assignment, a Henneberg graph); the
-//! control component then rebuilds its law for the new graph.
+//! The fault injector (`faults` of the world file) on the scheduler: it makes the faults
+//! happen, as truth the formation does not see: motors and radio off (a UAV lost), motors
+//! off with the radio on, a position sensor silent, a radio link between two UAVs down.
+//! The [`super::fault_monitor::FaultMonitor`] finds them from what is heard.
 
-use super::outcome::{Failure, Stop};
+use super::outcome::Stop;
 use super::scheduler::{Component, Rate};
-use super::state::{FaultRecord, State, UavId};
-use crate::world::FaultSpec;
-use skyguide_controllers::flight::GRAVITY;
-use skyguide_controllers::reconfigure::{reconfigure, SlotRule};
-use skyguide_controllers::{rotate, V2};
-use std::collections::VecDeque;
-
-/// Silence (s) after which a member is declared lost.
-pub const DETECT_SILENCE_S: f64 = 0.3;
-/// Window (s) of the pre-fault mean slot error, and of the moving mean after detection.
-const PRE_FAULT_S: f64 = 10.0;
-const RECOVERY_MEAN_S: f64 = 1.0;
-/// Recovered: the moving mean error within this factor of the pre-fault mean.
-const RECOVERED_WITHIN: f64 = 1.1;
+use super::state::{FaultRecord, LinkDown, State, UavId};
+use crate::world::{FaultSpec, WorldSpec};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 /// Makes the world's faults happen at their times (every physics tick, after the flight
 /// controllers: a lost UAV's rotor commands are zeroed).
 pub struct FaultInjector {
-    faults: Vec<(FaultSpec, UavId)>,
+    /// Each fault with its UAV's id (and the other end's, for a link).
+    faults: Vec<(FaultSpec, UavId, Option<UavId>)>,
     recorded: Vec<bool>,
 }
 
 impl FaultInjector {
     /// `members` the UAVs in slot order at the start (a fault's `uav` indexes them).
     pub fn new(faults: &[FaultSpec], members: &[UavId]) -> Self {
-        let faults: Vec<(FaultSpec, UavId)> = faults
+        let faults: Vec<(FaultSpec, UavId, Option<UavId>)> = faults
             .iter()
             .filter_map(|f| {
-                let uav = match *f {
-                    FaultSpec::UavLost { uav, .. } | FaultSpec::SensorDropout { uav, .. } => uav,
+                let (uav, other) = match *f {
+                    FaultSpec::UavLost { uav, .. }
+                    | FaultSpec::MotorsOff { uav, .. }
+                    | FaultSpec::SensorDropout { uav, .. } => (uav, None),
+                    FaultSpec::LinkLost { a, b, .. } => (a, Some(b)),
                 };
-                members.get(uav).map(|&id| (*f, id))
+                let other = match other {
+                    Some(b) => Some(*members.get(b)?),
+                    None => None,
+                };
+                members.get(uav).map(|&id| (*f, id, other))
             })
             .collect();
         Self {
@@ -59,13 +55,20 @@ impl Component for FaultInjector {
 
     fn step(&mut self, state: &mut State) -> Result<(), Stop> {
         let t = state.time();
-        for ((f, id), recorded) in self.faults.iter().zip(self.recorded.iter_mut()) {
+        for ((f, id, other), recorded) in self.faults.iter().zip(self.recorded.iter_mut()) {
             let (kind, at, active) = match *f {
                 FaultSpec::UavLost { at, .. } => ("uav_lost", at, t >= at),
+                FaultSpec::MotorsOff { at, .. } => ("motors_off", at, t >= at),
                 FaultSpec::SensorDropout { at, duration, .. } => {
                     ("sensor_dropout", at, t >= at && t < at + duration)
                 }
+                FaultSpec::LinkLost { at, .. } => ("link_lost", at, t >= at),
             };
+            if let (FaultSpec::LinkLost { .. }, Some(b), true, false) =
+                (f, other, active, *recorded)
+            {
+                link_down(state, *id, *b, t);
+            }
             let Some(u) = state.uavs.get_mut(*id) else {
                 continue;
             };
@@ -75,14 +78,19 @@ impl Component for FaultInjector {
                     u.broadcasting = false;
                     u.rotors = [0.0; 4];
                 }
+                FaultSpec::MotorsOff { .. } if active => {
+                    u.failed = true;
+                    u.rotors = [0.0; 4];
+                }
                 FaultSpec::SensorDropout { .. } => u.sensor_dropout = active,
-                FaultSpec::UavLost { .. } => {}
+                _ => {}
             }
             if active && !*recorded {
                 *recorded = true;
                 state.faults.push(FaultRecord {
                     kind,
                     uav: id.0,
+                    other: other.map(|b| b.0),
                     at: at.max(0.0),
                     detected_at: None,
                     recovery_s: None,
@@ -93,169 +101,80 @@ impl Component for FaultInjector {
     }
 }
 
-/// Finds members that stopped broadcasting and rebuilds the formation without them; then
-/// times the recovery of the formation error.
-pub struct FaultMonitor {
-    rate: Rate,
-    /// Per UAV id: when it was last heard, and its last two broadcasts (t, position).
-    heard: Vec<f64>,
-    broadcasts: Vec<[(f64, V2); 2]>,
-    /// Flight altitude (m): the height a lost UAV falls from.
-    altitude: f64,
-    /// (t, mean slot error over the members) at the control rate.
-    errors: VecDeque<(f64, f64)>,
-    /// Detections whose recovery is still being timed: (record index, pre-fault mean).
-    pending: Vec<(usize, f64)>,
+/// Take the link between `a` and `b` down at `t`: each keeps what it last heard of the
+/// other, as the other's offset from its slot.
+fn link_down(state: &mut State, a: UavId, b: UavId, t: f64) {
+    let heard = |id: UavId| match (state.uavs.get(id), state.slot_of(id)) {
+        (Some(u), Some(s)) => [u.measured[0] - s[0], u.measured[1] - s[1]],
+        _ => [0.0; 2],
+    };
+    let (a_heard, b_heard) = (heard(b), heard(a));
+    state.links_down.push(LinkDown {
+        a,
+        b,
+        since: t,
+        a_heard,
+        b_heard,
+    });
 }
 
-impl FaultMonitor {
-    pub fn new(rate: Rate, altitude: f64) -> Self {
-        Self {
-            rate,
-            heard: Vec::new(),
-            broadcasts: Vec::new(),
-            altitude,
-            errors: VecDeque::new(),
-            pending: Vec::new(),
+/// The faults of a mission: the world's; with the disturbances on, `montecarlo.lose_uav` replaces its UAV
+/// losses by one drawn from the mission seed (UAV and time in the window), and
+/// `montecarlo.lose_link` its lost links by one (pair and time), and
+/// `montecarlo.drop_sensor` its sensor dropouts by one (UAV and start).
+pub fn faults_of(s: &WorldSpec, disturbed: bool, seed: u64) -> Vec<FaultSpec> {
+    let Some(mc) = s.montecarlo.as_ref().filter(|_| disturbed) else {
+        return s.faults.clone();
+    };
+    let n = s.formation.followers.max(1);
+    let within = |rng: &mut ChaCha8Rng, (a, b): (f64, f64)| {
+        if b > a {
+            rng.random_range(a..b)
+        } else {
+            a
         }
-    }
-
-    fn mean_error(&self, from: f64, to: f64) -> Option<f64> {
-        let (sum, n) = self
-            .errors
-            .iter()
-            .filter(|(t, _)| *t >= from && *t <= to)
-            .fold((0.0, 0usize), |(s, n), (_, e)| (s + e, n + 1));
-        (n > 0).then(|| sum / n as f64)
-    }
-
-    /// Rebuild the formation without `lost` from the survivors' broadcast positions.
-    fn rebuild(&mut self, state: &mut State, lost: UavId) -> Result<(), Stop> {
-        let f = &state.formation;
-        let Some(node) = f.members.iter().position(|&m| m == lost).map(|i| i + 1) else {
-            return Ok(());
-        };
-        let r = state.reference.now;
-        let scale = r.scale.max(1e-6);
-        let survivors: Vec<UavId> = f.members.iter().copied().filter(|&m| m != lost).collect();
-        let positions: Vec<V2> = survivors
-            .iter()
-            .filter_map(|&id| state.uavs.get(id))
-            .map(|u| {
-                // In the template frame: Rot(−ψ)(p − p_L)/F_r.
-                let q = rotate(
-                    [u.measured[0] - r.leader[0], u.measured[1] - r.leader[1]],
-                    -r.heading,
-                );
-                [q[0] / scale, q[1] / scale]
-            })
-            .collect();
-        let re = reconfigure(&f.template, node, &positions, SlotRule::RegularPolygon)
-            .map_err(|e| Failure::Reconfiguration(e.to_string()))?;
-        let mut members = vec![lost; survivors.len()];
-        for (k, &n) in re.node_of.iter().enumerate() {
-            if let (Some(m), Some(&id)) = (members.get_mut(n - 1), survivors.get(k)) {
-                *m = id;
-            }
-        }
-        let fs = &mut state.formation;
-        fs.template = re.formation;
-        fs.members = members;
-        fs.version += 1;
-        Ok(())
-    }
-}
-
-impl Component for FaultMonitor {
-    fn name(&self) -> &str {
-        "fault monitor"
-    }
-
-    fn rate(&self) -> Rate {
-        self.rate
-    }
-
-    fn step(&mut self, state: &mut State) -> Result<(), Stop> {
-        let t = state.time();
-        let d = &state.derived;
-        if !d.errors.is_empty() {
-            let mean =
-                d.errors.iter().map(|e| e[0].hypot(e[1])).sum::<f64>() / d.errors.len() as f64;
-            self.errors.push_back((t, mean));
-        }
-        while self
-            .errors
-            .front()
-            .is_some_and(|(s, _)| *s < t - 2.0 * PRE_FAULT_S)
-        {
-            self.errors.pop_front();
-        }
-        if self.heard.len() < state.uavs.len() {
-            self.heard.resize(state.uavs.len(), t);
-        }
-        if self.broadcasts.len() < state.uavs.len() {
-            self.broadcasts.resize(state.uavs.len(), [(t, [0.0; 2]); 2]);
-        }
-        for (id, u) in state.uavs.iter() {
-            if u.broadcasting {
-                if let Some(h) = self.heard.get_mut(id.0 as usize) {
-                    *h = t;
-                }
-                if let Some(b) = self.broadcasts.get_mut(id.0 as usize) {
-                    *b = [b[1], (t, u.measured)];
-                }
-            }
-        }
-        let silent: Vec<(UavId, f64)> = state
-            .formation
-            .members
-            .iter()
-            .filter_map(|&id| self.heard.get(id.0 as usize).map(|&h| (id, h)))
-            .filter(|(_, h)| t - h >= DETECT_SILENCE_S)
-            .collect();
-        for (id, last_heard) in silent {
-            self.rebuild(state, id)?;
-            // It fell from the flight altitude when it went silent, carrying its velocity.
-            if let Some([(t0, p0), (t1, p1)]) = self.broadcasts.get(id.0 as usize).copied() {
-                let v = if t1 > t0 {
-                    [(p1[0] - p0[0]) / (t1 - t0), (p1[1] - p0[1]) / (t1 - t0)]
-                } else {
-                    [0.0; 2]
-                };
-                let fall = (2.0 * self.altitude.max(0.0) / GRAVITY).sqrt();
-                state
-                    .wrecks
-                    .push([p1[0] + v[0] * fall, p1[1] + v[1] * fall]);
-            }
-            let pre = self.mean_error(last_heard - PRE_FAULT_S, last_heard);
-            if let Some(k) = state
-                .faults
-                .iter()
-                .position(|f| f.uav == id.0 && f.kind == "uav_lost" && f.detected_at.is_none())
-            {
-                if let Some(rec) = state.faults.get_mut(k) {
-                    rec.detected_at = Some(t);
-                }
-                if let Some(pre) = pre {
-                    self.pending.push((k, pre));
-                }
-            }
-        }
-        let moving = self.mean_error(t - RECOVERY_MEAN_S, t);
-        self.pending.retain(|&(k, pre)| {
-            let Some(rec) = state.faults.get_mut(k) else {
-                return false;
-            };
-            let Some(at) = rec.detected_at else {
-                return false;
-            };
-            let recovered =
-                t - at >= RECOVERY_MEAN_S && moving.is_some_and(|m| m <= RECOVERED_WITHIN * pre);
-            if recovered {
-                rec.recovery_s = Some(t - at);
-            }
-            !recovered
+    };
+    let mut faults: Vec<FaultSpec> = s
+        .faults
+        .iter()
+        .filter(|f| match f {
+            FaultSpec::UavLost { .. } | FaultSpec::MotorsOff { .. } => mc.lose_uav.is_none(),
+            FaultSpec::LinkLost { .. } => mc.lose_link.is_none(),
+            FaultSpec::SensorDropout { .. } => mc.drop_sensor.is_none(),
+        })
+        .copied()
+        .collect();
+    if let Some(window) = mc.lose_uav {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ LOSS_SEED);
+        let uav = rng.random_range(0..n);
+        let at = within(&mut rng, window);
+        faults.push(if mc.lose_uav_keeps_radio {
+            FaultSpec::MotorsOff { uav, at }
+        } else {
+            FaultSpec::UavLost { uav, at }
         });
-        Ok(())
     }
+    if let Some(window) = mc.lose_link.filter(|_| n >= 2) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ LINK_SEED);
+        let a = rng.random_range(0..n);
+        let b = (a + rng.random_range(1..n)) % n;
+        let at = within(&mut rng, window);
+        faults.push(FaultSpec::LinkLost { a, b, at });
+    }
+    if let Some((t0, t1, duration)) = mc.drop_sensor {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ DROPOUT_SEED);
+        let uav = rng.random_range(0..n);
+        let at = within(&mut rng, (t0, t1));
+        faults.push(FaultSpec::SensorDropout { uav, at, duration });
+    }
+    faults
 }
+
+/// Mixed into the mission seed for a drawn sensor dropout.
+const DROPOUT_SEED: u64 = 0x0d20_90a7;
+
+/// Mixed into the mission seed for a drawn lost link.
+const LINK_SEED: u64 = 0x1114_c0de;
+
+/// Mixed into the mission seed for a drawn UAV loss.
+const LOSS_SEED: u64 = 0x1055_0f0a7;

@@ -301,6 +301,9 @@ pub struct FormationControl {
     rate: Rate,
     followers: Vec<V2>,
     commands: Vec<V2>,
+    /// One member's view of the others (a lost link) and the law's commands for it.
+    view: Vec<V2>,
+    scratch: Vec<V2>,
     /// How to build the law again for a rebuilt formation, and the formation version
     /// the law was built for.
     rebuild: Option<Rebuild>,
@@ -321,6 +324,8 @@ impl FormationControl {
             rate,
             followers: Vec::new(),
             commands: Vec::new(),
+            view: Vec::new(),
+            scratch: Vec::new(),
             rebuild: None,
             version: 0,
         }
@@ -330,6 +335,41 @@ impl FormationControl {
     pub fn rebuilding(mut self, rebuild: Rebuild) -> Self {
         self.rebuild = Some(rebuild);
         self
+    }
+}
+
+impl FormationControl {
+    /// Where a radio link between two members is down, each of the two is commanded
+    /// from what it last heard of the other: that one's offset from its slot, carried
+    /// along with its slot now (the law run again on that view).
+    fn without_lost_links(&mut self, state: &State) -> Result<(), Stop> {
+        let members = &state.formation.members;
+        for l in &state.links_down {
+            let (Some(i), Some(j), Some(sa), Some(sb)) = (
+                members.iter().position(|&m| m == l.a),
+                members.iter().position(|&m| m == l.b),
+                state.slot_of(l.a),
+                state.slot_of(l.b),
+            ) else {
+                continue;
+            };
+            let seen_by_a = [sb[0] + l.a_heard[0], sb[1] + l.a_heard[1]];
+            let seen_by_b = [sa[0] + l.b_heard[0], sa[1] + l.b_heard[1]];
+            for (me, other, heard) in [(i, j, seen_by_a), (j, i, seen_by_b)] {
+                self.view.clone_from(&self.followers);
+                if let Some(p) = self.view.get_mut(other) {
+                    *p = heard;
+                }
+                self.scratch.resize(self.view.len(), [0.0; 2]);
+                self.law
+                    .step(&self.view, &state.reference.now, &mut self.scratch)
+                    .map_err(Failure::Controller)?;
+                if let (Some(c), Some(&v)) = (self.commands.get_mut(me), self.scratch.get(me)) {
+                    *c = v;
+                }
+            }
+        }
+        Ok(())
     }
 }
 
@@ -359,6 +399,7 @@ impl Component for FormationControl {
         self.law
             .step(&self.followers, &state.reference.now, &mut self.commands)
             .map_err(Failure::Controller)?;
+        self.without_lost_links(state)?;
         let f = &state.formation;
         for (&id, c) in f.members.iter().zip(&self.commands) {
             if let Some(u) = state.uavs.get_mut(id) {

@@ -13,18 +13,19 @@
 //! | Derive | [`Derive`] (slot errors, sizes, clearance) | gcd of control and log | — |
 //! | Control | [`FormationControl`] (the law by name) | `sim.control_hz` | `control` |
 //! | Flight | [`FlightControl`] | physics | `vehicles.uav` |
-//! | Drive | [`UgvDriver`] | `sim.control_hz` | `vehicles.ugv` |
+//! | Drive | [`UgvDriver`], one per UGV | `sim.control_hz` | `vehicles.ugv`, `vehicles.ugvs`, `vehicles.convoy` |
 //! | Metrics | [`Accumulate`] | `sim.control_hz` | — |
 //! | Log | a recorder, when one is added | `sim.log_hz` | — |
 //! | Physics | [`Physics`] (motors, wind, rapier, copy back; the range scans at `sensing.rate_hz`) | `sim.physics_hz` | `vehicles`, `montecarlo`, `sensing` |
 
 use super::disturbance::{mass_factors, Wind};
-use super::faults::{FaultInjector, FaultMonitor};
+use super::fault_monitor::FaultMonitor;
+use super::faults::FaultInjector;
 use super::flight::FlightControl;
 use super::laws::{FormationControl, LawError, LawRegistry, Rebuild};
 use super::mapping::Mapping;
 use super::observe::{Accumulate, Derive};
-use super::outcome::{Failure, MissionMonitor, MissionResult, Stop};
+use super::outcome::{Failure, MissionMonitor, MissionResult, Stop, UgvResult};
 use super::physics::{self, Physics};
 use super::quad::{quad_params, QuadActuator};
 use super::range::RangeSensors;
@@ -41,8 +42,7 @@ use crate::pipeline::MissionSetup;
 use crate::replan::Replanner;
 use crate::sensing::{Lidar, SensedMap};
 use crate::traj::Limits;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use crate::world::UgvSpec;
 use skyguide_controllers::flight::{FlightCommand, FlightController, FlightGains};
 use skyguide_controllers::ugv::{UgvGains, UgvGuidance};
 use skyguide_controllers::{FormationRef, V2};
@@ -116,7 +116,7 @@ impl<'a> MissionBuilder<'a> {
     }
 
     /// Set up the mission: UAVs hovering at altitude around the start, each displaced
-    /// from its slot by up to 15 % of the formation radius (seeded), the UGV at the start.
+    /// from its slot by up to 15 % of the formation radius (seeded), the UGVs at their convoy slots.
     pub fn build(self) -> Result<Mission, SimError> {
         let (setup, opts) = (self.setup, self.opts);
         let s = &setup.world.spec;
@@ -163,7 +163,7 @@ impl<'a> MissionBuilder<'a> {
             setup.world.obstacles.clone(),
         );
         scheduler.add(Stage::Derive, Box::new(derive));
-        let faults = faults_of(setup, opts);
+        let faults = super::faults::faults_of(&setup.world.spec, opts.disturbed, opts.seed);
         add_control(
             &mut scheduler,
             setup,
@@ -177,7 +177,10 @@ impl<'a> MissionBuilder<'a> {
             let injector = FaultInjector::new(&faults, &state.formation.members);
             scheduler.add(Stage::Flight, Box::new(injector));
         }
-        scheduler.add(Stage::Drive, Box::new(driver(setup, r0.leader, control)));
+        for (j, g) in s.vehicles.ugv_specs().iter().enumerate() {
+            let start = state.convoy.slot(j, r0.leader, &r0);
+            scheduler.add(Stage::Drive, Box::new(driver(setup, j, g, start, control)));
+        }
         scheduler.add(Stage::Metrics, Box::new(Accumulate::new(control)));
         scheduler.add(Stage::Physics, Box::new(physics));
         for e in self.edits {
@@ -275,39 +278,10 @@ fn add_control(
     scheduler.add(Stage::Control, Box::new(control_law));
 }
 
-/// The world's faults; with the disturbances on and `montecarlo.lose_uav`, its UAV
-/// losses replaced by one drawn from the mission seed (UAV and time in the window).
-fn faults_of(setup: &MissionSetup, opts: &MissionOptions) -> Vec<crate::world::FaultSpec> {
-    use crate::world::FaultSpec;
-    let s = &setup.world.spec;
-    let window = s
-        .montecarlo
-        .as_ref()
-        .filter(|_| opts.disturbed)
-        .and_then(|m| m.lose_uav);
-    let Some((a, b)) = window else {
-        return s.faults.clone();
-    };
-    let mut faults: Vec<FaultSpec> = s
-        .faults
-        .iter()
-        .filter(|f| !matches!(f, FaultSpec::UavLost { .. }))
-        .copied()
-        .collect();
-    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ LOSS_SEED);
-    let uav = rng.random_range(0..s.formation.followers.max(1));
-    let at = if b > a { rng.random_range(a..b) } else { a };
-    faults.push(FaultSpec::UavLost { uav, at });
-    faults
-}
-
-/// Mixed into the mission seed for a drawn UAV loss.
-const LOSS_SEED: u64 = 0x1055_0f0a7;
-
 /// Mixed into the mission seed for the range sensors' noise streams.
 const LIDAR_SEED: u64 = 0x11da_5eed;
 
-/// The rapier world with the UAVs at `start` and the UGV at the reference's start, their
+/// The rapier world with the UAVs at `start` and the UGVs at their convoy slots, their
 /// motors, and (with `opts.disturbed`) the world's mass perturbation and wind.
 fn physics_of(
     setup: &MissionSetup,
@@ -328,7 +302,11 @@ fn physics_of(
     let wind = mc
         .and_then(|m| m.wind.as_ref())
         .map(|spec| Wind::new(spec, opts.seed));
-    let (pw, bodies) = physics::build(w, start, &factors, r0.leader, r0.heading, dt);
+    let convoy = w.convoy();
+    let ugvs: Vec<_> = (0..convoy.len())
+        .map(|j| (convoy.slot(j, r0.leader, r0), r0.heading))
+        .collect();
+    let (pw, bodies) = physics::build(w, start, &factors, &ugvs, dt);
     let u = &s.vehicles.uav;
     let actuators = (0..n)
         .map(|_| {
@@ -354,21 +332,29 @@ fn monitor(setup: &MissionSetup) -> MissionMonitor {
     )
 }
 
-/// The UGV's driver from the world's `vehicles.ugv`, its estimate starting at `start`.
-fn driver(setup: &MissionSetup, start: V2, rate: Rate) -> UgvDriver {
+/// UGV `j`'s driver from the world's `vehicles.ugv_specs()[j]`, its estimate starting
+/// at `start`.
+fn driver(setup: &MissionSetup, j: usize, g: &UgvSpec, start: V2, rate: Rate) -> UgvDriver {
     let s = &setup.world.spec;
-    let g = &s.vehicles.ugv;
     let guidance = UgvGuidance::new(UgvGains {
         max_speed: g.max_speed,
         max_steer: g.max_steer,
         ..UgvGains::default()
     });
-    UgvDriver::new(
-        UgvId(0),
+    // Two chassis may touch when their centres are two half-diagonals apart.
+    let contact = 2.0
+        * s.vehicles
+            .ugv_specs()
+            .iter()
+            .map(|g| g.body_radius())
+            .fold(0.0, f64::max);
+    UgvDriver::with_contact(
+        UgvId(j as u32),
         guidance,
         start,
         rate,
         1.0 / s.sim.physics_hz as f64,
+        contact,
     )
 }
 
@@ -390,19 +376,24 @@ fn initial_state(setup: &MissionSetup, opts: &MissionOptions, dt: f64, n: usize)
                 rotors: [0.0; 4],
                 broadcasting: true,
                 sensor_dropout: false,
+                measured_altitude: s.mission.altitude,
                 failed: false,
             })
         })
         .collect();
+    let convoy = setup.world.convoy();
     let mut ugvs = Fleet::default();
-    ugvs.insert(Ugv {
-        position: [0.0; 2],
-        heading: 0.0,
-        speed: 0.0,
-        mass: 0.0,
-        pose: Pose::default(),
-        drive: DriveCommand::default(),
-    });
+    for _ in 0..convoy.len() {
+        ugvs.insert(Ugv {
+            position: [0.0; 2],
+            heading: 0.0,
+            speed: 0.0,
+            mass: 0.0,
+            pose: Pose::default(),
+            drive: DriveCommand::default(),
+            estimate: [0.0; 2],
+        });
+    }
     State {
         tick: 0,
         dt,
@@ -425,6 +416,8 @@ fn initial_state(setup: &MissionSetup, opts: &MissionOptions, dt: f64, n: usize)
         planning: Default::default(),
         faults: Vec::new(),
         wrecks: Vec::new(),
+        convoy,
+        links_down: Vec::new(),
     }
 }
 
@@ -543,17 +536,44 @@ impl Mission {
                 replan_latency_ms_max: m.replanning.latency_quantile(1.0),
                 emergency_stops: m.replanning.emergency_stops as f64,
                 size_error_std_m: m.guidance.size_error_std(),
-                ugv_steering_effort: m.guidance.steering_effort,
-                ugv_energy_j: m.guidance.energy,
+                ugv_steering_effort: m.guidance.steering_effort(),
+                ugv_energy_j: m.guidance.energy(),
                 ugv_inside_fraction: m.guidance.inside_fraction(),
                 acquisition_time_s: m.guidance.acquired_at.unwrap_or(self.time()),
+                ugv_ugv_min_distance_m: m.ugv_ugv_min_distance,
             },
+            ugvs: self.ugv_results(),
             real_time_factor,
             controller: self.law.clone(),
             seed: self.seed,
             failure,
             faults: self.state.faults.clone(),
         }
+    }
+}
+
+impl Mission {
+    /// Each UGV's numbers, in id order.
+    fn ugv_results(&self) -> Vec<UgvResult> {
+        let m = &self.state.metrics;
+        let r = &self.state.reference.now;
+        self.state
+            .ugvs
+            .iter()
+            .map(|(id, g)| {
+                let j = id.0 as usize;
+                let track = m.guidance.ugvs.get(j).cloned().unwrap_or_default();
+                let slot = self.state.convoy.slot(j, r.leader, r);
+                UgvResult {
+                    ugv: id.0,
+                    min_clearance_m: m.ugv_min_clearances.get(j).copied().unwrap_or(f64::NAN),
+                    inside_fraction: track.inside_fraction(),
+                    energy_j: track.energy,
+                    steering_effort: track.steering_effort,
+                    final_slot_distance_m: (g.position[0] - slot[0]).hypot(g.position[1] - slot[1]),
+                }
+            })
+            .collect()
     }
 }
 

@@ -8,6 +8,7 @@
 //! assembles them ([`mission`]).
 
 pub mod disturbance;
+pub mod fault_monitor;
 pub mod faults;
 pub mod flight;
 pub mod laws;
@@ -29,7 +30,7 @@ pub mod ugv;
 
 pub use laws::{BoxedLaw, LawContext, LawError, LawRegistry};
 pub use mission::{Mission, MissionBuilder, MissionOptions, SimError};
-pub use outcome::{Failure, MissionResult, NonFinite, Stop};
+pub use outcome::{Failure, MissionResult, NonFinite, Stop, UgvResult};
 pub use reference::{FixedPlan, PlanReference, ACQUISITION_S};
 pub use scheduler::{Component, ComponentError, Rate, Scheduler, Stage};
 pub use state::{
@@ -49,8 +50,13 @@ pub fn fly_single(
     seconds: f64,
 ) -> Vec<(f64, QuadState)> {
     let dt = 1.0 / world.spec.sim.physics_hz as f64;
-    let (mut pw, bodies) =
-        physics::build(world, &[start], &[1.0], [start[0] + 5.0, start[1]], 0.0, dt);
+    let (mut pw, bodies) = physics::build(
+        world,
+        &[start],
+        &[1.0],
+        &[([start[0] + 5.0, start[1]], 0.0)],
+        dt,
+    );
     let u = &world.spec.vehicles.uav;
     let fc = FlightController::new(quad::quad_params(world), FlightGains::default());
     let mut act = quad::QuadActuator::new(

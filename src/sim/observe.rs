@@ -5,7 +5,7 @@
 use super::outcome::Stop;
 use super::scheduler::{Component, Rate};
 use super::state::State;
-use crate::metrics::{GuidanceTick, Sample, Snapshot};
+use crate::metrics::{GuidanceTick, Sample, Snapshot, UgvTick};
 use crate::world::Obstacle;
 use skyguide_controllers::V2;
 
@@ -91,6 +91,16 @@ impl Component for Accumulate {
         let after = state.reference.acquisition_over;
         state.metrics.record(&state.derived, after);
         let polygon: Vec<V2> = state.members().map(|(_, u)| u.position()).collect();
+        let ugvs: Vec<UgvTick> = state
+            .ugvs
+            .values()
+            .map(|g| UgvTick {
+                position: g.position,
+                steering: g.drive.steering,
+                force: WHEELS * g.drive.engine_force,
+                speed: g.speed,
+            })
+            .collect();
         let d = &state.derived;
         let tick = GuidanceTick {
             t: state.time(),
@@ -104,10 +114,7 @@ impl Component for Accumulate {
                 .map(|e| e[0].hypot(e[1]))
                 .fold(0.0, f64::max),
             polygon: &polygon,
-            ugv: state.ugvs.values().next().map(|g| {
-                let force = WHEELS * g.drive.engine_force;
-                (g.position, g.drive.steering, force, g.speed)
-            }),
+            ugvs: &ugvs,
         };
         state.metrics.guidance.record(&tick);
         if state.metrics.keep_samples {
@@ -123,6 +130,7 @@ impl Component for Accumulate {
                 ugv,
             );
             s.ugv_steering = state.ugvs.values().next().map_or(0.0, |g| g.drive.steering);
+            s.more_ugvs = state.ugvs.values().skip(1).map(|g| g.position).collect();
             state.metrics.samples.push(s);
         }
         Ok(())

@@ -68,8 +68,9 @@ impl From<Failure> for Stop {
 }
 
 /// Ends the mission, first thing in a tick, on what the last tick left: on a collision its
-/// physics raised, when its reference had arrived and every UGV and the formation centre
-/// are within the goal tolerance, or at the time limit (in that order).
+/// physics raised, when its reference had arrived and the formation centre and every UGV
+/// (from its convoy slot about the goal) are within the goal tolerance, or at the time
+/// limit (in that order).
 pub struct MissionMonitor {
     goal: V2,
     tolerance: f64,
@@ -123,7 +124,14 @@ impl Component for MissionMonitor {
                 let p = u.position();
                 [a[0] + p[0] / n, a[1] + p[1] / n]
             });
-            if state.ugvs.values().all(|g| self.near(g.position)) && self.near(centre) {
+            // Each UGV at its convoy slot about the goal (the goal itself for one UGV).
+            let r = &state.reference.now;
+            let at_slots = state.ugvs.iter().all(|(id, g)| {
+                let q = state.convoy.slot(id.0 as usize, r.leader, r);
+                let off = [r.leader[0] - q[0], r.leader[1] - q[1]];
+                self.near([g.position[0] + off[0], g.position[1] + off[1]])
+            });
+            if at_slots && self.near(centre) {
                 return Err(Stop::GoalReached);
             }
         }
@@ -154,6 +162,25 @@ pub struct MissionResult {
     pub failure: Option<Failure>,
     /// The injected faults: when, when detected, how long the formation took to recover.
     pub faults: Vec<super::state::FaultRecord>,
+    /// Each UGV's numbers, in id order.
+    pub ugvs: Vec<UgvResult>,
+}
+
+/// One UGV's part of a mission's outcome.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct UgvResult {
+    /// Its id (its index in `vehicles.ugvs`).
+    pub ugv: u32,
+    /// Smallest distance of its centre to an obstacle surface (m).
+    pub min_clearance_m: f64,
+    /// Share of the control steps after acquisition inside the formation's ground
+    /// projection.
+    pub inside_fraction: f64,
+    /// ∫ max(0, F·v) dt (J) and ∫|δ̇| dt (rad).
+    pub energy_j: f64,
+    pub steering_effort: f64,
+    /// Distance from its convoy slot about the reference at the end (m).
+    pub final_slot_distance_m: f64,
 }
 
 fn display_or_null<S: serde::Serializer>(f: &Option<Failure>, s: S) -> Result<S::Ok, S::Error> {

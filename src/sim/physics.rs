@@ -8,7 +8,7 @@ use super::quad::{quad_state, QuadActuator};
 use super::range::{cast_scan, RangeSensors};
 use super::scheduler::{Component, Rate};
 use super::state::{Collision, Event, Pose, State, UavId, UgvId};
-use crate::world::{Obstacle, World};
+use crate::world::{Obstacle, UgvSpec, World};
 use rapier3d::control::{DynamicRayCastVehicleController, WheelTuning};
 use rapier3d::prelude::*;
 use skyguide_controllers::flight::QuadState;
@@ -27,8 +27,14 @@ pub const GROUP_UGV: Group = Group::GROUP_4;
 pub struct Bodies {
     pub uavs: Vec<RigidBodyHandle>,
     pub uav_colliders: Vec<ColliderHandle>,
-    pub ugv: RigidBodyHandle,
-    pub ugv_collider: ColliderHandle,
+    /// The UGVs by id.
+    pub ugvs: Vec<UgvBody>,
+}
+
+/// One UGV: its chassis and the ray-cast vehicle controller of its wheels.
+pub struct UgvBody {
+    pub body: RigidBodyHandle,
+    pub collider: ColliderHandle,
     pub vehicle: DynamicRayCastVehicleController,
 }
 
@@ -36,13 +42,14 @@ pub struct Bodies {
 pub const UGV_RIDE: f32 = 0.45;
 
 /// Build the physics world. `uav_start` are the initial UAV positions (x, y, z);
-/// `mass_factor[i]` scales UAV i's mass and inertia (1 = nominal; missing = 1).
+/// `mass_factor[i]` scales UAV i's mass and inertia (1 = nominal; missing = 1);
+/// `ugv_start[j]` is UGV j's position and heading (the world's `vehicles.ugv_specs()`
+/// in order).
 pub fn build(
     world: &World,
     uav_start: &[[f64; 3]],
     mass_factor: &[f64],
-    ugv_start: [f64; 2],
-    ugv_heading: f64,
+    ugv_start: &[([f64; 2], f64)],
     dt: f64,
 ) -> (PhysicsWorld, Bodies) {
     let mut pw = PhysicsWorld::new();
@@ -50,15 +57,20 @@ pub fn build(
     pw.integration_parameters.dt = dt as f32;
     insert_scene(&mut pw, world);
     let (uavs, uav_colliders) = insert_uavs(&mut pw, world, uav_start, mass_factor);
-    let (ugv, ugv_collider, vehicle) = insert_ugv(&mut pw, world, ugv_start, ugv_heading);
+    let ugvs = world
+        .spec
+        .vehicles
+        .ugv_specs()
+        .iter()
+        .zip(ugv_start)
+        .map(|(g, &(p, heading))| insert_ugv(&mut pw, g, p, heading))
+        .collect();
     (
         pw,
         Bodies {
             uavs,
             uav_colliders,
-            ugv,
-            ugv_collider,
-            vehicle,
+            ugvs,
         },
     )
 }
@@ -151,18 +163,13 @@ fn insert_uavs(
     (uavs, uav_colliders)
 }
 
-/// The UGV chassis and its ray-cast vehicle controller with four wheels.
+/// A UGV chassis and its ray-cast vehicle controller with four wheels.
 fn insert_ugv(
     pw: &mut PhysicsWorld,
-    world: &World,
+    g: &UgvSpec,
     ugv_start: [f64; 2],
     ugv_heading: f64,
-) -> (
-    RigidBodyHandle,
-    ColliderHandle,
-    DynamicRayCastVehicleController,
-) {
-    let g = &world.spec.vehicles.ugv;
+) -> UgvBody {
     let (hx, hy, hz) = (g.length as f32 / 2.0, g.width as f32 / 2.0, 0.15f32);
     let chassis = RigidBodyBuilder::dynamic()
         .translation(Vector::new(
@@ -178,11 +185,11 @@ fn insert_ugv(
         // collides with the ground, so a wheel losing contact cannot drop it through.
         .collision_groups(InteractionGroups::new(
             GROUP_UGV,
-            GROUP_OBSTACLE | GROUP_GROUND | GROUP_UAV,
+            GROUP_OBSTACLE | GROUP_GROUND | GROUP_UAV | GROUP_UGV,
             InteractionTestMode::And,
         ))
         .active_events(ActiveEvents::COLLISION_EVENTS);
-    let (ugv, ugv_collider) = pw.insert(chassis, col);
+    let (ugv, collider) = pw.insert(chassis, col);
     let tuning = WheelTuning {
         suspension_stiffness: 100.0,
         suspension_damping: 10.0,
@@ -210,7 +217,11 @@ fn insert_ugv(
             &tuning,
         );
     }
-    (ugv, ugv_collider, vehicle)
+    UgvBody {
+        body: ugv,
+        collider,
+        vehicle,
+    }
 }
 
 /// The physics component: the motors of every UAV (lag, saturation, rotor forces), the
@@ -296,10 +307,10 @@ impl Physics {
                 (u.body, u.pose) = Self::uav_of(b);
             }
         }
-        if let (Some(g), Some(b)) = (
-            state.ugvs.get_mut(UgvId(0)),
-            self.pw.bodies.get(self.bodies.ugv),
-        ) {
+        for ((_, g), u) in state.ugvs.iter_mut().zip(&self.bodies.ugvs) {
+            let Some(b) = self.pw.bodies.get(u.body) else {
+                continue;
+            };
             let p = b.translation();
             let fwd = b.position().rotation * Vector::X;
             g.position = [p.x as f64, p.y as f64];
@@ -325,20 +336,29 @@ impl Physics {
                 .get(h)
                 .is_some_and(|c| c.collision_groups().memberships == GROUP_GROUND)
         };
-        let ugv = |h: ColliderHandle| h == self.bodies.ugv_collider;
+        let ugv = |h: ColliderHandle| {
+            self.bodies
+                .ugvs
+                .iter()
+                .position(|u| u.collider == h)
+                .map(|j| UgvId(j as u32))
+        };
         match (uav(a), uav(b)) {
             (Some(i), Some(j)) => Some(Collision::UavUav(i, j)),
             (Some(i), None) | (None, Some(i)) => Some(if ground(a) || ground(b) {
                 Collision::UavGround(i)
-            } else if ugv(a) || ugv(b) {
-                Collision::UavUgv(i, UgvId(0))
+            } else if let Some(g) = ugv(a).or(ugv(b)) {
+                Collision::UavUgv(i, g)
             } else {
                 Collision::UavObstacle(i)
             }),
-            (None, None) if (ugv(a) || ugv(b)) && !(ground(a) || ground(b)) => {
-                Some(Collision::UgvObstacle(UgvId(0)))
-            }
-            _ => None,
+            (None, None) => match (ugv(a), ugv(b)) {
+                (Some(g), Some(h)) => Some(Collision::UgvUgv(g, h)),
+                (Some(g), None) | (None, Some(g)) if !(ground(a) || ground(b)) => {
+                    Some(Collision::UgvObstacle(g))
+                }
+                _ => None,
+            },
         }
     }
 }
@@ -378,21 +398,21 @@ impl Component for Physics {
                 body.add_force(Vector::new(f[0] as f32, f[1] as f32, 0.0), false);
             }
         }
-        if let Some(g) = state.ugvs.get(UgvId(0)) {
+        for ((_, g), u) in state.ugvs.iter().zip(self.bodies.ugvs.iter_mut()) {
             let d = g.drive;
-            for (i, w) in self.bodies.vehicle.wheels_mut().iter_mut().enumerate() {
+            for (i, w) in u.vehicle.wheels_mut().iter_mut().enumerate() {
                 w.engine_force = d.engine_force as f32;
                 w.steering = if i < 2 { d.steering as f32 } else { 0.0 };
                 w.brake = d.brake as f32;
             }
+            let q = self.pw.broad_phase.as_query_pipeline_mut(
+                self.pw.narrow_phase.query_dispatcher(),
+                &mut self.pw.bodies,
+                &mut self.pw.colliders,
+                QueryFilter::exclude_dynamic().exclude_rigid_body(u.body),
+            );
+            u.vehicle.update_vehicle(self.dt as f32, q);
         }
-        let q = self.pw.broad_phase.as_query_pipeline_mut(
-            self.pw.narrow_phase.query_dispatcher(),
-            &mut self.pw.bodies,
-            &mut self.pw.colliders,
-            QueryFilter::exclude_dynamic().exclude_rigid_body(self.bodies.ugv),
-        );
-        self.bodies.vehicle.update_vehicle(self.dt as f32, q);
         self.pw.step_with_events(&(), &self.collector);
         self.copy_back(state);
         if self.range.as_ref().is_some_and(|r| r.rate.due(state.tick)) {

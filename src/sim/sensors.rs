@@ -159,6 +159,7 @@ impl Component for Sensing {
         for (u, m) in state.uavs.values_mut().zip(&self.reading) {
             if u.broadcasting {
                 u.measured = *m;
+                u.measured_altitude = u.body.position.z;
             }
         }
         Ok(())

@@ -6,6 +6,7 @@
 use super::reference::PlanReference;
 use crate::metrics::{Derived, Metrics};
 use crate::sensing::{Scan, SensedMap};
+use skyguide_controllers::convoy::Convoy;
 use skyguide_controllers::flight::{FlightCommand, QuadState};
 use skyguide_controllers::graph::Formation;
 use skyguide_controllers::{FormationRef, V2};
@@ -149,8 +150,12 @@ pub struct Uav {
     pub rotors: [f64; 4],
     /// Its radio works: the others and the ground station hear its broadcast `measured`.
     pub broadcasting: bool,
-    /// Its position sensor gives nothing (it dead-reckons from its IMU).
+    /// Its position sensor gives nothing (it dead-reckons from its IMU); the UAV knows
+    /// and flags it in its broadcast.
     pub sensor_dropout: bool,
+    /// Its altitude as its altimeter reads it (the ideal one the flight controller
+    /// flies by), broadcast with `measured`.
+    pub measured_altitude: f64,
     /// Truth the formation does not see: its motors are off (a fault was injected).
     pub failed: bool,
 }
@@ -188,6 +193,9 @@ pub struct Ugv {
     pub mass: f64,
     pub pose: Pose,
     pub drive: DriveCommand,
+    /// Where it believes it is (trilaterated from the UAVs' ranges), as it broadcasts to
+    /// the other UGVs.
+    pub estimate: V2,
 }
 
 /// The formation: its template and which UAV flies which node.
@@ -275,6 +283,7 @@ pub enum Collision {
     UavObstacle(UavId),
     UavUgv(UavId, UgvId),
     UgvObstacle(UgvId),
+    UgvUgv(UgvId, UgvId),
 }
 
 impl std::fmt::Display for Collision {
@@ -285,6 +294,7 @@ impl std::fmt::Display for Collision {
             Collision::UavObstacle(a) => write!(f, "{a} hit an obstacle"),
             Collision::UavUgv(a, g) => write!(f, "{a} hit {g}"),
             Collision::UgvObstacle(g) => write!(f, "{g} hit an obstacle"),
+            Collision::UgvUgv(g, h) => write!(f, "{g} hit {h}"),
         }
     }
 }
@@ -295,13 +305,30 @@ pub enum Event {
     Collision(Collision),
 }
 
+/// A radio link between two UAVs that is down (the injector sets it; the two UAVs know
+/// they no longer hear each other and report it in their neighbour lists).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkDown {
+    pub a: UavId,
+    pub b: UavId,
+    /// When it went down (s).
+    pub since: f64,
+    /// What `a` last heard of `b`: how far `b` was from its slot; and `b` of `a`. Each
+    /// carries that offset along with the other's slot on the reference.
+    pub a_heard: V2,
+    pub b_heard: V2,
+}
+
 /// One injected fault and what the formation made of it.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct FaultRecord {
-    /// `uav_lost` or `sensor_dropout`.
+    /// `uav_lost`, `motors_off`, `sensor_dropout` or `link_lost`.
     pub kind: &'static str,
     /// The UAV (its id).
     pub uav: u32,
+    /// The other end of a lost link (its id).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub other: Option<u32>,
     /// When it was injected (s).
     pub at: f64,
     /// When the formation declared it (`None`: not detected, or nothing to detect).
@@ -341,12 +368,22 @@ pub struct State {
     /// Where lost UAVs are expected to lie, as the formation estimates it (their last
     /// broadcast position and velocity, carried through the fall).
     pub wrecks: Vec<V2>,
+    /// The UGVs' layout under the formation (UGV j keeps slot j).
+    pub convoy: Convoy,
+    /// Radio links between UAVs that are down.
+    pub links_down: Vec<LinkDown>,
 }
 
 impl State {
     /// Simulated time of this tick (s).
     pub fn time(&self) -> f64 {
         self.tick as f64 * self.dt
+    }
+
+    /// Where member `id`'s slot is now (`None`: not a member).
+    pub fn slot_of(&self, id: UavId) -> Option<V2> {
+        let (_, c) = self.formation.slots().find(|&(m, _)| m == id)?;
+        Some(self.reference.now.slot(c))
     }
 
     /// The formation members' states in node order (a member missing from the fleet is

@@ -59,6 +59,16 @@ impl World {
         &self.spec.name
     }
 
+    /// The UGVs' layout under the formation (`vehicles.ugv_specs()` and `vehicles.convoy`).
+    pub fn convoy(&self) -> skyguide_controllers::convoy::Convoy {
+        let v = &self.spec.vehicles;
+        skyguide_controllers::convoy::Convoy::new(
+            v.ugv_specs().len(),
+            v.convoy.spacing,
+            v.convoy.safety_distance,
+        )
+    }
+
     /// Validate a parsed spec. `src` is the file text (used to point at lines).
     pub fn from_spec(spec: WorldSpec, path: &Path, src: &str) -> Result<World, WorldError> {
         validate::validate(spec, path, src)

@@ -46,8 +46,15 @@ pub enum FaultSpec {
     /// time `at` (s): it falls under gravity and stops broadcasting.
     UavLost { uav: usize, at: f64 },
     /// UAV `uav`'s position sensor gives nothing from `at` for `duration` s: it flies on
-    /// its estimate dead-reckoned from its IMU and broadcasts that.
+    /// its estimate dead-reckoned from its IMU, broadcasts that, and flags it.
     SensorDropout { uav: usize, at: f64, duration: f64 },
+    /// UAV `uav`'s motors stop at `at` but its radio works: it falls while it goes on
+    /// broadcasting, and the formation must see it from its diverging state.
+    MotorsOff { uav: usize, at: f64 },
+    /// UAVs `a` and `b` stop hearing each other at `at` (each still hears the others and
+    /// the ground station): each flies on the last it heard of the other until the graph
+    /// is rebuilt without their edge.
+    LinkLost { a: usize, b: usize, at: f64 },
 }
 
 /// Extent of the rectangular map `[0, size.0] × [0, size.1]` and its raster cell size.
@@ -199,8 +206,47 @@ pub struct FormationSpec {
 pub struct VehiclesSpec {
     #[serde(default)]
     pub uav: UavSpec,
+    /// The ground vehicle when there is one.
     #[serde(default)]
     pub ugv: UgvSpec,
+    /// Several ground vehicles (up to 4), in place of `ugv` when not empty: the formation
+    /// guides them as a convoy (`convoy`). Write `()` for a default UGV.
+    #[serde(default)]
+    pub ugvs: Vec<UgvSpec>,
+    #[serde(default)]
+    pub convoy: ConvoySpec,
+}
+
+impl VehiclesSpec {
+    /// The ground vehicles: `ugvs` when given, else the one `ugv`.
+    pub fn ugv_specs(&self) -> &[UgvSpec] {
+        if self.ugvs.is_empty() {
+            std::slice::from_ref(&self.ugv)
+        } else {
+            &self.ugvs
+        }
+    }
+}
+
+/// The layout of several UGVs under the formation: a regular polygon (one UGV at the
+/// centre, two in a column, three in a triangle, four in a diamond) whose neighbours are
+/// `spacing` apart at full formation size, scaled with F_r down to 1.5 `safety_distance`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ConvoySpec {
+    /// Distance between neighbouring UGVs at full size (m).
+    pub spacing: f64,
+    /// No two UGV centres closer than this (m).
+    pub safety_distance: f64,
+}
+
+impl Default for ConvoySpec {
+    fn default() -> Self {
+        Self {
+            spacing: 3.0,
+            safety_distance: 1.5,
+        }
+    }
 }
 
 /// Quadrotor model of eqs. (1)-(2).
@@ -248,6 +294,13 @@ pub struct UgvSpec {
     pub width: f64,
     pub max_speed: f64,
     pub max_steer: f64,
+}
+
+impl UgvSpec {
+    /// Half the chassis diagonal: the radius of ground it covers (m).
+    pub fn body_radius(&self) -> f64 {
+        0.5 * self.length.hypot(self.width)
+    }
 }
 
 impl Default for UgvSpec {
@@ -548,6 +601,19 @@ pub struct MonteCarloSpec {
     /// (s), in place of the world's `UavLost` faults.
     #[serde(default)]
     pub lose_uav: Option<(f64, f64)>,
+    /// The drawn loss keeps its radio on (`MotorsOff`: seen from its fall, not its
+    /// silence).
+    #[serde(default)]
+    pub lose_uav_keeps_radio: bool,
+    /// Lose the radio link between two UAVs per run, the pair drawn uniformly, at a time
+    /// drawn uniformly from this window (s), in place of the world's `LinkLost` faults.
+    #[serde(default)]
+    pub lose_link: Option<(f64, f64)>,
+    /// Silence one UAV's position sensor per run for `duration` s, the UAV drawn
+    /// uniformly, from a time drawn uniformly from the window `(t0, t1, duration)`, in
+    /// place of the world's `SensorDropout` faults.
+    #[serde(default)]
+    pub drop_sensor: Option<(f64, f64, f64)>,
 }
 
 impl Default for MonteCarloSpec {
@@ -557,6 +623,9 @@ impl Default for MonteCarloSpec {
             mass_perturbation: 0.0,
             wind: None,
             lose_uav: None,
+            lose_uav_keeps_radio: false,
+            lose_link: None,
+            drop_sensor: None,
         }
     }
 }

@@ -309,14 +309,87 @@ fn check_vehicles(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> 
     ck.positive("vehicles.uav.motor_tau", u.motor_tau)?;
     ck.non_negative("vehicles.uav.rotor_inertia", u.rotor_inertia)?;
     ck.positive("vehicles.uav.radius", u.radius)?;
-    let g = &spec.vehicles.ugv;
-    ck.positive("vehicles.ugv.mass", g.mass)?;
-    ck.positive("vehicles.ugv.length", g.length)?;
-    ck.positive("vehicles.ugv.width", g.width)?;
-    ck.positive("vehicles.ugv.max_speed", g.max_speed)?;
-    ck.positive("vehicles.ugv.max_steer", g.max_steer)?;
+    check_ugvs(ck, spec)
+}
+
+/// The UGVs (`vehicles.ugv`, or 1 to 4 in `vehicles.ugvs`) and their convoy: the
+/// convoy's neighbours keep the safety distance with room for two chassis, it fits inside
+/// the formation at full size, and at its smallest it leaves the UGVs clearance within
+/// the planner's d_min of the formation centre's path.
+fn check_ugvs(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
+    use skyguide_controllers::convoy::{Convoy, MAX_UGVS, SPACING_MARGIN};
+    let v = &spec.vehicles;
+    let ugvs = v.ugv_specs();
+    if ugvs.len() > MAX_UGVS {
+        return Err(ck.fail(
+            "vehicles.ugvs",
+            format!("expected 1 to {MAX_UGVS} UGVs, got {}", ugvs.len()),
+        ));
+    }
+    for (i, g) in ugvs.iter().enumerate() {
+        let f = |name: &str| match v.ugvs.is_empty() {
+            false => format!("vehicles.ugvs[{i}].{name}"),
+            true => format!("vehicles.ugv.{name}"),
+        };
+        ck.positive(&f("mass"), g.mass)?;
+        ck.positive(&f("length"), g.length)?;
+        ck.positive(&f("width"), g.width)?;
+        ck.positive(&f("max_speed"), g.max_speed)?;
+        ck.positive(&f("max_steer"), g.max_steer)?;
+    }
+    if ugvs.len() < 2 {
+        return Ok(());
+    }
+    let c = &v.convoy;
+    ck.positive("vehicles.convoy.spacing", c.spacing)?;
+    ck.positive("vehicles.convoy.safety_distance", c.safety_distance)?;
+    let body = ugvs.iter().map(|g| g.body_radius()).fold(0.0, f64::max);
+    if c.safety_distance < 2.0 * body {
+        return Err(ck.fail(
+            "vehicles.convoy.safety_distance",
+            format!(
+                "two UGV chassis (radius {body:.2} m) overlap closer than {:.2} m: expected a safety distance of at least that",
+                2.0 * body
+            ),
+        ));
+    }
+    let convoy = Convoy::new(ugvs.len(), c.spacing, c.safety_distance);
+    if c.spacing <= SPACING_MARGIN * c.safety_distance {
+        return Err(ck.fail(
+            "vehicles.convoy.spacing",
+            format!(
+                "expected a spacing above {SPACING_MARGIN} x the safety distance ({:.2} m), got {}",
+                SPACING_MARGIN * c.safety_distance,
+                c.spacing
+            ),
+        ));
+    }
+    let r_max = spec.formation.r_max;
+    if convoy.radius_full() + body >= r_max {
+        return Err(ck.fail(
+            "vehicles.convoy.spacing",
+            format!(
+                "the convoy ({:.2} m from the centre plus the chassis) does not fit inside the formation (r_max {r_max}): expected a smaller spacing",
+                convoy.radius_full() + body
+            ),
+        ));
+    }
+    let footprint = convoy.footprint_min(body) + CONVOY_CLEARANCE_M;
+    if spec.planner.d_min < footprint {
+        return Err(ck.fail(
+            "planner.d_min",
+            format!(
+                "the convoy at its smallest covers {:.2} m about the formation centre, and its UGVs keep {CONVOY_CLEARANCE_M} m from obstacles: expected d_min >= {footprint:.2}, got {} (or a smaller vehicles.convoy.safety_distance, or fewer UGVs)",
+                convoy.footprint_min(body),
+                spec.planner.d_min
+            ),
+        ));
+    }
     Ok(())
 }
+
+/// Clearance the convoy's UGVs keep from obstacles at its smallest (m).
+const CONVOY_CLEARANCE_M: f64 = 0.5;
 
 fn check_sensors(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
     let s = &spec.sensors;
@@ -603,26 +676,64 @@ fn check_faults(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), WorldError> {
         ck.within("montecarlo.lose_uav", a, 0.0, spec.sim.time_limit)?;
         ck.within("montecarlo.lose_uav", b, a, spec.sim.time_limit)?;
     }
+    if let Some((a, b, d)) = spec.montecarlo.as_ref().and_then(|m| m.drop_sensor) {
+        ck.within("montecarlo.drop_sensor", a, 0.0, spec.sim.time_limit)?;
+        ck.within("montecarlo.drop_sensor", b, a, spec.sim.time_limit)?;
+        ck.within("montecarlo.drop_sensor", d, 1e-3, spec.sim.time_limit)?;
+    }
+    if let Some((a, b)) = spec.montecarlo.as_ref().and_then(|m| m.lose_link) {
+        ck.within("montecarlo.lose_link", a, 0.0, spec.sim.time_limit)?;
+        ck.within("montecarlo.lose_link", b, a, spec.sim.time_limit)?;
+        if n < 3 {
+            return Err(ck.fail(
+                "montecarlo.lose_link",
+                "a lost link leaves two UAVs no rigid graph: expected 3 followers or more",
+            ));
+        }
+    }
     let mut lost = std::collections::BTreeSet::new();
+    let index = |field: &str, uav: usize| {
+        if uav >= n {
+            Err(ck.fail(
+                field,
+                format!("expected a UAV index below the {n} followers, got {uav}"),
+            ))
+        } else {
+            Ok(())
+        }
+    };
     for f in &spec.faults {
-        let (uav, at) = match *f {
-            FaultSpec::UavLost { uav, at } => {
+        let at = match *f {
+            FaultSpec::UavLost { uav, at } | FaultSpec::MotorsOff { uav, at } => {
+                index("faults.uav", uav)?;
                 if !lost.insert(uav) {
                     return Err(ck.fail("faults.uav", format!("UAV {uav} is lost twice")));
                 }
-                (uav, at)
+                at
             }
             FaultSpec::SensorDropout { uav, at, duration } => {
+                index("faults.uav", uav)?;
                 ck.within("faults.duration", duration, 1e-3, spec.sim.time_limit)?;
-                (uav, at)
+                at
+            }
+            FaultSpec::LinkLost { a, b, at } => {
+                index("faults.a", a)?;
+                index("faults.b", b)?;
+                if a == b {
+                    return Err(ck.fail(
+                        "faults.b",
+                        format!("a link joins two UAVs: expected b other than a ({a})"),
+                    ));
+                }
+                if n < 3 {
+                    return Err(ck.fail(
+                        "faults",
+                        "a lost link leaves two UAVs no rigid graph: expected 3 followers or more",
+                    ));
+                }
+                at
             }
         };
-        if uav >= n {
-            return Err(ck.fail(
-                "faults.uav",
-                format!("expected a UAV index below the {n} followers, got {uav}"),
-            ));
-        }
         ck.within("faults.at", at, 0.0, spec.sim.time_limit)?;
     }
     let drawn = usize::from(

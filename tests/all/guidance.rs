@@ -1,11 +1,11 @@
 //! The paper's size and UGV claims as metrics (Section IV-B, Fig. 9).
 
-use skyguide::metrics::{inside, GuidanceMetrics, GuidanceTick};
+use skyguide::metrics::{inside, GuidanceMetrics, GuidanceTick, UgvTick};
 
 fn tick<'a>(
     t: f64,
     size: (f64, f64),
-    ugv: ([f64; 2], f64, f64, f64),
+    ugv: &'a [UgvTick],
     poly: &'a [[f64; 2]],
 ) -> GuidanceTick<'a> {
     GuidanceTick {
@@ -16,7 +16,7 @@ fn tick<'a>(
         actual_size: size.1,
         max_error: if t < 0.5 { 2.0 } else { 0.1 },
         polygon: poly,
-        ugv: Some(ugv),
+        ugvs: ugv,
     }
 }
 
@@ -34,15 +34,21 @@ fn the_guidance_metrics_measure_what_they_name() {
         let e = if k % 2 == 0 { 0.1 } else { -0.1 };
         let steer = if k % 2 == 0 { 0.0 } else { 0.2 };
         let p = if t < 3.0 { [1.0, 1.0] } else { [5.0, 1.0] };
-        g.record(&tick(t, (4.0, 4.0 + e), (p, steer, 100.0, 2.0), &square));
+        let u = [UgvTick {
+            position: p,
+            steering: steer,
+            force: 100.0,
+            speed: 2.0,
+        }];
+        g.record(&tick(t, (4.0, 4.0 + e), &u, &square));
     }
     assert!(
         (g.size_error_std() - 0.1).abs() < 1e-9,
         "{}",
         g.size_error_std()
     );
-    assert!((g.steering_effort - 199.0 * 0.2).abs() < 1e-9);
-    assert!((g.energy - 200.0 * 200.0 * 0.02).abs() < 1e-6);
+    assert!((g.steering_effort() - 199.0 * 0.2).abs() < 1e-9);
+    assert!((g.energy() - 200.0 * 200.0 * 0.02).abs() < 1e-6);
     // After acquisition (t >= 1): 150 ticks, of them t < 3 → 100.
     assert!(
         (g.inside_fraction() - 100.0 / 150.0).abs() < 1e-9,

@@ -3,6 +3,8 @@
 mod cli;
 mod components;
 mod controllers;
+mod convoy;
+mod faults;
 mod guidance;
 mod log;
 mod map;

@@ -127,12 +127,15 @@ fn failed_runs_are_rows_with_a_reason_and_the_sweep_goes_on() {
             ugv_energy_j: 100.0,
             ugv_inside_fraction: 1.0,
             acquisition_time_s: 5.0,
+            // +inf where it does not apply (one UGV): not a failure on its own.
+            ugv_ugv_min_distance_m: f64::INFINITY,
         },
         real_time_factor: 1.0,
         controller: "rgc".into(),
         seed: 1,
         failure: None,
         faults: Vec::new(),
+        ugvs: Vec::new(),
     };
     let row = RunRow::from_result(7, &nan);
     assert!(

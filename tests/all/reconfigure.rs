@@ -93,3 +93,32 @@ fn the_slot_assignment_is_optimal_against_brute_force() {
         );
     }
 }
+
+#[test]
+fn a_graph_without_a_lost_link_is_minimally_rigid_on_the_same_slots() {
+    use skyguide_controllers::reconfigure::without_edges;
+    for n in 3..=8usize {
+        let old = Formation::regular_polygon(n, 5.0).unwrap();
+        // Every pair of followers, whether an edge or not; and two links at once.
+        for a in 1..=n {
+            for b in a + 1..=n {
+                let mut lost = vec![(a, b)];
+                if n >= 5 {
+                    lost.push((1 + (b % n), 1 + ((b + 1) % n)));
+                }
+                let f = without_edges(&old, &lost).unwrap();
+                assert_eq!(f.slots, old.slots, "n {n} lost {lost:?}");
+                assert_eq!(f.edges.len(), 2 * (n + 1) - 3);
+                assert_eq!(rigidity_rank(&f.slots, &f.edges), 2 * (n + 1) - 3);
+                for &(p, q) in &lost {
+                    assert!(
+                        !f.edges.iter().any(|&e| e == (p, q) || e == (q, p)),
+                        "n {n}: ({p}, {q}) kept in {:?}",
+                        f.edges
+                    );
+                }
+                Rgc::new(f.clone(), RgcGains::default(), RgcForm::Pseudoinverse).unwrap();
+            }
+        }
+    }
+}

@@ -137,6 +137,21 @@ fn invalid_values_name_field_and_line() {
             "time_limit: 600.0), faults: [SensorDropout(uav: 1, at: 10.0, duration: -1.0)],",
             "faults.duration",
         ),
+        (
+            "time_limit: 600.0),",
+            "time_limit: 600.0), faults: [LinkLost(a: 2, b: 2, at: 10.0)],",
+            "faults.b",
+        ),
+        (
+            "time_limit: 600.0),",
+            "time_limit: 600.0), faults: [LinkLost(a: 0, b: 5, at: 10.0)],",
+            "faults.b",
+        ),
+        (
+            "time_limit: 600.0),",
+            "time_limit: 600.0), faults: [MotorsOff(uav: 1, at: -2.0)],",
+            "faults.at",
+        ),
     ];
     for (from, to, field) in cases {
         let src = forest_text().replacen(from, to, 1);

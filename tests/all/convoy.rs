@@ -1,0 +1,210 @@
+//! Several UGVs under one formation: the convoy layout, its validation, and whole
+//! missions with three UGVs.
+
+use skyguide::sim::{Mission, MissionOptions};
+use skyguide::world::{World, WorldError};
+use skyguide_controllers::convoy::{Convoy, SPACING_MARGIN};
+use skyguide_controllers::FormationRef;
+use std::path::Path;
+
+#[test]
+fn the_layout_keeps_neighbours_at_the_spacing_and_the_floor_keeps_them_apart() {
+    for k in 1..=4 {
+        let c = Convoy::new(k, 3.0, 1.5);
+        assert_eq!(c.len(), k);
+        if k == 1 {
+            assert_eq!(c.offsets, vec![[0.0, 0.0]]);
+            continue;
+        }
+        // Neighbours on the polygon are `spacing` apart; no pair is closer.
+        let d = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+        let closest = (0..k)
+            .flat_map(|i| (i + 1..k).map(move |j| (i, j)))
+            .map(|(i, j)| d(c.offsets[i], c.offsets[j]))
+            .fold(f64::INFINITY, f64::min);
+        assert!((closest - 3.0).abs() < 1e-9, "k {k}: {closest}");
+        // UGV 0 leads: straight ahead of the centre.
+        assert!(c.offsets[0][0] > 0.0 && c.offsets[0][1].abs() < 1e-12);
+        // At any F_r the slots stay SPACING_MARGIN x safety apart at least.
+        for f_r in [1.0, 0.6, 0.3, 0.05] {
+            let r = FormationRef {
+                leader: [10.0, 5.0],
+                heading: 0.7,
+                scale: f_r,
+                ..FormationRef::default()
+            };
+            let slots: Vec<[f64; 2]> = (0..k).map(|j| c.slot(j, r.leader, &r)).collect();
+            for i in 0..k {
+                for j in i + 1..k {
+                    let dist = d(slots[i], slots[j]);
+                    assert!(
+                        dist >= SPACING_MARGIN * 1.5 - 1e-9,
+                        "k {k} F_r {f_r}: {dist}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_slot_moves_at_its_slot_velocity() {
+    let c = Convoy::new(3, 3.0, 1.5);
+    // A formation turning and growing: compare the slot velocity with a finite difference.
+    let at = |t: f64| FormationRef {
+        leader: [2.0 * t, 0.5 * t],
+        velocity: [2.0, 0.5],
+        omega: 0.2,
+        heading: 0.3 + 0.2 * t,
+        scale: 0.8 + 0.05 * t,
+        scale_rate: 0.05,
+    };
+    let h = 1e-6;
+    for j in 0..3 {
+        let (a, b) = (at(1.0 - h), at(1.0 + h));
+        let (pa, pb) = (c.slot(j, a.leader, &a), c.slot(j, b.leader, &b));
+        let fd = [(pb[0] - pa[0]) / (2.0 * h), (pb[1] - pa[1]) / (2.0 * h)];
+        let v = c.slot_velocity(j, &at(1.0));
+        assert!(
+            (fd[0] - v[0]).abs() < 1e-5 && (fd[1] - v[1]).abs() < 1e-5,
+            "UGV {j}: {fd:?} vs {v:?}"
+        );
+    }
+}
+
+#[test]
+fn the_spacing_push_acts_only_inside_its_reach_and_away_from_the_other() {
+    let c = Convoy::new(2, 3.0, 1.5);
+    let reach = SPACING_MARGIN * 1.5;
+    assert_eq!(
+        c.spacing_push([0.0, 0.0], &[[reach + 0.1, 0.0]], 2.0),
+        [0.0, 0.0]
+    );
+    let p = c.spacing_push([0.0, 0.0], &[[1.0, 0.0]], 2.0);
+    assert!(p[0] < 0.0 && p[1].abs() < 1e-12, "{p:?}");
+    assert!((p[0] + 2.0 * (reach - 1.0)).abs() < 1e-9, "{p:?}");
+}
+
+fn forest_text() -> String {
+    std::fs::read_to_string(super::world_path("forest.ron")).unwrap()
+}
+
+fn invalid_field(src: &str) -> String {
+    match World::from_str(src, Path::new("test.ron")) {
+        Err(WorldError::Invalid { field, .. }) => field,
+        other => panic!("expected an invalid field, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_convoy_that_cannot_fly_names_its_field() {
+    let with = |vehicles: &str| {
+        forest_text().replacen(
+            "safety_distance: 1.5),",
+            &format!("safety_distance: 1.5), vehicles: ({vehicles}),"),
+            1,
+        )
+    };
+    let cases = [
+        ("ugvs: [(), (), (), (), ()]", "vehicles.ugvs"),
+        (
+            "ugvs: [(), ()], convoy: (spacing: 2.0)",
+            "vehicles.convoy.spacing",
+        ),
+        (
+            "ugvs: [(), ()], convoy: (spacing: 20.0)",
+            "vehicles.convoy.spacing",
+        ),
+        (
+            "ugvs: [(), ()], convoy: (safety_distance: 0.8, spacing: 3.0)",
+            "vehicles.convoy.safety_distance",
+        ),
+        ("ugvs: [(), (mass: -1.0)]", "vehicles.ugvs[1].mass"),
+        (
+            "ugvs: [(), ()], convoy: (spacing: 6.0, safety_distance: 3.5)",
+            "planner.d_min",
+        ),
+    ];
+    for (vehicles, field) in cases {
+        assert_eq!(invalid_field(&with(vehicles)), field, "{vehicles}");
+    }
+    // One UGV needs no convoy: its spacing is not checked.
+    let one = with("ugvs: [()], convoy: (spacing: 0.1)");
+    assert!(World::from_str(&one, Path::new("test.ron")).is_ok());
+}
+
+#[test]
+fn three_ugvs_on_forest_reach_their_slots_apart_and_without_collision() {
+    let w = World::load("forest_convoy.ron").unwrap();
+    assert_eq!(w.spec.vehicles.ugv_specs().len(), 3);
+    let s = super::sim::setup(&w);
+    for law in ["rgc", "apf"] {
+        let r = Mission::new(&s, &MissionOptions::new(law, 1))
+            .unwrap()
+            .run();
+        assert!(
+            r.reached_goal && r.collisions == 0,
+            "{law}: {:?}",
+            r.failure
+        );
+        let n = &r.numbers;
+        // Never closer than their 1.5 m safety distance (the floor holds them 2.25 m apart).
+        assert!(
+            n.ugv_ugv_min_distance_m > 1.5,
+            "{law}: {}",
+            n.ugv_ugv_min_distance_m
+        );
+        assert_eq!(r.ugvs.len(), 3);
+        for g in &r.ugvs {
+            assert!(g.final_slot_distance_m < 2.0, "{law}: {g:?}");
+            assert!(g.min_clearance_m > 1.0, "{law}: {g:?}");
+            assert!(g.inside_fraction > 0.9, "{law}: {g:?}");
+            assert!(g.energy_j > 0.0 && g.steering_effort > 0.0, "{law}: {g:?}");
+        }
+        // The totals are the UGVs' sums and smallest values.
+        let energy: f64 = r.ugvs.iter().map(|g| g.energy_j).sum();
+        assert!((n.ugv_energy_j - energy).abs() < 1e-9);
+        let clearance = r
+            .ugvs
+            .iter()
+            .map(|g| g.min_clearance_m)
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(n.ugv_min_clearance_m, clearance);
+    }
+}
+
+#[test]
+fn the_ugv_steers_past_a_point_on_its_course_on_the_side_it_already_passes() {
+    use skyguide_controllers::ugv::{deflect, Avoid, AVOID_AHEAD_M};
+    let from = [10.0, 20.0];
+    let aim = [2.0, 0.0];
+    let at = |dx: f64, dy: f64, radius: f64| Avoid {
+        point: [from[0] + dx, from[1] + dy],
+        radius,
+    };
+    // Distance of the point from the ray along `a`.
+    let miss = |a: [f64; 2], o: &Avoid| {
+        let q = [o.point[0] - from[0], o.point[1] - from[1]];
+        let n = a[0].hypot(a[1]);
+        (a[0] * q[1] - a[1] * q[0]).abs() / n
+    };
+    // A point just left of the course, 3 m ahead: the aim turns right, onto its tangent.
+    let o = at(3.0, 0.5, 1.0);
+    let a = deflect(aim, from, &[o]);
+    assert!(a[1] < 0.0, "{a:?}");
+    assert!((miss(a, &o) - 1.0).abs() < 1e-9, "{}", miss(a, &o));
+    assert!((a[0].hypot(a[1]) - 2.0).abs() < 1e-12, "the length is kept");
+    // Right of the course: it turns left.
+    assert!(deflect(aim, from, &[at(3.0, -0.5, 1.0)])[1] > 0.0);
+    // Behind, beside beyond the radius, or farther ahead than it looks: unchanged.
+    for o in [
+        at(-3.0, 0.0, 1.0),
+        at(3.0, 1.5, 1.0),
+        at(AVOID_AHEAD_M + 1.5, 0.0, 1.0),
+    ] {
+        assert_eq!(deflect(aim, from, &[o]), aim, "{o:?}");
+    }
+    // Inside the circle: straight out of it.
+    let a = deflect(aim, from, &[at(0.5, 0.0, 1.0)]);
+    assert!(a[0] < 0.0 && a[1].abs() < 1e-12, "{a:?}");
+}
