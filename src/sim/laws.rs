@@ -336,9 +336,7 @@ impl FormationControl {
         self.rebuild = Some(rebuild);
         self
     }
-}
 
-impl FormationControl {
     /// Where a radio link between two members is down, each of the two is commanded
     /// from what it last heard of the other: that one's offset from its slot, carried
     /// along with its slot now (the law run again on that view).

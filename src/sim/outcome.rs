@@ -127,9 +127,8 @@ impl Component for MissionMonitor {
             // Each UGV at its convoy slot about the goal (the goal itself for one UGV).
             let r = &state.reference.now;
             let at_slots = state.ugvs.iter().all(|(id, g)| {
-                let q = state.convoy.slot(id.0 as usize, r.leader, r);
-                let off = [r.leader[0] - q[0], r.leader[1] - q[1]];
-                self.near([g.position[0] + off[0], g.position[1] + off[1]])
+                let q = state.convoy.slot(id.0 as usize, self.goal, r);
+                (g.position[0] - q[0]).hypot(g.position[1] - q[1]) <= self.tolerance
             });
             if at_slots && self.near(centre) {
                 return Err(Stop::GoalReached);

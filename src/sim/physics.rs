@@ -1,5 +1,5 @@
 //! The rapier world of a mission: ground, obstacles (the same geometry the planner
-//! rasterized), quadrotor bodies and the wheeled UGV, inserted in a fixed order; and the
+//! rasterized), quadrotor bodies and the wheeled UGVs, inserted in a fixed order; and the
 //! physics component that steps it on the scheduler.
 
 use super::disturbance::Wind;
@@ -225,7 +225,7 @@ fn insert_ugv(
 }
 
 /// The physics component: the motors of every UAV (lag, saturation, rotor forces), the
-/// wind, the UGV's wheels, the rapier step, the copy of every body's true state back into
+/// wind, the UGVs' wheels, the rapier step, the copy of every body's true state back into
 /// the state, and the contact events that are collisions.
 pub struct Physics {
     pw: PhysicsWorld,
