@@ -1,7 +1,7 @@
 //! The UGV convoy under the formation: each UGV's slot in the formation frame (a small
 //! regular polygon scaled with F_r and floored so that the UGVs keep their safety
-//! distance), its footprint, and the spacing push that keeps two UGVs apart when their
-//! tracking errors bring them close.
+//! distance), its footprint, and the spacing push and priority rule that keep two UGVs
+//! apart when their tracking errors bring them close.
 
 use crate::{norm, rotate, FormationRef, V2};
 
@@ -24,6 +24,21 @@ pub struct Convoy {
     pub safety_distance: f64,
     /// Smallest convoy scale: neighbours stay [`SPACING_MARGIN`]·safety apart.
     pub floor: f64,
+}
+
+/// Time (s) in which a UGV may close the gap to another beyond their safety distance
+/// (see [`Convoy::yield_speed`]): the gap shrinks no faster than exponentially with this
+/// time constant. With the drive's speed loop (gain k = 4/s) the gap obeys
+/// ë + k·ė + (k/τ)·e = 0, critically damped at τ = 4/k = 1 s: at 0.5 s it overshot the
+/// safety distance by 0.18 m stopping behind a UGV at rest.
+pub const YIELD_TAU_S: f64 = 1.0;
+
+/// Another UGV as a UGV hears it: its position estimate and its velocity (its own wheel
+/// speed along its heading).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Neighbour {
+    pub position: V2,
+    pub velocity: V2,
 }
 
 impl Convoy {
@@ -125,5 +140,38 @@ impl Convoy {
             }
         }
         push
+    }
+
+    /// The convoy's priority rule, on the speed a UGV at `me` is commanded (`speed`,
+    /// negative reversing) with heading `heading`: the speed at which it closes on each
+    /// other UGV, v·c − u·q̂ with c the cosine of that UGV's bearing q̂ off the direction
+    /// of travel and u its velocity, is held to (d − safety)/[`YIELD_TAU_S`] (none inside
+    /// the safety distance); mostly across (c < 1) it may still creep at
+    /// [`crate::ugv::CREEP_SPEED`]·(1 − c) to turn away. A UGV moving across or away
+    /// from the other (c ≤ 0) is not slowed, so of two in line the one behind yields,
+    /// keeping pace with the one ahead, and the one ahead drives on.
+    pub fn yield_speed(&self, speed: f64, heading: f64, me: V2, others: &[Neighbour]) -> f64 {
+        if !speed.is_finite() || !heading.is_finite() || speed == 0.0 {
+            return if speed.is_finite() { speed } else { 0.0 };
+        }
+        let dir = speed.signum();
+        let travel = [dir * heading.cos(), dir * heading.sin()];
+        let mut v = speed.abs();
+        for o in others {
+            let q = [o.position[0] - me[0], o.position[1] - me[1]];
+            let d = norm(q);
+            if d.is_nan() || d <= 1e-9 {
+                continue;
+            }
+            let c = (q[0] * travel[0] + q[1] * travel[1]) / d;
+            let receding = (o.velocity[0] * q[0] + o.velocity[1] * q[1]) / d;
+            if c <= 0.0 || !receding.is_finite() {
+                continue;
+            }
+            let closing_max = (d - self.safety_distance).max(0.0) / YIELD_TAU_S + receding;
+            let creep = crate::ugv::CREEP_SPEED * (1.0 - c);
+            v = v.min((closing_max.max(0.0) / c).max(creep));
+        }
+        dir * v
     }
 }

@@ -1,12 +1,14 @@
 //! The UGV driver component: each UGV hears the members' broadcast (measured) positions
 //! and its exact ranges to them, trilaterates itself, follows the formation centre by
 //! its PID guidance (`skyguide-controllers`) to its convoy slot about the formation
-//! centre it sees, kept apart from the other UGVs, and turns the guidance's speed into an
-//! engine force by a speed loop with the drive's acceleration limit.
+//! centre it sees, kept apart from the other UGVs (the convoy's spacing push, steering
+//! past them and its priority rule on the speed), and turns that speed into an engine
+//! force by a speed loop with the drive's acceleration limit.
 
 use super::outcome::Stop;
 use super::scheduler::{Component, Rate};
 use super::state::{DriveCommand, State, UgvId};
+use skyguide_controllers::convoy::Neighbour;
 use skyguide_controllers::ugv::{trilaterate, Avoid, UgvGuidance};
 use skyguide_controllers::V2;
 
@@ -39,6 +41,7 @@ pub struct UgvDriver {
     anchors: Vec<V2>,
     ranges: Vec<f64>,
     others: Vec<V2>,
+    neighbours: Vec<Neighbour>,
     avoid: Vec<Avoid>,
     /// Centre distance (m) at which two UGV chassis may touch: its course passes the
     /// other UGVs at least this far away.
@@ -70,6 +73,7 @@ impl UgvDriver {
             anchors: Vec::new(),
             ranges: Vec::new(),
             others: Vec::new(),
+            neighbours: Vec::new(),
             avoid: Vec::new(),
             contact,
         }
@@ -109,14 +113,22 @@ impl Component for UgvDriver {
         // other UGVs (their broadcast estimates), and shifted for the wrecks.
         let r = state.reference.now;
         let j = self.ugv.0 as usize;
+        // The other UGVs as they broadcast themselves: estimate, wheel speed and heading.
+        self.neighbours.clear();
+        self.neighbours
+            .extend(
+                state
+                    .ugvs
+                    .iter()
+                    .filter(|(id, _)| *id != self.ugv)
+                    .map(|(_, g)| Neighbour {
+                        position: g.estimate,
+                        velocity: [g.speed * g.heading.cos(), g.speed * g.heading.sin()],
+                    }),
+            );
         self.others.clear();
-        self.others.extend(
-            state
-                .ugvs
-                .iter()
-                .filter(|(id, _)| *id != self.ugv)
-                .map(|(_, g)| g.estimate),
-        );
+        self.others
+            .extend(self.neighbours.iter().map(|o| o.position));
         let slot = state.convoy.slot(j, centre, &r);
         let push = state
             .convoy
@@ -150,11 +162,17 @@ impl Component for UgvDriver {
             self.period,
             &self.avoid,
         );
+        // The priority rule: it does not close on another UGV inside their safety
+        // distance (the steering above keeps only the chassis apart).
+        let speed_cmd =
+            state
+                .convoy
+                .yield_speed(cmd.speed, heading, self.estimate, &self.neighbours);
         // Speed loop with the drive's acceleration limit: a sharper loop or a higher
         // limit lifts the chassis' nose (the drive force acts below its centre of mass).
-        let force = (UGV_SPEED_GAIN * mass * (cmd.speed - speed))
+        let force = (UGV_SPEED_GAIN * mass * (speed_cmd - speed))
             .clamp(-UGV_ACCEL_MAX * mass, UGV_ACCEL_MAX * mass);
-        let brake = if cmd.speed.abs() < 0.05 && speed.abs() < 0.2 {
+        let brake = if speed_cmd.abs() < 0.05 && speed.abs() < 0.2 {
             5.0
         } else {
             0.0

@@ -3,7 +3,7 @@
 
 use skyguide::sim::{Mission, MissionOptions};
 use skyguide::world::{World, WorldError};
-use skyguide_controllers::convoy::{Convoy, SPACING_MARGIN};
+use skyguide_controllers::convoy::{Convoy, Neighbour, SPACING_MARGIN};
 use skyguide_controllers::FormationRef;
 use std::path::Path;
 
@@ -83,6 +83,66 @@ fn the_spacing_push_acts_only_inside_its_reach_and_away_from_the_other() {
     let p = c.spacing_push([0.0, 0.0], &[[1.0, 0.0]], 2.0);
     assert!(p[0] < 0.0 && p[1].abs() < 1e-12, "{p:?}");
     assert!((p[0] + 2.0 * (reach - 1.0)).abs() < 1e-9, "{p:?}");
+}
+
+/// A UGV at `position` at rest, as another hears it.
+fn at_rest(position: [f64; 2]) -> Neighbour {
+    Neighbour {
+        position,
+        velocity: [0.0, 0.0],
+    }
+}
+
+#[test]
+fn the_ugv_behind_yields_and_stops_at_the_safety_distance() {
+    let c = Convoy::new(2, 3.0, 1.5);
+    // The one ahead, moving away from the other, is not slowed; nor is one crossing.
+    assert_eq!(
+        c.yield_speed(4.0, 0.0, [0.0, 0.0], &[at_rest([-2.0, 0.0])]),
+        4.0
+    );
+    assert_eq!(
+        c.yield_speed(4.0, 0.0, [0.0, 0.0], &[at_rest([0.0, 1.6])]),
+        4.0
+    );
+    // Reversing away from one ahead of the nose is not slowed; reversing into it is.
+    assert_eq!(
+        c.yield_speed(-1.0, 0.0, [0.0, 0.0], &[at_rest([1.6, 0.0])]),
+        -1.0
+    );
+    assert_eq!(
+        c.yield_speed(-1.0, 0.0, [0.0, 0.0], &[at_rest([-1.5, 0.0])]),
+        0.0
+    );
+    // Driving at 4 m/s straight at a UGV at rest 8 m ahead, with the drive's speed loop
+    // (gain 4/s, 6 m/s² at most): it stops within 0.1 m of the safety distance and never
+    // inside it.
+    let (mut x, mut v, dt) = (0.0_f64, 4.0_f64, 0.02);
+    let other = at_rest([8.0, 0.0]);
+    let mut closest = f64::INFINITY;
+    for _ in 0..1500 {
+        let cmd = c.yield_speed(4.0, 0.0, [x, 0.0], &[other]);
+        let a = (4.0 * (cmd - v)).clamp(-6.0, 6.0);
+        v += a * dt;
+        x += v * dt;
+        closest = closest.min(other.position[0] - x);
+    }
+    assert!(closest >= 1.5 - 0.02, "closest {closest}");
+    assert!(closest < 1.5 + 0.1, "stopped {closest} m short");
+    // Behind one driving on at 3.5 m/s, 1.6 m ahead, it keeps pace rather than stopping.
+    let ahead = Neighbour {
+        position: [1.6, 0.0],
+        velocity: [3.5, 0.0],
+    };
+    let pace = c.yield_speed(4.0, 0.0, [0.0, 0.0], &[ahead]);
+    assert!((pace - (3.5 + 0.1 / 1.0)).abs() < 1e-9, "{pace}");
+    // Mostly across, inside the safety distance, it may creep away but not close in.
+    let s = c.yield_speed(4.0, 0.0, [0.0, 0.0], &[at_rest([0.5, 1.0])]);
+    assert!(s > 0.0 && s < skyguide_controllers::ugv::CREEP_SPEED, "{s}");
+    assert_eq!(
+        c.yield_speed(f64::NAN, 0.0, [0.0, 0.0], &[at_rest([1.0, 0.0])]),
+        0.0
+    );
 }
 
 fn forest_text() -> String {
