@@ -268,3 +268,32 @@ fn the_ugv_steers_past_a_point_on_its_course_on_the_side_it_already_passes() {
     let a = deflect(aim, from, &[at(0.5, 0.0, 1.0)]);
     assert!(a[0] < 0.0 && a[1].abs() < 1e-12, "{a:?}");
 }
+
+#[test]
+fn three_ugvs_do_not_collide_while_the_formation_replans_in_an_unknown_forest() {
+    // forest_unknown.ron with three UGVs: the formation senses the forest and replans in
+    // flight, turning sharply. Before the priority rule UGV 1 drove into UGV 2 at 86 s
+    // (both laws). Side by side at a small angle the rule cannot part them, so here they
+    // still come to about 1.1 m, under their 1.5 m safety distance but clear of contact.
+    let src = std::fs::read_to_string(super::world_path("forest_unknown.ron")).unwrap();
+    let src = src.replace(
+        "    formation: (",
+        "    vehicles: (ugvs: [(), (), ()]),\n    formation: (",
+    );
+    let w = World::from_str(&src, Path::new("forest_unknown_3_ugvs.ron")).unwrap();
+    assert_eq!(w.spec.vehicles.ugv_specs().len(), 3);
+    let s = super::sim::setup(&w);
+    for law in ["rgc", "apf"] {
+        let r = Mission::new(&s, &MissionOptions::new(law, 1))
+            .unwrap()
+            .run();
+        assert!(
+            r.reached_goal && r.collisions == 0,
+            "{law}: {:?}",
+            r.failure
+        );
+        assert!(r.numbers.replans > 0.0, "{law}: it never replanned");
+        let closest = r.numbers.ugv_ugv_min_distance_m;
+        assert!(closest > 1.0, "{law}: {closest}");
+    }
+}
