@@ -1,7 +1,7 @@
 //! Several UGVs under one formation: the convoy layout, its validation, and whole
 //! missions with three UGVs.
 
-use skyguide::sim::{Mission, MissionOptions};
+use skyguide::sim::{Mission, MissionOptions, MissionResult};
 use skyguide::world::{World, WorldError};
 use skyguide_controllers::convoy::{Convoy, Neighbour, SPACING_MARGIN};
 use skyguide_controllers::FormationRef;
@@ -193,20 +193,31 @@ fn a_convoy_that_cannot_fly_names_its_field() {
     assert!(World::from_str(&one, Path::new("test.ron")).is_ok());
 }
 
+/// `w` flown as `skyguide world` flies it, by RGC and by APF, each run checked to have
+/// reached the goal without a collision.
+fn fly_both_laws_to_the_goal(w: &World) -> Vec<(&'static str, MissionResult)> {
+    let s = super::sim::setup(w);
+    ["rgc", "apf"]
+        .into_iter()
+        .map(|law| {
+            let r = Mission::new(&s, &MissionOptions::new(law, 1))
+                .unwrap()
+                .run();
+            assert!(
+                r.reached_goal && r.collisions == 0,
+                "{law}: {:?}",
+                r.failure
+            );
+            (law, r)
+        })
+        .collect()
+}
+
 #[test]
 fn three_ugvs_on_forest_reach_their_slots_apart_and_without_collision() {
     let w = World::load("forest_convoy.ron").unwrap();
     assert_eq!(w.spec.vehicles.ugv_specs().len(), 3);
-    let s = super::sim::setup(&w);
-    for law in ["rgc", "apf"] {
-        let r = Mission::new(&s, &MissionOptions::new(law, 1))
-            .unwrap()
-            .run();
-        assert!(
-            r.reached_goal && r.collisions == 0,
-            "{law}: {:?}",
-            r.failure
-        );
+    for (law, r) in fly_both_laws_to_the_goal(&w) {
         let n = &r.numbers;
         // Never closer than their 1.5 m safety distance (the floor holds them 2.25 m apart).
         assert!(
@@ -282,16 +293,7 @@ fn three_ugvs_do_not_collide_while_the_formation_replans_in_an_unknown_forest() 
     );
     let w = World::from_str(&src, Path::new("forest_unknown_3_ugvs.ron")).unwrap();
     assert_eq!(w.spec.vehicles.ugv_specs().len(), 3);
-    let s = super::sim::setup(&w);
-    for law in ["rgc", "apf"] {
-        let r = Mission::new(&s, &MissionOptions::new(law, 1))
-            .unwrap()
-            .run();
-        assert!(
-            r.reached_goal && r.collisions == 0,
-            "{law}: {:?}",
-            r.failure
-        );
+    for (law, r) in fly_both_laws_to_the_goal(&w) {
         assert!(r.numbers.replans > 0.0, "{law}: it never replanned");
         let closest = r.numbers.ugv_ugv_min_distance_m;
         assert!(closest > 1.0, "{law}: {closest}");
