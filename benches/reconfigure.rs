@@ -8,7 +8,7 @@ use skyguide::pipeline::{MissionSetup, SetupOptions};
 use skyguide::traj::{formation_params, gen_formation_along};
 use skyguide::world::World;
 use skyguide_controllers::graph::Formation;
-use skyguide_controllers::reconfigure::{reconfigure, without_edges, SlotRule};
+use skyguide_controllers::reconfigure::{reconfigure, without_edges, SlotRule, POLYGON_TURNS};
 use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
 use std::hint::black_box;
 
@@ -35,8 +35,15 @@ fn bench(c: &mut Criterion) {
     ] {
         g.bench_function(name, |b| {
             b.iter(|| {
-                let r = reconfigure(&old, lost, &positions, SlotRule::RegularPolygon)
-                    .expect("reconfigure");
+                let r = reconfigure(
+                    &old,
+                    lost,
+                    &positions,
+                    SlotRule::RegularPolygon {
+                        turns: POLYGON_TURNS,
+                    },
+                )
+                .expect("reconfigure");
                 let rgc = Rgc::new(
                     r.formation.clone(),
                     RgcGains::default(),

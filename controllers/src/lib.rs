@@ -8,6 +8,7 @@
 //! - [`flight`]: quadrotor flight control (velocity → attitude → rotor thrusts), eqs. (1)–(2);
 //! - [`ugv`]: UGV guidance from distances to the UAVs (least squares + PID);
 //! - [`convoy`]: the UGVs' slots under the formation and their spacing;
+//! - [`drive`]: the UGV driver (localisation, slot, wreck avoidance, speed loop);
 //! - [`kinematic`]: single-integrator runner (the paper's "ideal" validation).
 //!
 //! Every formation law implements [`FormationLaw`].
@@ -17,6 +18,7 @@
 pub mod apf;
 pub mod apf_pairwise;
 pub mod convoy;
+pub mod drive;
 pub mod flight;
 pub mod graph;
 pub mod kinematic;

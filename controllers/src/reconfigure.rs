@@ -7,16 +7,17 @@
 use crate::graph::Formation;
 use crate::{sub, ControlError, V2};
 
-/// Rotations of the new polygon tried over one symmetry period.
-const POLYGON_TURNS: usize = 24;
+/// Rotations of the new polygon tried over one symmetry period, by default (world file
+/// `faults_monitor.polygon_turns`).
+pub const POLYGON_TURNS: usize = 24;
 
 /// How the survivors' slots are chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SlotRule {
-    /// A regular polygon of the survivors at the same radius, turned (in 1/24 steps of
-    /// its symmetry period) to the least total travel; with two survivors (a "2-gon" is collinear with the leader, not rigid) the old
-    /// slots are kept.
-    RegularPolygon,
+    /// A regular polygon of the survivors at the same radius, turned (in `1/turns` steps
+    /// of its symmetry period) to the least total travel; with two survivors (a "2-gon"
+    /// is collinear with the leader, not rigid) the old slots are kept.
+    RegularPolygon { turns: usize },
     /// Each survivor may take any of the old slots of the survivors (the lost UAV's slot
     /// stays empty).
     KeepSlots,
@@ -199,14 +200,15 @@ pub fn reconfigure(
         return Err(ControlError::TooFewNodes(m + 1));
     }
     let candidates: Vec<Vec<V2>> = match rule {
-        SlotRule::RegularPolygon if m >= 3 => {
-            // The polygon's rotation is free: try POLYGON_TURNS turns over one symmetry
-            // period and keep the one with the least total travel.
+        SlotRule::RegularPolygon { turns } if m >= 3 => {
+            // The polygon's rotation is free: try `turns` turns over one symmetry period
+            // and keep the one with the least total travel.
+            let turns = turns.max(1);
             let base = Formation::regular_polygon(m, old.radius())?.slots;
             let period = std::f64::consts::TAU / m as f64;
-            (0..POLYGON_TURNS)
+            (0..turns)
                 .map(|k| {
-                    let a = period * k as f64 / POLYGON_TURNS as f64;
+                    let a = period * k as f64 / turns as f64;
                     base.iter().map(|&q| crate::rotate(q, a)).collect()
                 })
                 .collect()

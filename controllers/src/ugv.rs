@@ -50,6 +50,14 @@ pub struct UgvGains {
     /// position error the PID acts on (the output of the second is the error, the
     /// difference of the two over τ its derivative); 0 = none.
     pub error_tau: f64,
+    /// Look-ahead time (s) and largest distance (m) of the steering's aim point along the
+    /// target's velocity (pure pursuit).
+    pub lookahead_s: f64,
+    pub lookahead_m: f64,
+    /// A UGV within `park_enter_m` of a target at rest parks: no drive and the wheels
+    /// straight, until the target moves or is `park_exit_m` away.
+    pub park_enter_m: f64,
+    pub park_exit_m: f64,
 }
 
 impl Default for UgvGains {
@@ -64,6 +72,10 @@ impl Default for UgvGains {
             i_max: 5.0,
             max_reverse: 1.5,
             error_tau: 0.25,
+            lookahead_s: LOOKAHEAD_S,
+            lookahead_m: LOOKAHEAD_M,
+            park_enter_m: PARK_ENTER_M,
+            park_exit_m: PARK_EXIT_M,
         }
     }
 }
@@ -98,16 +110,17 @@ pub struct UgvGuidance {
     filtered: Option<[V2; 2]>,
     prev_error: Option<V2>,
     reversing: bool,
-    /// Parked beside a target at rest (see [`PARK_ENTER_M`]).
+    /// Parked beside a target at rest (see [`UgvGains::park_enter_m`]).
     parked: bool,
 }
 
-/// Look-ahead time (s) and largest distance (m) of the steering's aim point along the
-/// target's velocity.
+/// The default look-ahead time (s) and largest distance (m) of the steering's aim point
+/// along the target's velocity ([`UgvGains::lookahead_s`], [`UgvGains::lookahead_m`]).
 pub const LOOKAHEAD_S: f64 = 8.0;
 pub const LOOKAHEAD_M: f64 = 2.0;
 
-/// A UGV within this distance (m) of a target at rest parks: no drive and the wheels
+/// The default parking distances ([`UgvGains::park_enter_m`], [`UgvGains::park_exit_m`]):
+/// a UGV within this distance (m) of a target at rest parks: no drive and the wheels
 /// straight, until the target moves or is [`PARK_EXIT_M`] away. Without it the error
 /// direction was the localisation noise, and the steering banged from lock to lock at
 /// the control rate all through acquisition and after arrival.
@@ -203,22 +216,22 @@ impl UgvGuidance {
         let speed_des = norm(v);
         let at_rest = norm(target_vel) < REVERSE_TARGET_AT_REST;
         let limit = if self.parked {
-            PARK_EXIT_M
+            g.park_exit_m
         } else {
-            PARK_ENTER_M
+            g.park_enter_m
         };
         self.parked = at_rest && norm(e) < limit;
         if speed_des < 1e-3 || self.parked {
             return UgvCommand::default();
         }
-        // Steer for the point the target will be at in LOOKAHEAD_S, at most LOOKAHEAD_M
+        // Steer for the point the target will be at in lookahead_s, at most lookahead_m
         // ahead (pure pursuit; a farther point cut the forest's corners): at
         // 0.25 m/s the direction of v was the broadcast noise on e, and the steering
         // swung lock to lock; the look-ahead point is metres away, so the same noise
         // turns it by a few degrees. At rest it is the target itself.
         let tv = norm(target_vel);
         let ahead = if tv > 1e-9 {
-            (LOOKAHEAD_S * tv).min(LOOKAHEAD_M) / tv
+            (g.lookahead_s * tv).min(g.lookahead_m) / tv
         } else {
             0.0
         };

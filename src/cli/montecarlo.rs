@@ -39,6 +39,10 @@ pub struct MonteCarloArgs {
     /// Print the summary as one JSON document on stdout.
     #[arg(long)]
     pub json: bool,
+    /// On a world with `sensing`: fly each run's forest with the map known as well (law
+    /// `L@known`) and report the sensed/known time and distance ratios.
+    #[arg(long)]
+    pub oracle: bool,
 }
 
 pub fn run(a: MonteCarloArgs) -> anyhow::Result<ExitCode> {
@@ -46,6 +50,16 @@ pub fn run(a: MonteCarloArgs) -> anyhow::Result<ExitCode> {
     let shard =
         mc::parse_shard(&a.shard).map_err(|e| anyhow::Error::new(BadInput(e.to_string())))?;
     check_laws(a.controller.iter().map(String::as_str))?;
+    if a.oracle && world.spec.sensing.is_none() {
+        return Err(anyhow::Error::new(BadInput(format!(
+            "--oracle: {} has no `sensing` section: its map is known already",
+            world.source.display()
+        ))));
+    }
+    let mut controllers = a.controller.clone();
+    if a.oracle {
+        controllers.extend(a.controller.iter().map(|l| mc::known(l)));
+    }
     let setup = MissionSetup::from_world(&world, &SetupOptions::default())?;
     let plots = a.out.is_some();
     let dir = a
@@ -62,7 +76,7 @@ pub fn run(a: MonteCarloArgs) -> anyhow::Result<ExitCode> {
     let sweep = mc::Sweep {
         setup: &setup,
         runs: a.runs,
-        controllers: a.controller,
+        controllers,
         seed: a.seed,
         jobs,
         shard,
@@ -78,10 +92,15 @@ pub fn run(a: MonteCarloArgs) -> anyhow::Result<ExitCode> {
         skyguide::report::sweep_plot::box_plots(&png, &rows)?;
         eprintln!("box plots: {}", png.display());
     }
-    if a.json {
-        emit(&format!("{}\n", serde_json::to_string_pretty(&summary)?))?;
-    } else {
-        emit(&mc::table(&summary))?;
+    let oracle = a.oracle.then(|| mc::pair(&rows));
+    match (&oracle, a.json) {
+        (None, true) => emit(&format!("{}\n", serde_json::to_string_pretty(&summary)?))?,
+        (Some(o), true) => {
+            let doc = serde_json::json!({ "controllers": summary, "oracle": o });
+            emit(&format!("{}\n", serde_json::to_string_pretty(&doc)?))?
+        }
+        (None, false) => emit(&mc::table(&summary))?,
+        (Some(o), false) => emit(&format!("{}\n{}", mc::table(&summary), mc::oracle_table(o)))?,
     }
     eprintln!("results: {}", csv.display());
     Ok(ExitCode::SUCCESS)

@@ -21,7 +21,7 @@ pub struct PlanArgs {
 
 pub fn run(a: PlanArgs) -> anyhow::Result<ExitCode> {
     let world = World::load(&a.world)?;
-    let mut c = plan_report::compare(&world);
+    let mut c = skyguide::experiments::compare::compare(&world);
     if c.failure.is_none() {
         if a.json {
             emit(&format!("{}\n", serde_json::to_string_pretty(&c.report)?))?;

@@ -2,8 +2,8 @@
 //! paper's three claims checked (the proposed trajectory is smoother than A*'s, safer than
 //! Theta*'s, and has the largest corridor).
 
+use super::compare::{compare, Comparison, MethodReport};
 use super::ExperimentError;
-use crate::report::plan_report::{compare, Comparison, MethodReport};
 use crate::world::World;
 
 /// The comparison on one world.

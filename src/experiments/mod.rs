@@ -3,6 +3,7 @@
 //! Section IV-B (RGC against APF at the paper's protocol, paired seeds). Each returns
 //! its numbers; `report/` writes them as Markdown and figures.
 
+pub mod compare;
 pub mod iv_a;
 pub mod iv_b;
 pub mod table_i;

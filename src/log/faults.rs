@@ -88,7 +88,7 @@ impl FaultViews {
         }
         self.told.resize(st.faults.len(), [false; 3]);
         for (f, told) in st.faults.iter().zip(self.told.iter_mut()) {
-            let what = f.kind.replace('_', " ");
+            let what = f.kind.words();
             let lines = [
                 Some(format!("t = {:.2} s: UAV {}: {what}", f.at, f.uav)),
                 f.detected_at

@@ -3,7 +3,10 @@
 //! (so an interrupted sweep keeps what it did and resumes), sliced into shards for a
 //! cluster, and summarised with confidence intervals.
 
+mod oracle;
 mod stats;
+
+pub use oracle::{known, oracle_table, pair, split, OracleSummary, RatioStats, KNOWN};
 
 pub use stats::{summarise, table, wilson, ControllerSummary, MetricStats};
 
@@ -274,20 +277,32 @@ pub fn read_csv(path: &Path) -> Result<Vec<RunRow>, SweepError> {
 }
 
 /// The mission one run flies: the sweep's own, or, with `montecarlo.regenerate_forest`,
-/// a forest redrawn from the run's seed and planned again.
-fn setup<'a>(s: &'a Sweep<'_>, seed: u64) -> Result<Cow<'a, MissionSetup>, SetupError> {
+/// a forest redrawn from the run's seed and planned again; with `known`, the same world
+/// with its `sensing` section removed (the oracle: the map given).
+fn setup<'a>(
+    s: &'a Sweep<'_>,
+    seed: u64,
+    known: bool,
+) -> Result<Cow<'a, MissionSetup>, SetupError> {
     let world = &s.setup.world;
     let regenerate = world
         .spec
         .montecarlo
         .as_ref()
         .is_some_and(|m| m.regenerate_forest);
-    if !regenerate {
+    let sensed = world.spec.sensing.is_some();
+    let oracle = known && sensed;
+    if !(regenerate || oracle) {
         return Ok(Cow::Borrowed(s.setup));
     }
     let opts = SetupOptions {
-        forest_seed: Some(seed),
+        forest_seed: regenerate.then_some(seed),
     };
+    if oracle {
+        let mut w = world.clone();
+        w.spec.sensing = None;
+        return Ok(Cow::Owned(MissionSetup::from_world(&w, &opts)?));
+    }
     Ok(Cow::Owned(MissionSetup::from_world(world, &opts)?))
 }
 
@@ -300,15 +315,17 @@ fn sweep_options(controller: &str, seed: u64) -> MissionOptions {
     }
 }
 
-/// Fly run `run` with law `law` and seed `seed`: the mission as the sweep describes it.
-/// [`run_with`] takes any function of this shape.
+/// Fly run `run` with law `law` and seed `seed`: the mission as the sweep describes it
+/// (`law@known`: law with the map known, see [`oracle`]). [`run_with`] takes any
+/// function of this shape.
 pub fn fly_mission(
     s: &Sweep<'_>,
     _run: u64,
     law: &str,
     seed: u64,
 ) -> Result<MissionResult, RunError> {
-    let set = setup(s, seed)?;
+    let (law, known) = split(law);
+    let set = setup(s, seed, known)?;
     let mut m = Mission::new(&set, &sweep_options(law, seed))?;
     Ok(m.run())
 }
@@ -321,7 +338,11 @@ where
     let seed = run_seed(s.seed, run);
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| fly(s, run, law, seed)));
     let row = match outcome {
-        Ok(Ok(r)) => RunRow::from_result(run, &r),
+        Ok(Ok(r)) => RunRow {
+            // The sweep's entry (`law@known` for an oracle twin), not only the law.
+            controller: law.to_string(),
+            ..RunRow::from_result(run, &r)
+        },
         Ok(Err(e)) => RunRow::failed(run, seed, law, e.to_string()),
         Err(p) => RunRow::failed(run, seed, law, format!("panic: {}", panic_text(&*p))),
     };
@@ -344,13 +365,14 @@ fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
 
 /// Re-fly a failed run with a recording (deterministic: same seed, same mission).
 fn record_failure(s: &Sweep<'_>, dir: &Path, run: u64, seed: u64, law: &str) -> Result<(), String> {
-    let set = setup(s, seed).map_err(|e| e.to_string())?;
+    let (flown_law, known) = split(law);
+    let set = setup(s, seed, known).map_err(|e| e.to_string())?;
     let path = dir.join(format!(
         "{}-{law}-run{run}-seed{seed}.rrd",
         set.world.name()
     ));
     let rec = crate::log::Recorder::create(&path, &set).map_err(|e| e.to_string())?;
-    let opts = sweep_options(law, seed);
+    let opts = sweep_options(flown_law, seed);
     let mut m = Mission::builder(&set, &opts)
         .add(crate::sim::Stage::Log, rec)
         .build()

@@ -71,7 +71,8 @@ impl Serialize for MetricsStats {
     }
 }
 
-fn quantile(sorted: &[f64], q: f64) -> f64 {
+/// The q-quantile of sorted values, linearly interpolated (NaN when empty).
+pub(super) fn quantile(sorted: &[f64], q: f64) -> f64 {
     if sorted.is_empty() {
         return f64::NAN;
     }

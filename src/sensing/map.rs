@@ -1,17 +1,21 @@
 //! The map the formation builds from its scans: each cell unknown, free or occupied, and
-//! F_o over the occupied cells, kept exact by recomputing only the window new obstacle
-//! cells can change ([`DistanceField::add_seeds`]).
+//! F_o over the occupied cells, kept exact by recomputing only the window the cells that
+//! changed can affect ([`DistanceField::add_seeds`]).
 //!
-//! Policy. A cell holding an obstacle return is occupied from then on (the obstacles do
-//! not move, and a noisy return beside a trunk only fattens it). The cells a ray crosses
-//! before its end are free unless already occupied, and so are all the cells of a ray
-//! without a return: the sensor cannot tell a dropout from open space, so a dropout may
-//! mark an unseen trunk free until a later ray hits it. For planning, unknown cells count
-//! as free (F_o is over the occupied cells only); the safety monitor counts them unsafe.
+//! Policy (`sensing.occupancy`). With `LogOdds` each cell holds a belief as log-odds, as
+//! OctoMap does: per scan, a cell holding a return gains `hit`, a cell a ray crosses
+//! before its end (or any cell of a ray without a return) gains `miss` (< 0) unless the
+//! same scan hit it, clamped to [`min`, `max`]; it is occupied while its log-odds are
+//! above 0. Range noise and a cell boundary then put a return in a free cell only until
+//! later rays cross it. `Sticky` keeps the first model: a cell once hit stays occupied.
+//! The sensor cannot tell a dropout from open space, so a dropout may mark an unseen
+//! trunk free until a later ray hits it. For planning, unknown cells count as free (F_o
+//! is over the occupied cells only); the safety monitor counts them unsafe.
 
 use super::lidar::Scan;
 use crate::map::{DistanceField, GridMap};
 use crate::plan::bresenham;
+use crate::world::OccupancyModel;
 
 /// What the map knows of a cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -33,24 +37,52 @@ pub struct SensedMap {
     /// Bounding box `[x0, y0, x1, y1]` of the cells that became occupied since the field
     /// was last updated.
     pending: Option<[usize; 4]>,
-    /// Bumped whenever a cell becomes occupied.
+    /// Bumped whenever a cell becomes occupied or free again.
     pub version: u64,
     known: usize,
+    model: OccupancyModel,
+    /// Log-odds of each cell's occupancy (`LogOdds` model).
+    log_odds: Vec<f32>,
+    /// The scan that last hit or crossed each cell (a scan updates a cell once, a hit
+    /// outranking a miss).
+    hit_in: Vec<u32>,
+    missed_in: Vec<u32>,
+    scans: u32,
 }
 
 impl SensedMap {
-    /// An all-unknown map of `nx × ny` cells, F_o clamped at `r_f`.
+    /// An all-unknown map of `nx × ny` cells, F_o clamped at `r_f`, with the default
+    /// model.
     pub fn unknown(nx: usize, ny: usize, cell: f64, r_f: f64) -> Self {
+        Self::with_model(nx, ny, cell, r_f, OccupancyModel::default())
+    }
+
+    /// An all-unknown map whose cells follow `model`.
+    pub fn with_model(nx: usize, ny: usize, cell: f64, r_f: f64, model: OccupancyModel) -> Self {
         let grid = GridMap::empty(nx, ny, cell);
         let f_o = DistanceField::from_seeds(nx, ny, cell, r_f, &grid.occupied);
+        let n = nx * ny;
         Self {
             grid,
-            knowledge: vec![Knowledge::Unknown; nx * ny],
+            knowledge: vec![Knowledge::Unknown; n],
             f_o,
             pending: None,
             version: 0,
             known: 0,
+            model,
+            log_odds: vec![0.0; n],
+            hit_in: vec![0; n],
+            missed_in: vec![0; n],
+            scans: 0,
         }
+    }
+
+    /// The log-odds of the cell containing `p` (0 outside the map or never seen).
+    pub fn log_odds_at(&self, p: [f64; 2]) -> f32 {
+        self.grid
+            .cell_of(p)
+            .and_then(|c| self.log_odds.get(self.grid.index(c)).copied())
+            .unwrap_or(0.0)
     }
 
     /// What the map knows of the cell containing `p` (outside the map: occupied).
@@ -75,65 +107,131 @@ impl SensedMap {
         self.known
     }
 
-    fn mark(&mut self, i: usize, k: Knowledge) -> bool {
+    /// Cell `i` becomes `k`; returns whether its occupancy changed (then the field must
+    /// be updated around it).
+    fn set(&mut self, i: usize, k: Knowledge) -> bool {
         let Some(old) = self.knowledge.get_mut(i) else {
             return false;
         };
-        if *old == Knowledge::Occupied || *old == k {
+        if *old == k {
             return false;
         }
         if *old == Knowledge::Unknown {
             self.known += 1;
         }
+        let flips = (*old == Knowledge::Occupied) != (k == Knowledge::Occupied);
         *old = k;
-        if k == Knowledge::Occupied {
+        if flips {
             if let Some(o) = self.grid.occupied.get_mut(i) {
-                *o = true;
+                *o = k == Knowledge::Occupied;
             }
-            return true;
         }
-        false
+        flips
     }
 
-    /// Mark what one scan saw; returns how many cells became occupied. F_o is brought up
-    /// to date by [`SensedMap::update_field`].
+    /// One scan's evidence on cell `i`: a return in it (`hit`) or a ray through it; the
+    /// caller gives each cell at most one of each per scan and the hits first. Returns
+    /// whether the cell's occupancy changed.
+    fn observe(&mut self, i: usize, hit: bool) -> bool {
+        let OccupancyModel::LogOdds {
+            hit: l_hit,
+            miss: l_miss,
+            min,
+            max,
+        } = self.model
+        else {
+            // Sticky: occupied for good once hit; crossed cells free unless occupied.
+            if self.knowledge.get(i) == Some(&Knowledge::Occupied) {
+                return false;
+            }
+            return self.set(
+                i,
+                if hit {
+                    Knowledge::Occupied
+                } else {
+                    Knowledge::Free
+                },
+            );
+        };
+        let Some(l) = self.log_odds.get_mut(i) else {
+            return false;
+        };
+        *l = if hit {
+            (*l + l_hit as f32).min(max as f32)
+        } else {
+            (*l + l_miss as f32).max(min as f32)
+        };
+        let k = if *l > 0.0 {
+            Knowledge::Occupied
+        } else {
+            Knowledge::Free
+        };
+        self.set(i, k)
+    }
+
+    /// Widen the window of cells whose occupancy changed since the field's last update.
+    fn touch(&mut self, c: (usize, usize)) {
+        self.pending = Some(match self.pending {
+            None => [c.0, c.1, c.0, c.1],
+            Some(w) => [w[0].min(c.0), w[1].min(c.1), w[2].max(c.0), w[3].max(c.1)],
+        });
+    }
+
+    /// Take in what one scan saw; returns how many cells changed occupancy. Each cell is
+    /// updated once per scan: by a hit if any ray of the scan ended in it, else by a
+    /// miss if any crossed it. F_o is brought up to date by [`SensedMap::update_field`].
     pub fn integrate(&mut self, scan: &Scan) -> usize {
         let o = [scan.origin[0], scan.origin[1]];
         let Some(from) = self.grid.cell_of(o) else {
             return 0;
         };
-        let nx = self.grid.nx;
-        let mut added = 0;
-        for ray in &scan.rays {
-            let end = self.clip([ray.end[0], ray.end[1]], o);
-            let Some(to) = self.grid.cell_of(end) else {
-                continue;
-            };
+        self.scans = self.scans.wrapping_add(1).max(1);
+        let (nx, id) = (self.grid.nx, self.scans);
+        let mut changed = 0;
+        // The rays' end cells, and whether each holds a return.
+        let ends: Vec<Option<((usize, usize), bool)>> = scan
+            .rays
+            .iter()
+            .map(|ray| {
+                let end = self.clip([ray.end[0], ray.end[1]], o);
+                let to = self.grid.cell_of(end)?;
+                Some((to, ray.hit && end == [ray.end[0], ray.end[1]]))
+            })
+            .collect();
+        for &(to, hit) in ends.iter().flatten() {
+            let i = to.1 * nx + to.0;
+            if hit && self.hit_in.get(i).is_some_and(|&h| h != id) {
+                if let Some(h) = self.hit_in.get_mut(i) {
+                    *h = id;
+                }
+                if self.observe(i, true) {
+                    changed += 1;
+                    self.touch(to);
+                }
+            }
+        }
+        for &(to, hit) in ends.iter().flatten() {
             // Free up to the end cell (and the end cell itself without a return).
-            let hit_inside = ray.hit && end == [ray.end[0], ray.end[1]];
             bresenham(from, to, |c| {
-                if c != to || !hit_inside {
-                    self.mark(c.1 * nx + c.0, Knowledge::Free);
+                let i = c.1 * nx + c.0;
+                let fresh = self.hit_in.get(i).is_some_and(|&h| h != id)
+                    && self.missed_in.get(i).is_some_and(|&m| m != id);
+                if (c != to || !hit) && fresh {
+                    if let Some(m) = self.missed_in.get_mut(i) {
+                        *m = id;
+                    }
+                    if self.observe(i, false) {
+                        changed += 1;
+                        self.touch(c);
+                    }
                 }
                 true
             });
-            if hit_inside && self.mark(to.1 * nx + to.0, Knowledge::Occupied) {
-                added += 1;
-                self.pending = Some(match self.pending {
-                    None => [to.0, to.1, to.0, to.1],
-                    Some(w) => [
-                        w[0].min(to.0),
-                        w[1].min(to.1),
-                        w[2].max(to.0),
-                        w[3].max(to.1),
-                    ],
-                });
-            }
         }
-        if added > 0 {
+        if changed > 0 {
             self.version += 1;
         }
-        added
+        changed
     }
 
     /// The end of a ray cut back to the map's edge (a ray leaving the map ends on it).
@@ -161,8 +259,8 @@ impl SensedMap {
         [origin[0] + s * d[0], origin[1] + s * d[1]]
     }
 
-    /// Recompute F_o where the cells occupied since the last update can change it;
-    /// returns the recomputed window (`None`: nothing changed).
+    /// Recompute F_o where the cells that became occupied or free since the last update
+    /// can change it; returns the recomputed window (`None`: nothing changed).
     pub fn update_field(&mut self) -> Option<[usize; 4]> {
         let w = self.pending.take()?;
         self.f_o.add_seeds(&self.grid.occupied, w)

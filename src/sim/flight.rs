@@ -3,9 +3,9 @@
 //! command less the external acceleration its disturbance observer sees (wind rejection),
 //! every physics tick; the motors and rapier turn the thrusts into motion.
 
-use super::outcome::{Failure, NonFinite, Stop};
-use super::scheduler::{Component, Rate};
-use super::state::State;
+use crate::sim::core::State;
+use crate::sim::core::{Component, Rate};
+use crate::sim::core::{Failure, NonFinite, Stop};
 use skyguide_controllers::flight::{DisturbanceObserver, FlightController};
 
 /// Every UAV's flight controller (one model for all: the world's UAV type).

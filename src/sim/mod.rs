@@ -1,43 +1,46 @@
-//! The simulation: the mission state ([`state`]), the fixed-timestep scheduler and its
-//! component trait ([`scheduler`]), the standard components — the fixed plan as the
-//! reference source ([`reference`]), the mission monitor ([`outcome`]), the position
-//! sensors ([`sensors`]), the formation laws by name ([`laws`]), flight control
-//! ([`flight`]), the UGV driver ([`ugv`]), the derived quantities and metrics
-//! ([`observe`]), the rapier world and its step ([`physics`], with the rotor-force
-//! adapter [`quad`] and the Monte-Carlo [`disturbance`]s) — and the mission that
-//! assembles them ([`mission`]).
+//! The simulation, in rooms that read as a tick runs. [`core`] is the leaf they build on:
+//! the [`State`] keyed by vehicle ids, the fixed-timestep [`Scheduler`] and its
+//! [`Component`] trait, the typed stops, the committed plan. Then the components by role,
+//! in the order of a tick ([`Stage`]):
+//!
+//! 1. [`observe`] — the mission monitor ends the mission on what the last tick left;
+//! 2. [`sense`] — the sensed map takes in the last range scans; later, the position
+//!    sensors measure;
+//! 3. [`reference`] — the reference source: a fixed plan or Algorithm 1's replanner;
+//! 4. [`safety`] — the committed plan checked against what is known;
+//! 5. [`observe`] — the per-tick derived quantities;
+//! 6. [`control`] — the formation law by name (and [`faults`]' monitor);
+//! 7. [`flight`] — velocity → attitude → rotor thrusts (and [`faults`]' injector);
+//! 8. [`drive`] — the UGV drivers;
+//! 9. [`observe`] — metrics; a recorder (`log/`) if one is added;
+//! 10. [`physics`] — the rapier step and the copy back of the true state.
+//!
+//! [`mission`] assembles them from a world file.
 
-pub mod disturbance;
-pub mod fault_monitor;
+pub mod control;
+pub mod core;
+pub mod drive;
 pub mod faults;
 pub mod flight;
-pub mod laws;
-pub mod mapping;
 pub mod mission;
 pub mod observe;
-pub mod outcome;
 pub mod physics;
-pub mod quad;
-pub mod range;
 pub mod reference;
-pub mod replanning;
 pub mod safety;
-pub mod scheduler;
-pub mod sensors;
-pub mod start;
-pub mod state;
-pub mod ugv;
+pub mod sense;
 
-pub use laws::{BoxedLaw, LawContext, LawError, LawRegistry};
-pub use mission::{Mission, MissionBuilder, MissionOptions, SimError};
-pub use outcome::{Failure, MissionResult, NonFinite, Stop, UgvResult};
-pub use reference::{FixedPlan, PlanReference, ACQUISITION_S};
-pub use scheduler::{Component, ComponentError, Rate, Scheduler, Stage};
-pub use state::{
-    Collision, Event, Fleet, PlanKind, PlanRequest, Planning, State, Tick, UavId, UgvId,
+pub use self::core::{
+    Collision, Component, ComponentError, Event, Failure, FaultKind, FaultRecord, Fleet, NonFinite,
+    PlanKind, PlanReference, PlanRequest, Planning, Rate, Scheduler, Stage, State, Stop, Tick,
+    UavId, UgvId,
 };
+pub use control::{BoxedLaw, LawContext, LawError, LawRegistry};
+pub use mission::{Mission, MissionBuilder, MissionOptions, SimError};
+pub use observe::{MissionResult, UgvResult};
+pub use reference::{FixedPlan, ACQUISITION_S};
 
 use crate::world::World;
+use physics::quad;
 use skyguide_controllers::flight::{FlightCommand, FlightController, FlightGains, QuadState};
 
 /// Fly one quadrotor of the world's type (no formation, no noise) with a command

@@ -6,22 +6,28 @@
 //! formation already is, asks for a replan (stopping there would not help); unknown space
 //! further ahead asks for nothing (the lidars see it before it matters).
 
-use super::outcome::Stop;
-use super::reference::PlanReference;
-use super::scheduler::{Component, Rate};
-use super::state::{PlanKind, PlanRequest, State};
 use crate::sensing::{Knowledge, SensedMap};
+use crate::sim::core::PlanReference;
+use crate::sim::core::Stop;
+use crate::sim::core::{Component, Rate};
+use crate::sim::core::{PlanKind, PlanRequest, State};
 use crate::traj::{stop_length, stop_time_bound, stopping_distance, Limits};
 use skyguide_controllers::FormationRef;
 
 /// Time step of the check along the plan (s).
 const CHECK_DT: f64 = 0.05;
+/// A curved stop runs about this share of speed × its time bound (a fifth more than a
+/// straight one's half).
+const CURVED_STOP_SHARE: f64 = 0.6;
 
 /// What the monitor checks against.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SafetyParams {
-    /// The check looks this far ahead (s), and at least 1.5 stopping distances.
+    /// The check looks this far ahead (s), and at least `reach_stops` stopping distances.
     pub horizon_s: f64,
+    pub reach_stops: f64,
+    /// Added to each stopping distance beyond the distance covered between checks (m).
+    pub margin_m: f64,
     /// The centre keeps this much F_o (the planner's d_min).
     pub centre_clearance: f64,
     /// Every slot keeps this much F_o.
@@ -40,7 +46,7 @@ pub struct SafetyMonitor {
 
 impl SafetyMonitor {
     pub fn new(rate: Rate, dt: f64, params: SafetyParams) -> Self {
-        let margin = params.limits.v * rate.ticks() as f64 * dt + 1.0;
+        let margin = params.limits.v * rate.ticks() as f64 * dt + params.margin_m;
         Self {
             rate,
             params,
@@ -75,7 +81,7 @@ impl SafetyMonitor {
     /// with a fifth more for curvature, and the margin (the checks' reach).
     fn brake_estimate(&self, speed: f64) -> f64 {
         let lim = &self.params.limits;
-        let warp = 0.6 * speed * stop_time_bound(speed, lim);
+        let warp = CURVED_STOP_SHARE * speed * stop_time_bound(speed, lim);
         stopping_distance(speed, lim).max(warp) + self.margin
     }
 
@@ -93,7 +99,8 @@ impl SafetyMonitor {
         t: f64,
     ) -> Option<PlanRequest> {
         let now = plan.reference(t);
-        let reach = 1.5 * self.brake_estimate(now.velocity[0].hypot(now.velocity[1]));
+        let reach =
+            self.params.reach_stops * self.brake_estimate(now.velocity[0].hypot(now.velocity[1]));
         // The stop's real length, computed when a violation is first met.
         let mut brake: Option<f64> = None;
         let mut brake_at = || {

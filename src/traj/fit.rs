@@ -2,45 +2,15 @@
 //! (`profile`), the corridor-safety loop, and the kinematic limits held by stretching
 //! only the pieces around a violation.
 
-use super::guard::{guard_constraints, lift, point_at, remedy, Guard};
+use super::guard::{guard_constraints, lift, point_at, remedy};
+use super::limits::Limits;
 use super::minsnap::{solve, NodeDerivs, SolveInput};
 use super::polynomial::{heading_speed, Piece, Trajectory};
 use super::profile::{
     allocate_times, cap_durations, node_speeds, rest_to_rest_times, split_phases,
 };
+use super::work::{CorridorFit, Guard, Work};
 use super::TrajError;
-use crate::plan::Corridor;
-
-/// Kinematic limits v, a, j, s (m/sⁿ).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Limits {
-    pub v: f64,
-    pub a: f64,
-    pub j: f64,
-    pub s: f64,
-}
-
-impl Limits {
-    /// The planner section's v_max, a_max, j_max, s_max.
-    pub fn of(p: &crate::world::PlannerSpec) -> Self {
-        Self {
-            v: p.v_max,
-            a: p.a_max,
-            j: p.j_max,
-            s: p.s_max,
-        }
-    }
-
-    /// How far a piece exceeds the limits, as the factor its duration must grow by to
-    /// meet them (derivative d scales as k^−d): max(v/v_max, (a/a_max)^½, (j/j_max)^⅓,
-    /// (s/s_max)^¼) over its dense samples.
-    pub fn excess(&self, peaks: [f64; 4]) -> f64 {
-        (peaks[0] / self.v)
-            .max((peaks[1] / self.a).sqrt())
-            .max((peaks[2] / self.j).cbrt())
-            .max((peaks[3] / self.s).powf(0.25))
-    }
-}
 
 /// Samples per piece of the limit checks.
 const PEAK_SAMPLES: usize = 64;
@@ -101,44 +71,6 @@ pub struct FitOptions<'a> {
     pub corridor: Option<CorridorFit<'a>>,
     /// Corridor rounds (splits and slab constraints) before giving up.
     pub max_rounds: usize,
-}
-
-/// The corridor, the F_u floor the trajectory keeps, and the path the nodes were
-/// sampled from.
-pub struct CorridorFit<'a> {
-    pub corridor: &'a Corridor,
-    /// Every checked point of the trajectory has F_u ≥ this (0: inside R_s is enough).
-    pub floor: f64,
-    pub path: &'a [[f64; 2]],
-    pub node_s: &'a [f64],
-}
-
-impl CorridorFit<'_> {
-    /// The point is in R_s with F_u at or above the floor.
-    pub fn admits(&self, p: [f64; 2]) -> bool {
-        cell_in_corridor(self.corridor, p) && self.corridor.f_u.sample(p) >= self.floor
-    }
-
-    /// Pieces with a checked point the corridor does not admit (points at most a
-    /// quarter cell apart along each piece, and at least 48 per piece).
-    pub fn violations(&self, traj: &Trajectory) -> Vec<usize> {
-        let step = 0.25 * self.corridor.f_u.cell;
-        traj.pieces
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| {
-                let chord = (p.derivative(0, 1.0, 0) - p.derivative(0, 0.0, 0))
-                    .hypot(p.derivative(1, 1.0, 0) - p.derivative(1, 0.0, 0));
-                // Chord plus a bound on the bulge, over the step (capped).
-                let n = ((2.0 * chord / step).ceil() as usize).clamp(48, 20_000);
-                (0..=n).any(|k| {
-                    let tau = k as f64 / n as f64;
-                    !self.admits([p.derivative(0, tau, 0), p.derivative(1, tau, 0)])
-                })
-            })
-            .map(|(i, _)| i)
-            .collect()
-    }
 }
 
 /// The fitted trajectory and how it was obtained.
@@ -204,19 +136,6 @@ fn chord_arclengths(nodes: &[[f64; 2]]) -> Vec<f64> {
         s.push(acc);
     }
     s
-}
-
-/// The fit's working set: nodes (growing with splits), their arclengths, piece times and
-/// the pieces' corridor guards.
-#[derive(Clone)]
-pub(super) struct Work {
-    pub nodes: Vec<[f64; 2]>,
-    pub node_s: Vec<f64>,
-    pub times: Vec<f64>,
-    /// Per piece, how much the speed profile is slowed there (≥ 1).
-    pub slowdown: Vec<f64>,
-    pub guards: Vec<Guard>,
-    pub start: NodeDerivs,
 }
 
 impl Work {
@@ -495,23 +414,4 @@ fn scale_onto_limits(
         t0 += p.duration;
     }
     Ok(k)
-}
-
-/// The cell containing `p` is in R_s. A point on the map's edge (a goal there, within
-/// rounding of the polynomial evaluation) belongs to the edge cell.
-pub fn cell_in_corridor(c: &Corridor, p: [f64; 2]) -> bool {
-    const EDGE: f64 = 1e-6;
-    let f = &c.f_u;
-    let (w, h) = (f.nx as f64 * f.cell, f.ny as f64 * f.cell);
-    if !(p[0].is_finite() && p[1].is_finite())
-        || p[0] < -EDGE
-        || p[1] < -EDGE
-        || p[0] > w + EDGE
-        || p[1] > h + EDGE
-    {
-        return false;
-    }
-    let x = ((p[0].max(0.0) / f.cell) as usize).min(f.nx - 1);
-    let y = ((p[1].max(0.0) / f.cell) as usize).min(f.ny - 1);
-    c.contains(y * f.nx + x)
 }

@@ -3,32 +3,9 @@
 //! constrained to a slab around its chord (linear inequalities on sampled points, the SC
 //! constraints of eq. (7)), the slab tightened twice, then split again.
 
-use super::fit::{CorridorFit, Work};
 use super::minsnap::PointConstraint;
+use super::work::{CorridorFit, Guard, Work};
 use crate::plan::Corridor;
-
-/// Per-piece corridor state in the safety loop.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Guard {
-    pub active: bool,
-    width: f64,
-    samples: usize,
-    tightened: usize,
-    /// How often this piece's ancestors were split.
-    splits: usize,
-}
-
-impl Default for Guard {
-    fn default() -> Self {
-        Self {
-            active: false,
-            width: 0.0,
-            samples: 8,
-            tightened: 0,
-            splits: 0,
-        }
-    }
-}
 
 /// Slab constraints keeping sampled points of a piece within `width` of its chord and
 /// within the chord's extent (plus half a width).

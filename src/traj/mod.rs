@@ -6,26 +6,27 @@ mod corners;
 mod fit;
 mod formation;
 mod guard;
+mod limits;
 mod minsnap;
 mod polynomial;
 mod profile;
 mod sampling;
 mod stop;
+mod work;
 
 pub use corners::{round_corners, simplify, Rounded};
-pub use fit::{
-    cell_in_corridor, fit, peaks, piece_peaks, CorridorFit, Fit, FitOptions, Limits,
-    MAX_DURATION_S, MOVING_START_TOLERANCE,
-};
+pub use fit::{fit, peaks, piece_peaks, Fit, FitOptions, MAX_DURATION_S, MOVING_START_TOLERANCE};
 pub use formation::{
     corridor_size, gen_formation, gen_formation_along, turn_rate_max, FormationParams,
     FormationPlan, PLAN_DT, TURN_RATE_MAX,
 };
+pub use limits::Limits;
 pub use minsnap::{hermite_piece, solve, NodeDerivs, PointConstraint, SolveInput};
 pub use polynomial::{heading_speed, Piece, Trajectory, MAX_SAMPLES};
 pub use profile::{allocate_times, full_speed_radius, node_speeds, stopping_distance, time_bound};
 pub use sampling::{gradient_sampling, Nodes};
 pub use stop::{stop_along, stop_length, stop_time_bound};
+pub use work::{cell_in_corridor, CorridorFit};
 
 use crate::plan::{gen_corridor, Corridor, Method, PlanOutput, Problem};
 use crate::world::World;

@@ -6,7 +6,7 @@
 //! time of the fastest trapezoid between its end speeds under v_max. The profile does not
 //! stop at interior nodes, unlike a rest-to-rest allocation per piece.
 
-use super::fit::Limits;
+use super::limits::Limits;
 
 /// Share of a_max the profile gives the tangential and the lateral acceleration each: at
 /// √(2·0.7²) ≈ 0.99 the two together stay below a_max.

@@ -7,7 +7,8 @@
 //! at their ends (the chain rule below), so it is C³ and follows the path to within the
 //! Hermite interpolation's error.
 
-use super::fit::{peaks, Limits};
+use super::fit::peaks;
+use super::limits::Limits;
 use super::minsnap::hermite_piece;
 use super::polynomial::Trajectory;
 

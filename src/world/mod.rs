@@ -5,10 +5,12 @@
 //! is final (the random forest drawn from its seed). Errors name the file, the line and
 //! the field.
 
+mod forest;
 mod obstacle;
 mod spec;
 mod validate;
 
+pub use forest::random_forest;
 pub use obstacle::Obstacle;
 pub use spec::*;
 pub use validate::{MAX_CONTROL_STEPS, MAX_PHYSICS_STEPS, MAX_PLAN_S, MAX_RAYS};

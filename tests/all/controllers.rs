@@ -5,7 +5,7 @@
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use skyguide::sim::sensors::PositionSensors;
+use skyguide::sim::sense::sensors::PositionSensors;
 use skyguide_controllers::apf::{Apf, ApfGains};
 use skyguide_controllers::flight::{
     FlightCommand, FlightController, FlightGains, QuadParams, QuadState, GRAVITY,

@@ -1,7 +1,7 @@
 //! Faults in flight: a UAV lost (silent, or falling with its radio on), a sensor out, a
 //! radio link lost; detection from what is heard, the rebuilt formation, the recovery.
 
-use skyguide::sim::{Mission, MissionOptions, MissionResult, UavId};
+use skyguide::sim::{FaultKind, Mission, MissionOptions, MissionResult, UavId};
 use skyguide::world::{FaultSpec, World};
 
 fn fly(w: &World, law: &str) -> MissionResult {
@@ -29,7 +29,7 @@ fn a_uav_lost_at_120_s_is_detected_within_1_s_and_the_formation_recovers_within_
         let [f] = r.faults.as_slice() else {
             panic!("{law}: one fault, got {:?}", r.faults);
         };
-        assert_eq!((f.kind, f.uav, f.at), ("uav_lost", 2, 120.0));
+        assert_eq!((f.kind, f.uav, f.at), (FaultKind::UavLost, 2, 120.0));
         let detected = f.detected_at.expect("detected");
         assert!(
             detected > f.at && detected - f.at <= 1.0,
@@ -52,7 +52,7 @@ fn a_two_second_sensor_dropout_is_flown_through_without_collision() {
     let r = fly(&w, "rgc");
     assert!(r.reached_goal && r.collisions == 0, "{:?}", r.failure);
     assert_eq!(r.faults.len(), 1);
-    assert_eq!(r.faults[0].kind, "sensor_dropout");
+    assert_eq!(r.faults[0].kind, FaultKind::SensorDropout);
     // The UAV dead-reckons on its IMU: the formation's accuracy barely moves.
     assert!(
         r.numbers.gmae_x < 1.2 * calm.numbers.gmae_x,
@@ -78,7 +78,7 @@ fn a_uav_falling_with_its_radio_on_is_seen_from_its_diverging_altitude() {
         let [f] = r.faults.as_slice() else {
             panic!("{law}: {:?}", r.faults);
         };
-        assert_eq!(f.kind, "motors_off");
+        assert_eq!(f.kind, FaultKind::MotorsOff);
         let lost = m.state().uavs.get(UavId(2)).unwrap();
         assert!(lost.broadcasting && lost.failed, "it never went silent");
         assert!(!m.state().formation.members.contains(&UavId(2)));
@@ -108,7 +108,7 @@ fn a_lost_link_rebuilds_the_graph_without_its_edge_and_the_mission_flies_on() {
             r.failure
         );
         let f = &r.faults[0];
-        assert_eq!((f.kind, f.uav, f.other), ("link_lost", 0, Some(1)));
+        assert_eq!((f.kind, f.uav, f.other), (FaultKind::LinkLost, 0, Some(1)));
         let d = f.detected_at.expect("detected") - f.at;
         assert!(d <= 1.0, "{law}: detected after {d} s");
         let st = m.state();
@@ -141,10 +141,14 @@ fn every_fault_at_once_with_three_ugvs_is_detected_and_flown_through() {
             "{law}: {:?}",
             r.failure
         );
-        let kinds: Vec<&str> = r.faults.iter().map(|f| f.kind).collect();
+        let kinds: Vec<FaultKind> = r.faults.iter().map(|f| f.kind).collect();
         assert_eq!(
             kinds,
-            ["link_lost", "sensor_dropout", "motors_off"],
+            [
+                FaultKind::LinkLost,
+                FaultKind::SensorDropout,
+                FaultKind::MotorsOff
+            ],
             "{law}"
         );
         for f in &r.faults {

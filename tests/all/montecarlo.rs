@@ -281,3 +281,51 @@ fn wilson_interval_is_sane() {
     assert!(lo > 0.88 && lo < 0.9 && hi > 0.97 && hi < 0.99, "{lo} {hi}");
     assert_eq!(wilson(0, 0), [0.0, 1.0]);
 }
+
+#[test]
+fn the_oracle_twin_flies_the_same_run_with_the_map_known_and_is_paired() {
+    use skyguide::montecarlo::{known, pair};
+    let w = World::load("late_wall.ron").unwrap();
+    let s = super::sim::setup(&w);
+    let mut sw = sweep(&s, 2, 2, (0, 1), tmp("oracle"), false);
+    sw.controllers = vec!["rgc".to_string(), known("rgc")];
+    let rows = run(&sw).unwrap();
+    assert_eq!(rows.len(), 4);
+    // The twin is the world without its sensing section, same seed.
+    let mut plain = w.clone();
+    plain.spec.sensing = None;
+    let ps = super::sim::setup(&plain);
+    for r in rows.iter().filter(|r| r.controller == "rgc@known") {
+        let alone = skyguide::sim::Mission::new(
+            &ps,
+            &skyguide::sim::MissionOptions {
+                disturbed: true,
+                ..skyguide::sim::MissionOptions::new("rgc", r.seed)
+            },
+        )
+        .unwrap()
+        .run();
+        assert_eq!(r.numbers.mission_time_s, alone.numbers.mission_time_s);
+        assert_eq!(r.numbers.replans, 0.0, "no replanning with the map known");
+    }
+    let o = pair(&rows);
+    assert_eq!(o.len(), 1);
+    assert_eq!((o[0].controller.as_str(), o[0].runs), ("rgc", 2));
+    let t = o[0].time_ratio.expect("both flew");
+    assert!(t.median > 0.5 && t.worst >= t.median, "{t:?}");
+    let sensed = |run: u64, f: fn(&RunRow) -> f64| {
+        let a = rows
+            .iter()
+            .find(|r| r.run == run && r.controller == "rgc")
+            .map(f);
+        let b = rows
+            .iter()
+            .find(|r| r.run == run && r.controller == "rgc@known")
+            .map(f);
+        a.zip(b).map(|(a, b)| a / b)
+    };
+    let ratios: Vec<f64> = (0..2)
+        .filter_map(|i| sensed(i, |r| r.numbers.mission_time_s))
+        .collect();
+    assert_eq!(t.worst, ratios.iter().copied().fold(f64::MIN, f64::max));
+}

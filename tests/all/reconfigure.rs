@@ -9,12 +9,17 @@ use skyguide_controllers::V2;
 
 #[test]
 fn the_rebuilt_graph_is_minimally_rigid_for_3_to_8_uavs_after_any_loss() {
-    use skyguide_controllers::reconfigure::{reconfigure, SlotRule};
+    use skyguide_controllers::reconfigure::{reconfigure, SlotRule, POLYGON_TURNS};
     let mut rng = ChaCha8Rng::seed_from_u64(19);
     for n in 3..=8usize {
         let old = Formation::regular_polygon(n, 5.0).unwrap();
         for lost in 1..=n {
-            for rule in [SlotRule::RegularPolygon, SlotRule::KeepSlots] {
+            for rule in [
+                SlotRule::RegularPolygon {
+                    turns: POLYGON_TURNS,
+                },
+                SlotRule::KeepSlots,
+            ] {
                 let positions: Vec<V2> = old
                     .slots
                     .iter()

@@ -5,7 +5,8 @@ use glam::Vec3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use skyguide::sensing::{Ray, Scan, SensedMap};
-use skyguide::sim::{range, Failure, Mission, MissionOptions, PlanKind, PlanReference, Stop};
+use skyguide::sim::physics::range;
+use skyguide::sim::{Failure, Mission, MissionOptions, PlanKind, PlanReference, Stop};
 use skyguide::world::World;
 use std::path::Path;
 use std::sync::Arc;
@@ -44,6 +45,131 @@ fn the_incremental_distance_field_equals_a_full_edt_after_every_scan() {
         );
     }
     assert!(map.grid.occupied.iter().filter(|o| **o).count() > 500);
+}
+
+/// Distance along the unit ray (o, d) to the first of the circles (centre, radius), if
+/// within `max`.
+fn cast_circles(trunks: &[([f64; 2], f64)], o: [f64; 3], d: [f64; 3], max: f64) -> Option<f64> {
+    let (dx, dy) = (d[0], d[1]);
+    let dd = dx * dx + dy * dy;
+    trunks
+        .iter()
+        .filter_map(|(c, r)| {
+            let (fx, fy) = (o[0] - c[0], o[1] - c[1]);
+            let b = fx * dx + fy * dy;
+            let disc = b * b - dd * (fx * fx + fy * fy - r * r);
+            (disc >= 0.0 && dd > 0.0).then(|| (-b - disc.sqrt()) / dd)
+        })
+        .filter(|t| *t >= 0.0 && *t <= max)
+        .min_by(f64::total_cmp)
+}
+
+#[test]
+fn the_belief_map_converges_to_the_trunks_after_repeated_scans() {
+    use skyguide::sensing::{Knowledge, Lidar};
+    use skyguide::world::{OccupancyModel, SensingSpec};
+    let (nx, ny, cell) = (60, 60, 1.0);
+    let trunks = [
+        ([20.3, 20.7], 0.45),
+        ([30.0, 31.2], 1.6),
+        ([41.6, 22.4], 0.9),
+        ([25.5, 42.1], 1.2),
+        ([44.2, 44.9], 0.6),
+        ([12.4, 45.3], 2.5),
+        ([48.1, 11.7], 3.0),
+    ];
+    let inside = |p: [f64; 2]| {
+        trunks
+            .iter()
+            .any(|(c, r)| (p[0] - c[0]).hypot(p[1] - c[1]) < *r)
+    };
+    let surface = |p: [f64; 2]| {
+        trunks
+            .iter()
+            .map(|(c, r)| ((p[0] - c[0]).hypot(p[1] - c[1]) - r).abs())
+            .fold(f64::INFINITY, f64::min)
+    };
+    // Noisier than the default lidar, so that returns land across cell boundaries.
+    let spec = SensingSpec {
+        range_noise: 0.1,
+        dropout: 0.05,
+        ..SensingSpec::default()
+    };
+    let mut views = Vec::new();
+    for i in 0..7 {
+        for j in 0..7 {
+            let p = [6.0 + 8.0 * i as f64, 6.0 + 8.0 * j as f64];
+            if surface(p) > 2.0 && !inside(p) {
+                views.push([p[0], p[1], 5.0]);
+            }
+        }
+    }
+    let mut maps = [OccupancyModel::log_odds(), OccupancyModel::Sticky]
+        .map(|m| SensedMap::with_model(nx, ny, cell, 6.0, m));
+    let mut lidar = Lidar::new(&spec, 3);
+    for _round in 0..4 {
+        for (k, &o) in views.iter().enumerate() {
+            let scan = lidar.scan(k as u32, o, |o, d, max| cast_circles(&trunks, o, d, max));
+            for m in &mut maps {
+                m.integrate(&scan);
+                m.update_field();
+            }
+        }
+    }
+    let [belief, sticky] = &maps;
+    let centre = |x: usize, y: usize| [(x as f64 + 0.5) * cell, (y as f64 + 0.5) * cell];
+    let in_range = |p: [f64; 2]| {
+        views
+            .iter()
+            .any(|v| (v[0] - p[0]).hypot(v[1] - p[1]) < spec.range - 2.0)
+    };
+    let (mut phantom, mut sticky_phantom, mut fat, mut rim) = (Vec::new(), 0, 0, 0);
+    for y in 0..ny {
+        for x in 0..nx {
+            let p = centre(x, y);
+            let k = belief.knowledge()[y * nx + x];
+            if !inside(p) && surface(p) > cell && k == Knowledge::Occupied {
+                phantom.push((x, y));
+            }
+            // Fattening: occupied cells whose centre lies outside every trunk.
+            if !inside(p) && sticky.knowledge()[y * nx + x] == Knowledge::Occupied {
+                sticky_phantom += 1;
+            }
+            if !inside(p) && k == Knowledge::Occupied {
+                fat += 1;
+            }
+            // A cell a trunk covers (its centre inside) whose surface passes through it (a
+            // corner outside every trunk): the cells a ray can reach.
+            let on_rim = inside(p)
+                && [(-0.5, -0.5), (0.5, -0.5), (-0.5, 0.5), (0.5, 0.5)]
+                    .iter()
+                    .any(|(dx, dy)| !inside([p[0] + dx * cell, p[1] + dy * cell]));
+            if on_rim && in_range(p) {
+                rim += 1;
+                assert_eq!(k, Knowledge::Occupied, "cell ({x}, {y}) covered by a trunk");
+            }
+        }
+    }
+    assert!(rim > 20, "{rim} rim cells checked");
+    assert!(phantom.is_empty(), "phantom obstacles at {phantom:?}");
+    // The sticky map keeps every stray return beside a trunk; the belief map forgets
+    // most of them once later rays cross those cells.
+    let occ = |m: &SensedMap| {
+        m.knowledge()
+            .iter()
+            .filter(|k| **k == Knowledge::Occupied)
+            .count()
+    };
+    eprintln!(
+        "cells occupied outside the trunks: belief {fat} of {}, sticky {sticky_phantom} of {}",
+        occ(belief),
+        occ(sticky)
+    );
+    assert!(
+        fat < sticky_phantom && occ(belief) < occ(sticky),
+        "belief {fat} vs sticky {sticky_phantom} cells occupied outside the trunks"
+    );
+    assert_eq!(belief.f_o.values, belief.full_field().values);
 }
 
 fn late_wall() -> World {

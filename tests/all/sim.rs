@@ -25,7 +25,12 @@ fn mission(s: &MissionSetup, controller: &str, seed: u64) -> Mission {
 
 /// The fixed plan the mission of `s` follows (its reference source).
 fn plan_of(s: &MissionSetup) -> FixedPlan {
-    FixedPlan::new(s.traj().clone(), s.formation_plan().clone(), None)
+    FixedPlan::new(
+        s.traj().clone(),
+        s.formation_plan().clone(),
+        None,
+        skyguide::sim::ACQUISITION_S,
+    )
 }
 
 #[test]
@@ -226,7 +231,7 @@ fn the_reference_rests_at_the_end_of_the_trajectory() {
 
 #[test]
 fn the_velocity_aided_filter_takes_out_most_of_the_sensor_noise() {
-    use skyguide::sim::sensors::{PositionFilter, PositionSensors};
+    use skyguide::sim::sense::sensors::{PositionFilter, PositionSensors};
     // The paper's interference on a UAV flying a curve at 3.5 m/s, read at 50 Hz.
     let dt = 0.02;
     let rms = |tau: f64| {
@@ -356,10 +361,10 @@ fn a_scattered_start_keeps_its_stated_distances() {
         panic!("paper_iv_b.ron starts scattered");
     };
     for seed in 0..20 {
-        let p = skyguide::sim::start::start_positions(&s, &r0, seed).unwrap();
+        let p = skyguide::sim::mission::start::start_positions(&s, &r0, seed).unwrap();
         assert_eq!(
             p,
-            skyguide::sim::start::start_positions(&s, &r0, seed).unwrap()
+            skyguide::sim::mission::start::start_positions(&s, &r0, seed).unwrap()
         );
         for (i, q) in p.iter().enumerate() {
             let slot = r0.slot(w.formation.slots[i + 1]);

@@ -3,19 +3,40 @@
 use skyguide::world::{World, WorldError};
 use std::path::Path;
 
-const SHIPPED: [&str; 4] = [
-    "forest.ron",
-    "paper_random.ron",
-    "narrow_gap.ron",
-    "unreachable.ron",
-];
+/// Shipped worlds whose set-up is meant to fail, and what must be said.
+const MEANT_TO_FAIL: [(&str, &str); 1] = [("unreachable.ron", "no path")];
+
+/// Every `worlds/*.ron`, by file name, sorted.
+fn shipped() -> Vec<String> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds");
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".ron"))
+        .collect();
+    names.sort();
+    names
+}
 
 #[test]
-fn shipped_worlds_load_and_validate() {
-    for name in SHIPPED {
+fn every_shipped_world_loads_validates_and_plans_or_fails_as_it_should() {
+    let names = shipped();
+    assert!(names.len() >= 12, "{names:?}");
+    for name in &names {
         let w = World::load(&super::world_path(name).display().to_string())
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         assert!(!w.obstacles.is_empty(), "{name} has obstacles");
+        let setup = skyguide::pipeline::MissionSetup::from_world(&w, &Default::default());
+        match MEANT_TO_FAIL.iter().find(|(n, _)| n == name) {
+            Some((_, says)) => {
+                let e = setup.err().unwrap_or_else(|| panic!("{name} planned"));
+                assert!(e.to_string().contains(says), "{name}: {e}");
+            }
+            None => {
+                let s = setup.unwrap_or_else(|e| panic!("{name}: {e}"));
+                assert!(s.traj().duration() > 0.0, "{name}");
+            }
+        }
     }
 }
 

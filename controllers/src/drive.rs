@@ -1,0 +1,229 @@
+//! The UGV driver's law, free of the physics: a UGV hears the formation members'
+//! broadcast positions and its ranges to them, trilaterates itself, aims for its convoy
+//! slot about the formation centre it sees (kept apart from the other UGVs and shifted
+//! clear of lost UAVs' wrecks), steers by the PID guidance ([`crate::ugv`]) past what it
+//! must avoid, yields to the other UGVs ([`Convoy::yield_speed`]) and turns the speed it
+//! wants into an engine force by a speed loop with the drive's acceleration limit. The
+//! simulator's adapter gathers the inputs and applies the output to the wheels.
+
+use crate::convoy::{Convoy, Neighbour};
+use crate::ugv::{trilaterate, Avoid, UgvGuidance};
+use crate::{FormationRef, V2};
+
+/// The driver's gains and distances (defaults: today's tuning; world file
+/// `vehicles.ugv.drive`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveGains {
+    /// Speed loop gain (1/s): force = gain · mass · (v_cmd − v).
+    pub speed_gain: f64,
+    /// Drive acceleration limit (m/s²): a sharper loop or a higher limit lifts the
+    /// chassis' nose (the drive force acts below its centre of mass).
+    pub accel_max: f64,
+    /// Brake per wheel held while the UGV stands (command below 0.05 m/s, speed below
+    /// 0.2 m/s).
+    pub hold_brake: f64,
+    /// How far beside a lost UAV's expected wreck the UGV passes (m), and how far ahead
+    /// along the formation's motion it starts to shift for one (m).
+    pub wreck_clear_m: f64,
+    pub wreck_ahead_m: f64,
+    /// Push (m per metre inside `wreck_clear_m`) straight away from a wreck that close.
+    pub wreck_push: f64,
+    /// Its course passes a wreck at least this far away (m): a UAV's body and a
+    /// chassis' half-diagonal with room to spare.
+    pub wreck_avoid_m: f64,
+    /// Push (m per metre inside the convoy's spacing reach) away from another UGV too
+    /// close.
+    pub spacing_push: f64,
+}
+
+impl Default for DriveGains {
+    fn default() -> Self {
+        Self {
+            speed_gain: 4.0,
+            accel_max: 6.0,
+            hold_brake: 5.0,
+            wreck_clear_m: 3.0,
+            wreck_ahead_m: 12.0,
+            wreck_push: 3.0,
+            wreck_avoid_m: 2.0,
+            spacing_push: 2.0,
+        }
+    }
+}
+
+/// What the driver hears and knows at one guidance step.
+pub struct DriveInput<'a> {
+    /// The members' broadcast positions, and the UGV's exact ranges to them.
+    pub anchors: &'a [V2],
+    pub ranges: &'a [f64],
+    /// Its heading (rad), wheel speed along it (m/s) and mass (kg).
+    pub heading: f64,
+    pub speed: f64,
+    pub mass: f64,
+    /// Its index in the convoy and the convoy's layout.
+    pub slot: usize,
+    pub convoy: &'a Convoy,
+    /// The reference the formation follows now.
+    pub reference: &'a FormationRef,
+    /// The other UGVs as they broadcast themselves.
+    pub neighbours: &'a [Neighbour],
+    /// Where lost UAVs are expected to lie.
+    pub wrecks: &'a [V2],
+}
+
+/// The command for the UGV's drive.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DriveOutput {
+    /// Engine force per wheel (N).
+    pub engine_force: f64,
+    /// Front-wheel steering angle (rad).
+    pub steering: f64,
+    /// Brake per wheel.
+    pub brake: f64,
+}
+
+/// One UGV's driver: its guidance, its last position estimate and scratch space.
+#[derive(Debug, Clone)]
+pub struct UgvDrive {
+    pub guidance: UgvGuidance,
+    pub gains: DriveGains,
+    estimate: V2,
+    /// Guidance period (s).
+    period: f64,
+    /// Centre distance (m) at which two UGV chassis may touch.
+    contact: f64,
+    others: Vec<V2>,
+    avoid: Vec<Avoid>,
+}
+
+impl UgvDrive {
+    /// A driver starting from the estimate `start`, stepped every `period` s, among other
+    /// UGVs whose chassis touch at centre distance `contact` (m).
+    pub fn new(
+        guidance: UgvGuidance,
+        gains: DriveGains,
+        start: V2,
+        period: f64,
+        contact: f64,
+    ) -> Self {
+        Self {
+            guidance,
+            gains,
+            estimate: start,
+            period,
+            contact,
+            others: Vec::new(),
+            avoid: Vec::new(),
+        }
+    }
+
+    /// Where the UGV believes it is.
+    pub fn estimate(&self) -> V2 {
+        self.estimate
+    }
+
+    /// One guidance step.
+    pub fn step(&mut self, x: &DriveInput<'_>) -> DriveOutput {
+        if let Some(est) = trilaterate(x.anchors, x.ranges) {
+            self.estimate = est;
+        }
+        let n = x.anchors.len() as f64;
+        let centre = [
+            x.anchors.iter().map(|m| m[0]).sum::<f64>() / n,
+            x.anchors.iter().map(|m| m[1]).sum::<f64>() / n,
+        ];
+        // Its slot in the convoy about the centre the UGV sees, kept apart from the
+        // other UGVs (their broadcast estimates), and shifted for the wrecks.
+        let r = x.reference;
+        self.others.clear();
+        self.others.extend(x.neighbours.iter().map(|o| o.position));
+        let slot = x.convoy.slot(x.slot, centre, r);
+        let push = x
+            .convoy
+            .spacing_push(self.estimate, &self.others, self.gains.spacing_push);
+        let kept = [slot[0] + push[0], slot[1] + push[1]];
+        let target = clear_of_wrecks(&self.gains, kept, self.estimate, r.velocity, x.wrecks);
+        // Last, the direction it steers for passes the wrecks and the other UGVs: by
+        // the chassis' contact distance, and while it swerves off its slot for a wreck
+        // (towards where the layout does not keep the others away) by their safety
+        // distance.
+        let swerving = target != kept;
+        let clear = if swerving {
+            self.contact.max(x.convoy.safety_distance)
+        } else {
+            self.contact
+        };
+        self.avoid.clear();
+        let wreck_avoid = self.gains.wreck_avoid_m;
+        self.avoid.extend(x.wrecks.iter().map(|&point| Avoid {
+            point,
+            radius: wreck_avoid,
+        }));
+        self.avoid.extend(self.others.iter().map(|&point| Avoid {
+            point,
+            radius: clear,
+        }));
+        let cmd = self.guidance.step_avoiding(
+            self.estimate,
+            x.heading,
+            target,
+            x.convoy.slot_velocity(x.slot, r),
+            self.period,
+            &self.avoid,
+        );
+        // The priority rule: it does not close on another UGV inside their safety
+        // distance (the steering above keeps only the chassis apart).
+        let speed_cmd = x
+            .convoy
+            .yield_speed(cmd.speed, x.heading, self.estimate, x.neighbours);
+        let (force, brake) = speed_loop(&self.gains, x.mass, speed_cmd, x.speed);
+        DriveOutput {
+            engine_force: force / 4.0,
+            steering: cmd.steer,
+            brake,
+        }
+    }
+}
+
+/// The speed loop: the total drive force (N) for `speed_cmd` at `speed`, within the
+/// acceleration limit, and the brake held while the UGV stands.
+pub fn speed_loop(g: &DriveGains, mass: f64, speed_cmd: f64, speed: f64) -> (f64, f64) {
+    let force =
+        (g.speed_gain * mass * (speed_cmd - speed)).clamp(-g.accel_max * mass, g.accel_max * mass);
+    let brake = if speed_cmd.abs() < 0.05 && speed.abs() < 0.2 {
+        g.hold_brake
+    } else {
+        0.0
+    };
+    (force, brake)
+}
+
+/// Keep clear of where lost UAVs lie: a wreck ahead along the formation's motion `v`
+/// (within `wreck_ahead_m`) and within `wreck_clear_m` of the UGV's line shifts the
+/// target sideways, away from it, so the UGV at `estimate` passes `wreck_clear_m` beside
+/// it (early enough for the error filter and the turning circle); a wreck closer than
+/// `wreck_clear_m` in any direction also pushes the target straight away from it.
+pub fn clear_of_wrecks(g: &DriveGains, mut target: V2, estimate: V2, v: V2, wrecks: &[V2]) -> V2 {
+    let (clear_m, ahead_m) = (g.wreck_clear_m, g.wreck_ahead_m);
+    let ref_speed = v[0].hypot(v[1]);
+    for w in wrecks {
+        let r = [w[0] - estimate[0], w[1] - estimate[1]];
+        let dist = r[0].hypot(r[1]).max(1e-6);
+        if ref_speed > 0.05 {
+            let t = [v[0] / ref_speed, v[1] / ref_speed];
+            let n = [-t[1], t[0]];
+            let along = r[0] * t[0] + r[1] * t[1];
+            let lateral = r[0] * n[0] + r[1] * n[1];
+            if along > -clear_m && along < ahead_m && lateral.abs() < clear_m {
+                let side = if lateral >= 0.0 { -1.0 } else { 1.0 };
+                let shift = side * (clear_m - lateral.abs());
+                target = [target[0] + shift * n[0], target[1] + shift * n[1]];
+            }
+        }
+        if dist < clear_m {
+            let push = g.wreck_push * (clear_m - dist) / dist;
+            target = [target[0] - push * r[0], target[1] - push * r[1]];
+        }
+    }
+    target
+}

@@ -1,0 +1,92 @@
+//! The driving room (Stage::Drive): the adapter of each UGV's driver law
+//! (`skyguide_controllers::drive`) to the state. It hands the law the members' broadcast
+//! (measured) positions, the UGV's exact ranges to them, the other UGVs' broadcasts and
+//! the expected wrecks, and writes the law's engine force, steering and brake into the
+//! UGV's drive command for the physics' wheels.
+
+use crate::sim::core::{Component, DriveCommand, Rate, State, Stop, UgvId};
+use skyguide_controllers::convoy::Neighbour;
+use skyguide_controllers::drive::{DriveInput, UgvDrive};
+use skyguide_controllers::V2;
+
+/// One UGV's driver on the scheduler.
+pub struct UgvDriver {
+    ugv: UgvId,
+    law: UgvDrive,
+    rate: Rate,
+    anchors: Vec<V2>,
+    ranges: Vec<f64>,
+    neighbours: Vec<Neighbour>,
+}
+
+impl UgvDriver {
+    /// Drive UGV `ugv` by `law` at `rate`.
+    pub fn new(ugv: UgvId, law: UgvDrive, rate: Rate) -> Self {
+        Self {
+            ugv,
+            law,
+            rate,
+            anchors: Vec::new(),
+            ranges: Vec::new(),
+            neighbours: Vec::new(),
+        }
+    }
+}
+
+impl Component for UgvDriver {
+    fn name(&self) -> &str {
+        "UGV driver"
+    }
+
+    fn rate(&self) -> Rate {
+        self.rate
+    }
+
+    fn step(&mut self, state: &mut State) -> Result<(), Stop> {
+        let Some(g) = state.ugvs.get(self.ugv) else {
+            return Ok(());
+        };
+        let (p, heading, speed, mass) = (g.position, g.heading, g.speed, g.mass);
+        self.anchors.clear();
+        self.ranges.clear();
+        for (_, u) in state.members() {
+            let q = u.position();
+            self.anchors.push(u.measured);
+            self.ranges.push((q[0] - p[0]).hypot(q[1] - p[1]));
+        }
+        // The other UGVs as they broadcast themselves: estimate, wheel speed and heading.
+        self.neighbours.clear();
+        self.neighbours
+            .extend(
+                state
+                    .ugvs
+                    .iter()
+                    .filter(|(id, _)| *id != self.ugv)
+                    .map(|(_, g)| Neighbour {
+                        position: g.estimate,
+                        velocity: [g.speed * g.heading.cos(), g.speed * g.heading.sin()],
+                    }),
+            );
+        let out = self.law.step(&DriveInput {
+            anchors: &self.anchors,
+            ranges: &self.ranges,
+            heading,
+            speed,
+            mass,
+            slot: self.ugv.0 as usize,
+            convoy: &state.convoy,
+            reference: &state.reference.now,
+            neighbours: &self.neighbours,
+            wrecks: &state.wrecks,
+        });
+        if let Some(g) = state.ugvs.get_mut(self.ugv) {
+            g.estimate = self.law.estimate();
+            g.drive = DriveCommand {
+                engine_force: out.engine_force,
+                steering: out.steering,
+                brake: out.brake,
+            };
+        }
+        Ok(())
+    }
+}
