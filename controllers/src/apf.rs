@@ -47,12 +47,7 @@ impl Default for ApfGains {
     }
 }
 
-/// Obstacle seen by one agent: distance and unit direction pointing away from it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ObstacleSense {
-    pub distance: f64,
-    pub away: V2,
-}
+pub use crate::ObstacleSense;
 
 /// Khatib's FIRAS repulsion of one follower from the others within ρ and from the
 /// obstacles it senses within ρ_o: Σ k·(1/d − 1/ρ)/d² along the direction away.

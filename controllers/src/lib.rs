@@ -40,6 +40,23 @@ pub trait FormationLaw {
         r: &FormationRef,
         out: &mut [V2],
     ) -> Result<(), ControlError>;
+
+    /// The range (m) within which the law reads obstacles (`None`, the default: it reads
+    /// none). Before each step the simulator then hands it what each follower senses
+    /// within that range through [`FormationLaw::sense_obstacles`].
+    fn obstacle_range(&self) -> Option<f64> {
+        None
+    }
+
+    /// The obstacles each follower senses for the next step (`senses[i]`: node i + 1).
+    fn sense_obstacles(&mut self, _senses: &[Vec<ObstacleSense>]) {}
+}
+
+/// An obstacle as one follower senses it: distance and unit direction pointing away.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObstacleSense {
+    pub distance: f64,
+    pub away: V2,
 }
 
 /// What the formation should do now: the virtual leader's state on T_r(t) and the

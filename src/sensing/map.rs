@@ -5,8 +5,9 @@
 //! Policy (`sensing.occupancy`). With `LogOdds` each cell holds a belief as log-odds, as
 //! OctoMap does: per scan, a cell holding a return gains `hit`, a cell a ray crosses
 //! before its end (or any cell of a ray without a return) gains `miss` (< 0) unless the
-//! same scan hit it, clamped to [`min`, `max`]; it is occupied while its log-odds are
-//! above 0. Range noise and a cell boundary then put a return in a free cell only until
+//! same scan hit it or a cell next to it, clamped to [`min`, `max`]; it is occupied while
+//! its log-odds are above 0. (Without the guard beside a return, the rays grazing a thin
+//! trunk freed its cells: a sensed dense_forest mission flew a UAV into one.) Range noise and a cell boundary then put a return in a free cell only until
 //! later rays cross it. `Sticky` keeps the first model: a cell once hit stays occupied.
 //! The sensor cannot tell a dropout from open space, so a dropout may mark an unseen
 //! trunk free until a later ray hits it. For planning, unknown cells count as free (F_o
@@ -47,6 +48,9 @@ pub struct SensedMap {
     /// outranking a miss).
     hit_in: Vec<u32>,
     missed_in: Vec<u32>,
+    /// The scan that last hit a cell within one cell of each cell (no miss of that scan
+    /// counts there).
+    guarded_in: Vec<u32>,
     scans: u32,
 }
 
@@ -73,6 +77,7 @@ impl SensedMap {
             log_odds: vec![0.0; n],
             hit_in: vec![0; n],
             missed_in: vec![0; n],
+            guarded_in: vec![0; n],
             scans: 0,
         }
     }
@@ -198,9 +203,20 @@ impl SensedMap {
                 Some((to, ray.hit && end == [ray.end[0], ray.end[1]]))
             })
             .collect();
+        let ny = self.grid.ny;
         for &(to, hit) in ends.iter().flatten() {
             let i = to.1 * nx + to.0;
             if hit && self.hit_in.get(i).is_some_and(|&h| h != id) {
+                // A ray of this scan that grazes a cell beside a return does not count
+                // as seeing it free: a thin trunk's cells are crossed beside it by the
+                // very rays that pass it.
+                for y in to.1.saturating_sub(1)..=(to.1 + 1).min(ny - 1) {
+                    for x in to.0.saturating_sub(1)..=(to.0 + 1).min(nx - 1) {
+                        if let Some(g) = self.guarded_in.get_mut(y * nx + x) {
+                            *g = id;
+                        }
+                    }
+                }
                 if let Some(h) = self.hit_in.get_mut(i) {
                     *h = id;
                 }
@@ -214,8 +230,11 @@ impl SensedMap {
             // Free up to the end cell (and the end cell itself without a return).
             bresenham(from, to, |c| {
                 let i = c.1 * nx + c.0;
+                let guarded = matches!(self.model, OccupancyModel::LogOdds { .. })
+                    && self.guarded_in.get(i) == Some(&id);
                 let fresh = self.hit_in.get(i).is_some_and(|&h| h != id)
-                    && self.missed_in.get(i).is_some_and(|&m| m != id);
+                    && self.missed_in.get(i).is_some_and(|&m| m != id)
+                    && !guarded;
                 if (c != to || !hit) && fresh {
                     if let Some(m) = self.missed_in.get_mut(i) {
                         *m = id;

@@ -15,8 +15,11 @@ use std::sync::Arc;
 fn the_incremental_distance_field_equals_a_full_edt_after_every_scan() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let (nx, ny, cell) = (120, 80, 0.5);
+    // The default belief map: cells turn occupied and free again, and F_o follows both.
     let mut map = SensedMap::unknown(nx, ny, cell, 6.0);
+    let (mut added, mut freed) = (0, 0);
     for scan_no in 0..60 {
+        let before = map.grid.occupied.clone();
         let origin = [
             rng.random_range(0.0..nx as f64 * cell),
             rng.random_range(0.0..ny as f64 * cell),
@@ -38,13 +41,20 @@ fn the_incremental_distance_field_equals_a_full_edt_after_every_scan() {
             rays,
         });
         map.update_field();
+        for (b, a) in before.iter().zip(&map.grid.occupied) {
+            added += usize::from(!b && *a);
+            freed += usize::from(*b && !a);
+        }
         let full = map.full_field();
         assert_eq!(
             map.f_o.values, full.values,
             "incremental F_o differs from the full EDT after scan {scan_no}"
         );
     }
-    assert!(map.grid.occupied.iter().filter(|o| **o).count() > 500);
+    assert!(
+        added > 300 && freed > 100,
+        "{added} cells occupied, {freed} freed"
+    );
 }
 
 /// Distance along the unit ray (o, d) to the first of the circles (centre, radius), if
@@ -342,4 +352,171 @@ fn a_sensing_mission_is_the_same_for_the_same_seed_but_for_its_wall_clock_number
     }
     assert_eq!(a.failure, b.failure);
     assert!(a.numbers.replans >= 5.0);
+}
+
+#[test]
+fn the_known_obstacle_index_finds_what_a_scan_of_every_obstacle_finds() {
+    use skyguide::sim::control::KnownObstacles;
+    let w = World::load("forest.ron").unwrap();
+    let mut index = KnownObstacles::new(w.obstacles.clone());
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let (mut found, mut out) = (0, Vec::new());
+    for _ in 0..4000 {
+        let p = [rng.random_range(-5.0..405.0), rng.random_range(-5.0..205.0)];
+        let range = rng.random_range(0.5..6.0);
+        index.senses(p, range, &mut out);
+        let all: Vec<f64> = w
+            .obstacles
+            .iter()
+            .map(|o| o.signed_distance(p))
+            .filter(|d| *d < range)
+            .map(|d| d.max(1e-3))
+            .collect();
+        let got: Vec<f64> = out.iter().map(|s| s.distance).collect();
+        assert_eq!(got, all, "at {p:?} within {range}");
+        found += got.len();
+    }
+    assert!(found > 200, "{found} senses found");
+}
+
+#[test]
+fn on_a_sensing_world_the_potential_field_senses_only_what_the_map_holds() {
+    use skyguide::sim::control::obstacles::sensed_obstacle;
+    // Nothing sensed: nothing felt, even beside a trunk.
+    let (nx, ny, cell) = (40, 40, 1.0);
+    let mut map = SensedMap::unknown(nx, ny, cell, 6.0);
+    let trunk = ([20.0, 20.0], 1.0);
+    let p = [17.5, 20.2];
+    assert_eq!(sensed_obstacle(&map, p, 3.0), None);
+    let spec = skyguide::world::SensingSpec::default();
+    let mut lidar = skyguide::sensing::Lidar::new(&spec, 1);
+    let scan = lidar.scan(0, [10.0, 20.0, 5.0], |o, d, max| {
+        cast_circles(&[trunk], o, d, max)
+    });
+    map.integrate(&scan);
+    map.update_field();
+    let s = sensed_obstacle(&map, p, 3.0).expect("the trunk is in the map now");
+    assert!(s.away[0] < -0.9, "away from the trunk: {:?}", s.away);
+    assert!((s.distance - map.f_o.sample(p)).abs() < 1e-9);
+    assert!(s.distance > 0.5 && s.distance < 2.5, "{}", s.distance);
+
+    // A whole mission: every sense APF gets lies where the sensed map has an obstacle
+    // that close, and the law does get some (obstacle range widened to 8 m).
+    use skyguide::sim::control::obstacles::{PotentialField, PotentialLaw};
+    use skyguide::sim::{Component, LawRegistry, Rate, Stage, State};
+    use skyguide_controllers::apf::{Apf, ApfGains};
+    use skyguide_controllers::{FormationLaw, FormationRef, ObstacleSense, V2};
+    use std::sync::Mutex;
+    type Felt = Arc<Mutex<Vec<(u64, usize, f64)>>>;
+    struct Spy {
+        inner: PotentialField,
+        felt: Felt,
+        tick: u64,
+    }
+    impl FormationLaw for Spy {
+        fn name(&self) -> &str {
+            "spy"
+        }
+        fn obstacle_range(&self) -> Option<f64> {
+            self.inner.obstacle_range()
+        }
+        fn sense_obstacles(&mut self, senses: &[Vec<ObstacleSense>]) {
+            self.tick += 1;
+            let mut f = self.felt.lock().unwrap();
+            for (i, s) in senses.iter().enumerate() {
+                for o in s {
+                    f.push((self.tick, i, o.distance));
+                }
+            }
+            self.inner.sense_obstacles(senses);
+        }
+        fn step(
+            &mut self,
+            p: &[V2],
+            r: &FormationRef,
+            out: &mut [V2],
+        ) -> Result<(), skyguide_controllers::ControlError> {
+            self.inner.step(p, r, out)
+        }
+    }
+    /// After the law each control tick: the map holds an obstacle cell within each
+    /// felt distance (plus a cell) of the follower's measured position.
+    struct Check {
+        felt: Felt,
+        seen: Arc<Mutex<usize>>,
+        bad: Arc<Mutex<Vec<String>>>,
+    }
+    impl Component for Check {
+        fn name(&self) -> &str {
+            "check"
+        }
+        fn rate(&self) -> Rate {
+            Rate::every(10)
+        }
+        fn step(&mut self, st: &mut State) -> Result<(), skyguide::sim::Stop> {
+            let felt = std::mem::take(&mut *self.felt.lock().unwrap());
+            let Some(map) = st.sensed.as_ref() else {
+                return Ok(());
+            };
+            let members: Vec<V2> = st.members().map(|(_, u)| u.measured).collect();
+            for (_, i, d) in felt {
+                *self.seen.lock().unwrap() += 1;
+                let p = members[i];
+                let near = map.f_o.sample(p);
+                if (near - d.max(1e-3)).abs() > 1e-6 {
+                    self.bad
+                        .lock()
+                        .unwrap()
+                        .push(format!("felt {d} m, the map says {near} m"));
+                }
+            }
+            Ok(())
+        }
+    }
+    let mut w = World::load("forest_unknown.ron").unwrap();
+    w.spec.control.apf.rho_obs = 8.0;
+    let setup = super::sim::setup(&w);
+    let felt = Felt::default();
+    let bad = Arc::new(Mutex::new(Vec::new()));
+    let mut laws = LawRegistry::default();
+    let f2 = felt.clone();
+    laws.register("spy", move |cx| {
+        let a = &cx.world.spec.control.apf;
+        let gains = ApfGains {
+            k_att: a.k_att,
+            e_max: a.e_max,
+            k_rep: a.k_rep,
+            rho: a.rho,
+            k_obs: a.k_obs,
+            rho_obs: a.rho_obs,
+            u_max: cx.u_max,
+        };
+        let apf = Apf::new(cx.formation.clone(), gains).unwrap();
+        Ok(Box::new(Spy {
+            inner: PotentialField::new(PotentialLaw::Slots(apf)),
+            felt: f2.clone(),
+            tick: 0,
+        }))
+    });
+    let seen = Arc::new(Mutex::new(0usize));
+    let check = Check {
+        felt: felt.clone(),
+        seen: seen.clone(),
+        bad: bad.clone(),
+    };
+    let opts = MissionOptions::new("spy", 1);
+    let mut m = Mission::builder(&setup, &opts)
+        .laws(&laws)
+        .add(Stage::Control, check)
+        .build()
+        .unwrap();
+    for _ in 0..(60.0 * w.spec.sim.physics_hz as f64) as usize {
+        if m.step().is_err() {
+            break;
+        }
+    }
+    let bad = bad.lock().unwrap();
+    assert!(bad.is_empty(), "{:?}", &bad[..bad.len().min(5)]);
+    let seen = *seen.lock().unwrap();
+    assert!(seen > 10, "the law felt {seen} obstacles in 60 s");
 }

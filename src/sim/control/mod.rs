@@ -5,11 +5,13 @@
 pub mod obstacles;
 pub mod registry;
 
+pub use obstacles::{KnownObstacles, ObstacleSource};
 pub use registry::{BoxedLaw, LawContext, LawError, LawRegistry};
 
+use crate::sensing::SensedMap;
 use crate::sim::core::{Component, Failure, Rate, State, Stop};
 use crate::world::World;
-use skyguide_controllers::V2;
+use skyguide_controllers::{ObstacleSense, V2};
 use std::sync::Arc;
 
 /// The control component: the chosen law on the members' measured positions, its
@@ -26,6 +28,10 @@ pub struct FormationControl {
     /// the law was built for.
     rebuild: Option<Rebuild>,
     version: u32,
+    /// Where the obstacle senses of a law that reads them come from (`None`: it senses
+    /// none), and this step's senses.
+    obstacles: Option<ObstacleSource>,
+    senses: Vec<Vec<ObstacleSense>>,
 }
 
 /// What rebuilding the law takes: the registry, the law's name and the world.
@@ -46,7 +52,26 @@ impl FormationControl {
             scratch: Vec::new(),
             rebuild: None,
             version: 0,
+            obstacles: None,
+            senses: Vec::new(),
         }
+    }
+
+    /// Give a law that reads obstacles ([`skyguide_controllers::FormationLaw::obstacle_range`])
+    /// its senses from `source`.
+    pub fn sensing_obstacles(mut self, source: ObstacleSource) -> Self {
+        self.obstacles = Some(source);
+        self
+    }
+
+    /// Hand the law what the followers at `positions` sense, if it reads obstacles.
+    fn sense(&mut self, positions: &[V2], sensed: Option<&SensedMap>) {
+        let (Some(range), Some(source)) = (self.law.obstacle_range(), self.obstacles.as_mut())
+        else {
+            return;
+        };
+        source.senses(sensed, positions, range, &mut self.senses);
+        self.law.sense_obstacles(&self.senses);
     }
 
     /// Rebuild the law (its precomputation included) whenever the formation is rebuilt.
@@ -77,6 +102,9 @@ impl FormationControl {
                     *p = heard;
                 }
                 self.scratch.resize(self.view.len(), [0.0; 2]);
+                let view = std::mem::take(&mut self.view);
+                self.sense(&view, state.sensed.as_ref());
+                self.view = view;
                 self.law
                     .step(&self.view, &state.reference.now, &mut self.scratch)
                     .map_err(Failure::Controller)?;
@@ -112,6 +140,9 @@ impl Component for FormationControl {
         self.followers
             .extend(state.members().map(|(_, u)| u.measured));
         self.commands.resize(self.followers.len(), [0.0; 2]);
+        let followers = std::mem::take(&mut self.followers);
+        self.sense(&followers, state.sensed.as_ref());
+        self.followers = followers;
         self.law
             .step(&self.followers, &state.reference.now, &mut self.commands)
             .map_err(Failure::Controller)?;

@@ -2,7 +2,7 @@
 //! `rgc_distributed`, `apf`, `apf_pairwise`, and whatever a program registers), each
 //! building its law from its own section of the world file's `control`.
 
-use super::obstacles::{ApfInWorld, PotentialLaw};
+use super::obstacles::{PotentialField, PotentialLaw};
 use crate::world::World;
 use skyguide_controllers::apf::{Apf, ApfGains};
 use skyguide_controllers::apf_pairwise::{ApfPairwise, ApfPairwiseGains};
@@ -101,10 +101,7 @@ impl Default for LawRegistry {
                 u_max: cx.u_max,
             };
             let apf = Apf::new(cx.formation.clone(), gains).map_err(|e| cx.control_error(e))?;
-            Ok(Box::new(ApfInWorld::new(
-                PotentialLaw::Slots(apf),
-                cx.world.obstacles.clone(),
-            )))
+            Ok(Box::new(PotentialField::new(PotentialLaw::Slots(apf))))
         });
         r.register("apf_pairwise", |cx| {
             let a = &cx.world.spec.control.apf_pairwise;
@@ -119,10 +116,7 @@ impl Default for LawRegistry {
             };
             let law =
                 ApfPairwise::new(cx.formation.clone(), gains).map_err(|e| cx.control_error(e))?;
-            Ok(Box::new(ApfInWorld::new(
-                PotentialLaw::Pairwise(law),
-                cx.world.obstacles.clone(),
-            )))
+            Ok(Box::new(PotentialField::new(PotentialLaw::Pairwise(law))))
         });
         r
     }

@@ -8,7 +8,9 @@ use crate::metrics::Metrics;
 use crate::pipeline::MissionSetup;
 use crate::replan::Replanner;
 use crate::sensing::{Lidar, SensedMap};
-use crate::sim::control::{BoxedLaw, FormationControl, LawRegistry, Rebuild};
+use crate::sim::control::{
+    BoxedLaw, FormationControl, KnownObstacles, LawRegistry, ObstacleSource, Rebuild,
+};
 use crate::sim::core::{
     Component, DriveCommand, Fleet, FormationState, Pose, Rate, Scheduler, Stage, State, Uav, Ugv,
     UgvId,
@@ -220,7 +222,12 @@ fn add_control(
     control: Rate,
     faults: bool,
 ) {
-    let mut control_law = FormationControl::new(law, control);
+    let w = &setup.world;
+    let source = match w.spec.sensing {
+        Some(_) => ObstacleSource::Sensed,
+        None => ObstacleSource::Known(KnownObstacles::new(w.obstacles.clone())),
+    };
+    let mut control_law = FormationControl::new(law, control).sensing_obstacles(source);
     if faults {
         let spec = &setup.world.spec;
         let monitor = FaultMonitor::new(control, spec.mission.altitude, spec.fault_monitor.clone());

@@ -298,7 +298,7 @@ impl Default for SensingSpec {
     }
 }
 /// How the sensed map turns hits and misses into occupancy (`sensing.occupancy`).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum OccupancyModel {
     /// Log-odds per cell, as OctoMap: a scan's return in a cell adds `hit` (> 0), a scan's
@@ -310,8 +310,14 @@ pub enum OccupancyModel {
         max: f64,
     },
     /// A cell once hit stays occupied (the first model; noise fattens trunks for good).
-    #[default]
     Sticky,
+}
+
+impl Default for OccupancyModel {
+    /// Log-odds at OctoMap's defaults ([`OccupancyModel::log_odds`]).
+    fn default() -> Self {
+        Self::log_odds()
+    }
 }
 
 impl OccupancyModel {
