@@ -101,6 +101,10 @@ pub struct Problem {
     /// scale·r_max, and genFormation's F_r = c·F_u/r_max reaches that scale at
     /// F_u = scale·r_max/c. The proposed method only returns routes that leave it.
     pub formation_width: f64,
+    /// F_o as genAStar's cost reads it, when it differs from `f_o` (on a sensed map:
+    /// unknown cells at the clearance the known free cells have on average, so that
+    /// unseen ground is not cheaper than seen ground of the same forest).
+    pub search_field: Option<DistanceField>,
 }
 
 /// Margins (in cells) that keep each stage of the proposed method consistent with the
@@ -167,6 +171,7 @@ impl Problem {
             build_time: Duration::ZERO,
             r_max: f.r_max,
             formation_width: smallest_scale * f.r_max / world.spec.planner.c,
+            search_field: None,
         }
     }
 
@@ -542,7 +547,11 @@ fn attempt(pb: &Problem, need: f64, stages: &mut Vec<Stage>) -> Result<ProposedP
         .endpoint(Method::Proposed, "goal", pb.goal, need)
         .map_err(Failed::Route)?;
     let passable = pb.passable(need);
-    let Some(first) = pb.grid(&passable).astar(s, g, pb.heuristic(&pb.f_o, p.r_f)) else {
+    let cost_field = pb.search_field.as_ref().unwrap_or(&pb.f_o);
+    let Some(first) = pb
+        .grid(&passable)
+        .astar(s, g, pb.heuristic(cost_field, p.r_f))
+    else {
         return Err(Failed::Route(pb.too_narrow(s, g, need)));
     };
     let w_ini = turning_points(&first.path, pb.map.nx);

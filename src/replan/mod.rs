@@ -97,7 +97,17 @@ impl Replanner {
     }
 
     fn problem(&self, map: &SensedMap, start: [f64; 2]) -> Problem {
-        Problem::on_map(&self.world, map.grid.clone(), map.f_o.clone(), start)
+        let mut pb = Problem::on_map(&self.world, map.grid.clone(), map.f_o.clone(), start);
+        if self
+            .world
+            .spec
+            .sensing
+            .as_ref()
+            .is_some_and(|s| s.unknown_as_typical)
+        {
+            pb.search_field = map.expected_field();
+        }
+        pb
     }
 
     fn join(&self, from: &StartState) -> Join {

@@ -278,6 +278,30 @@ impl SensedMap {
         [origin[0] + s * d[0], origin[1] + s * d[1]]
     }
 
+    /// F_o with every unknown cell lowered to the mean F_o of the known free cells (the
+    /// clearance unseen ground of the same forest may be expected to have); `None` while
+    /// no cell is known free.
+    pub fn expected_field(&self) -> Option<DistanceField> {
+        let (mut sum, mut n) = (0.0f64, 0usize);
+        for (k, v) in self.knowledge.iter().zip(&self.f_o.values) {
+            if *k == Knowledge::Free {
+                sum += f64::from(*v);
+                n += 1;
+            }
+        }
+        if n == 0 {
+            return None;
+        }
+        let typical = (sum / n as f64) as f32;
+        let mut f = self.f_o.clone();
+        for (k, v) in self.knowledge.iter().zip(f.values.iter_mut()) {
+            if *k == Knowledge::Unknown {
+                *v = v.min(typical);
+            }
+        }
+        Some(f)
+    }
+
     /// Recompute F_o where the cells that became occupied or free since the last update
     /// can change it; returns the recomputed window (`None`: nothing changed).
     pub fn update_field(&mut self) -> Option<[usize; 4]> {

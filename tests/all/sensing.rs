@@ -520,3 +520,40 @@ fn on_a_sensing_world_the_potential_field_senses_only_what_the_map_holds() {
     let seen = *seen.lock().unwrap();
     assert!(seen > 10, "the law felt {seen} obstacles in 60 s");
 }
+
+#[test]
+fn unseen_ground_costs_what_seen_ground_of_the_forest_costs() {
+    let (nx, ny, cell) = (40, 40, 1.0);
+    let mut map = SensedMap::unknown(nx, ny, cell, 6.0);
+    assert!(
+        map.expected_field().is_none(),
+        "nothing seen: nothing to expect"
+    );
+    let spec = skyguide::world::SensingSpec::default();
+    let mut lidar = skyguide::sensing::Lidar::new(&spec, 2);
+    let trunks = [([14.0, 20.0], 1.0), ([20.0, 25.0], 0.8)];
+    let scan = lidar.scan(0, [10.0, 20.0, 5.0], |o, d, max| {
+        cast_circles(&trunks, o, d, max)
+    });
+    map.integrate(&scan);
+    map.update_field();
+    let f = map.expected_field().expect("free cells seen");
+    let free: Vec<f32> = map
+        .knowledge()
+        .iter()
+        .zip(&map.f_o.values)
+        .filter(|(k, _)| **k == skyguide::sensing::Knowledge::Free)
+        .map(|(_, v)| *v)
+        .collect();
+    let typical = (free.iter().map(|v| f64::from(*v)).sum::<f64>() / free.len() as f64) as f32;
+    assert!(
+        typical < 6.0,
+        "the trunks lower the clearance seen: {typical}"
+    );
+    for ((k, v), e) in map.knowledge().iter().zip(&map.f_o.values).zip(&f.values) {
+        match k {
+            skyguide::sensing::Knowledge::Unknown => assert_eq!(*e, v.min(typical)),
+            _ => assert_eq!(e, v, "seen cells keep their clearance"),
+        }
+    }
+}

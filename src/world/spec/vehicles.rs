@@ -265,6 +265,9 @@ pub struct SensingSpec {
     pub dropout: f64,
     /// How the map weighs hits and misses.
     pub occupancy: OccupancyModel,
+    /// genAStar's cost counts an unknown cell at the mean clearance of the known free
+    /// cells (`false`: at full clearance, unseen ground the cheapest there is).
+    pub unknown_as_typical: bool,
     /// Rate of the safety monitor (Hz, a divisor of `sim.physics_hz`).
     pub safety_hz: u32,
     /// How far ahead the safety monitor checks the committed trajectory (s), and at least
@@ -289,6 +292,7 @@ impl Default for SensingSpec {
             range_noise: 0.03,
             dropout: 0.01,
             occupancy: OccupancyModel::default(),
+            unknown_as_typical: true,
             safety_hz: 20,
             safety_horizon_s: 3.0,
             safety_reach_stops: 1.5,
