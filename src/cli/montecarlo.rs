@@ -43,6 +43,10 @@ pub struct MonteCarloArgs {
     /// `L@known`) and report the sensed/known time and distance ratios.
     #[arg(long)]
     pub oracle: bool,
+    /// With --oracle: run the sweep once per trunk count of `obstacles.random` (e.g.
+    /// 100,200,300) into DIR/density-<count>/ and write DIR/density.csv and density.png.
+    #[arg(long, value_delimiter = ',')]
+    pub densities: Vec<usize>,
 }
 
 pub fn run(a: MonteCarloArgs) -> anyhow::Result<ExitCode> {
@@ -59,6 +63,9 @@ pub fn run(a: MonteCarloArgs) -> anyhow::Result<ExitCode> {
     let mut controllers = a.controller.clone();
     if a.oracle {
         controllers.extend(a.controller.iter().map(|l| mc::known(l)));
+    }
+    if !a.densities.is_empty() {
+        return densities(&a, &world, controllers, shard);
     }
     let setup = MissionSetup::from_world(&world, &SetupOptions::default())?;
     let plots = a.out.is_some();
@@ -103,5 +110,67 @@ pub fn run(a: MonteCarloArgs) -> anyhow::Result<ExitCode> {
         (Some(o), false) => emit(&format!("{}\n{}", mc::table(&summary), mc::oracle_table(o)))?,
     }
     eprintln!("results: {}", csv.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The density sweep: the world's random forest at each trunk count, oracle on.
+fn densities(
+    a: &MonteCarloArgs,
+    world: &World,
+    controllers: Vec<String>,
+    shard: (u64, u64),
+) -> anyhow::Result<ExitCode> {
+    let bad = |m: String| anyhow::Error::new(BadInput(m));
+    if !a.oracle {
+        return Err(bad("--densities needs --oracle".into()));
+    }
+    if world.spec.obstacles.random.is_none() {
+        return Err(bad(format!(
+            "--densities: {} has no `obstacles.random` forest to make denser",
+            world.source.display()
+        )));
+    }
+    if shard.1 != 1 {
+        return Err(bad("--densities runs on one machine (no --shard)".into()));
+    }
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(format!("density-{}", world.name())));
+    let jobs = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let mut rows = Vec::new();
+    for &count in &a.densities {
+        let mut w = world.clone();
+        if let Some(r) = w.spec.obstacles.random.as_mut() {
+            r.count = count;
+        }
+        let setup = MissionSetup::from_world(&w, &SetupOptions::default())?;
+        let csv = dir.join(format!("density-{count}")).join("runs.csv");
+        let sweep = mc::Sweep {
+            setup: &setup,
+            runs: a.runs,
+            controllers: controllers.clone(),
+            seed: a.seed,
+            jobs,
+            shard,
+            csv: csv.clone(),
+            resume: a.resume,
+            rrd_failures: None,
+            progress: true,
+        };
+        let oracle = mc::pair(&mc::run(&sweep)?);
+        emit(&format!("{count} trunks\n{}", mc::oracle_table(&oracle)))?;
+        rows.push(skyguide::report::density_plot::DensityRow {
+            trunks: count,
+            oracle,
+        });
+    }
+    let csv = dir.join("density.csv");
+    skyguide::report::density_plot::density_csv(&csv, &rows)?;
+    let png = dir.join("density.png");
+    skyguide::report::density_plot::density_plot(&png, &rows)?;
+    eprintln!("density: {} and {}", csv.display(), png.display());
     Ok(ExitCode::SUCCESS)
 }

@@ -1,6 +1,7 @@
 //! Reports for people and programs: comparison tables, JSON documents, figures (PNG via
 //! plotters) and the raw data behind them (`.npy`, CSV).
 
+pub mod density_plot;
 pub mod iv_b_report;
 pub mod mission_report;
 pub mod npy;

@@ -324,3 +324,32 @@ fn reproduce_writes_the_report_with_every_table_and_the_figures() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_oracle_options_refuse_what_they_cannot_do() {
+    // A known map has no oracle twin; a density sweep needs the oracle and a forest.
+    let out = skyguide(&["montecarlo", "forest.ron", "--runs", "1", "--oracle"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no `sensing` section"));
+    let out = skyguide(&[
+        "montecarlo",
+        "late_wall.ron",
+        "--runs",
+        "1",
+        "--densities",
+        "5",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--densities needs --oracle"));
+    let out = skyguide(&[
+        "montecarlo",
+        "late_wall.ron",
+        "--runs",
+        "1",
+        "--oracle",
+        "--densities",
+        "5",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no `obstacles.random`"));
+}

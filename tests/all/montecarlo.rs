@@ -329,3 +329,46 @@ fn the_oracle_twin_flies_the_same_run_with_the_map_known_and_is_paired() {
         .collect();
     assert_eq!(t.worst, ratios.iter().copied().fold(f64::MIN, f64::max));
 }
+
+#[test]
+fn the_density_figure_and_table_hold_every_density_and_law() {
+    use skyguide::montecarlo::{OracleSummary, RatioStats};
+    use skyguide::report::density_plot::{density_csv, density_plot, DensityRow};
+    let summary = |law: &str, t: f64| OracleSummary {
+        controller: law.to_string(),
+        runs: 20,
+        sensed_successes: 19,
+        known_successes: 20,
+        paired: 19,
+        time_ratio: Some(RatioStats {
+            median: t,
+            p95: t + 0.2,
+            worst: t + 0.3,
+        }),
+        distance_ratio: None,
+        known_only: vec![3],
+        sensed_only: Vec::new(),
+    };
+    let rows: Vec<DensityRow> = [100, 300]
+        .iter()
+        .map(|&n| DensityRow {
+            trunks: n,
+            oracle: vec![
+                summary("rgc", 1.0 + n as f64 / 1000.0),
+                summary("apf", 1.05),
+            ],
+        })
+        .collect();
+    let dir = tmp("density");
+    let dir = dir.parent().unwrap();
+    std::fs::create_dir_all(dir).unwrap();
+    density_csv(&dir.join("density.csv"), &rows).unwrap();
+    let text = std::fs::read_to_string(dir.join("density.csv")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 5, "{text}");
+    assert!(lines[0].starts_with("trunks,controller,runs,sensed_successes"));
+    assert_eq!(lines[3], "300,rgc,20,19,20,19,1.3,1.5,1.6,,,");
+    density_plot(&dir.join("density.png"), &rows).unwrap();
+    let png = std::fs::read(dir.join("density.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+}
