@@ -12,8 +12,9 @@ pub const SPACING_MARGIN: f64 = 1.5;
 /// The most UGVs one formation guides.
 pub const MAX_UGVS: usize = 4;
 
-/// The convoy's layout: offsets d_j in the formation frame at full size (the leader's
-/// heading along +x), UGV j's slot being T_r + s(F_r)·Rot(ψ)·d_j.
+/// The convoy's layout: offsets d_j in the formation frame at full size (the direction
+/// of travel along +x), UGV j's slot being T_r + s(F_r)·Rot(θ)·d_{a(j)}, θ the direction
+/// of travel (or ψ) and a the slot assignment.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Convoy {
     /// d_j of each UGV at full size (m), in UGV order.
@@ -24,6 +25,38 @@ pub struct Convoy {
     pub safety_distance: f64,
     /// Smallest convoy scale: neighbours stay [`SPACING_MARGIN`]·safety apart.
     pub floor: f64,
+    /// The layout slot each UGV takes (UGV j → `offsets[assignment[j]]`); the identity
+    /// at the start, changed by [`Convoy::reassign`] as the layout turns.
+    pub assignment: Vec<usize>,
+    /// A reassignment is made when it lowers the sum of squared distances from the UGVs
+    /// to their slots by this fraction (`vehicles.convoy.reassign_gain`; 0: the UGVs
+    /// keep their slots; see [`Convoy::reassign`]).
+    pub reassign_gain: f64,
+    /// The layout turns with the direction of travel (`vehicles.convoy.follow_travel`)
+    /// rather than with ψ; see [`Convoy::follow_travel`].
+    pub follows_travel: bool,
+    /// The direction of travel the layout last followed (`None`: not yet moving, the
+    /// layout along ψ).
+    pub travel_heading: Option<f64>,
+}
+
+/// The layout follows the direction of travel only above this reference speed (m/s).
+pub const TRAVEL_MIN_SPEED: f64 = 0.2;
+
+/// Default of [`Convoy::reassign_gain`]: a quarter less squared distance to the slots.
+pub const DEFAULT_REASSIGN_GAIN: f64 = 0.25;
+
+/// Call `f` with every ordering of `a[k..]` (a[..k] fixed), in a fixed order.
+fn for_each_permutation(a: &mut [usize], k: usize, f: &mut dyn FnMut(&[usize])) {
+    if k + 1 >= a.len() {
+        f(a);
+        return;
+    }
+    for i in k..a.len() {
+        a.swap(k, i);
+        for_each_permutation(a, k + 1, f);
+        a.swap(k, i);
+    }
 }
 
 /// Time (s) in which a UGV may close the gap to another beyond their safety distance
@@ -64,11 +97,93 @@ impl Convoy {
             (SPACING_MARGIN * safety_distance / spacing).min(1.0)
         };
         Self {
+            assignment: (0..offsets.len()).collect(),
             offsets,
             spacing,
             safety_distance,
             floor,
+            reassign_gain: DEFAULT_REASSIGN_GAIN,
+            follows_travel: true,
+            travel_heading: None,
         }
+    }
+
+    /// Turn the layout to the reference's direction of travel, atan2(v_0), while it
+    /// moves faster than [`TRAVEL_MIN_SPEED`] (below, the last direction is kept): when
+    /// the route reverses, ψ turns at its rate limit and a layout along ψ swept round
+    /// under the UGVs; along the travel it turns over at once, and [`Convoy::reassign`]
+    /// gives each UGV the slot beside it. Nothing when `follows_travel` is off.
+    pub fn follow_travel(&mut self, r: &FormationRef) {
+        let v = r.velocity;
+        if self.follows_travel && norm(v) >= TRAVEL_MIN_SPEED {
+            self.travel_heading = Some(v[1].atan2(v[0]));
+        }
+    }
+
+    /// The heading the layout is turned to.
+    fn layout_heading(&self, r: &FormationRef) -> f64 {
+        match (self.follows_travel, self.travel_heading) {
+            (true, Some(h)) => h,
+            _ => r.heading,
+        }
+    }
+
+    /// The layout offset UGV `j` is assigned.
+    fn offset_of(&self, j: usize) -> Option<V2> {
+        let k = self.assignment.get(j).copied().unwrap_or(j);
+        self.offsets.get(k).copied()
+    }
+
+    /// Give each UGV (at `positions`, by UGV index) the slot about `centre` that makes
+    /// the sum of squared distances from the UGVs to their slots least, over every
+    /// assignment (at most [`MAX_UGVS`]! of them), when that lowers the current sum by
+    /// the fraction `reassign_gain` and by more than the safety distance squared: when
+    /// the layout turns under the convoy (a reversing route turns ψ through 180°), two
+    /// UGVs whose slots swap sides take each other's slot instead of crossing. Returns
+    /// whether the assignment changed.
+    pub fn reassign(&mut self, positions: &[V2], centre: V2, r: &FormationRef) -> bool {
+        let n = self.offsets.len();
+        if n < 2 || positions.len() != n || self.reassign_gain <= 0.0 {
+            return false;
+        }
+        let s = self.scale(r.scale);
+        let heading = self.layout_heading(r);
+        let slots: Vec<V2> = self
+            .offsets
+            .iter()
+            .map(|&d| {
+                let o = rotate(d, heading);
+                [centre[0] + s * o[0], centre[1] + s * o[1]]
+            })
+            .collect();
+        let cost = |a: &[usize]| -> f64 {
+            positions
+                .iter()
+                .zip(a)
+                .map(|(p, &k)| {
+                    slots.get(k).map_or(f64::INFINITY, |q| {
+                        (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)
+                    })
+                })
+                .sum()
+        };
+        let now = cost(&self.assignment);
+        let mut best = (now, self.assignment.clone());
+        let mut perm: Vec<usize> = (0..n).collect();
+        for_each_permutation(&mut perm, 0, &mut |a| {
+            let c = cost(a);
+            if c < best.0 {
+                best = (c, a.to_vec());
+            }
+        });
+        let gain = now - best.0;
+        let enough =
+            gain > self.reassign_gain * now && gain > self.safety_distance * self.safety_distance;
+        if enough && best.0.is_finite() && best.1 != self.assignment {
+            self.assignment = best.1;
+            return true;
+        }
+        false
     }
 
     pub fn len(&self) -> usize {
@@ -100,6 +215,7 @@ impl Convoy {
     pub fn reference(&self, r: &FormationRef) -> FormationRef {
         let floored = r.scale < self.floor;
         FormationRef {
+            heading: self.layout_heading(r),
             scale: self.scale(r.scale),
             scale_rate: if floored { 0.0 } else { r.scale_rate },
             ..*r
@@ -109,18 +225,18 @@ impl Convoy {
     /// UGV `j`'s slot about a formation centre `centre` (the reference's heading and
     /// scale); the centre itself for a UGV the layout does not have.
     pub fn slot(&self, j: usize, centre: V2, r: &FormationRef) -> V2 {
-        let Some(&d) = self.offsets.get(j) else {
+        let Some(d) = self.offset_of(j) else {
             return centre;
         };
-        let o = rotate(d, r.heading);
+        let o = rotate(d, self.layout_heading(r));
         let s = self.scale(r.scale);
         [centre[0] + s * o[0], centre[1] + s * o[1]]
     }
 
     /// Velocity of UGV `j`'s slot: v_0 + ω × (s Rot d_j) + ṡ Rot d_j.
     pub fn slot_velocity(&self, j: usize, r: &FormationRef) -> V2 {
-        match self.offsets.get(j) {
-            Some(&d) => self.reference(r).slot_velocity(d),
+        match self.offset_of(j) {
+            Some(d) => self.reference(r).slot_velocity(d),
             None => r.velocity,
         }
     }
@@ -168,6 +284,7 @@ impl Convoy {
             if c <= 0.0 || !receding.is_finite() {
                 continue;
             }
+
             let closing_max = (d - self.safety_distance).max(0.0) / YIELD_TAU_S + receding;
             let creep = crate::ugv::CREEP_SPEED * (1.0 - c);
             v = v.min((closing_max.max(0.0) / c).max(creep));

@@ -126,8 +126,8 @@ fn densities(
     }
     if world.spec.obstacles.random.is_none() {
         return Err(bad(format!(
-            "--densities: {} has no `obstacles.random` forest to make denser",
-            world.source.display()
+            "--densities: {}",
+            mc::DensityError::NoForest(world.source.display().to_string())
         )));
     }
     if shard.1 != 1 {
@@ -140,33 +140,27 @@ fn densities(
     let jobs = a
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let mut rows = Vec::new();
-    for &count in &a.densities {
-        let mut w = world.clone();
-        if let Some(r) = w.spec.obstacles.random.as_mut() {
-            r.count = count;
+    let sweep = mc::DensitySweep {
+        world,
+        counts: &a.densities,
+        runs: a.runs,
+        controllers,
+        seed: a.seed,
+        jobs,
+        resume: a.resume,
+        progress: true,
+    };
+    let mut shown = Ok(());
+    let rows = mc::density_sweep(&sweep, &dir, &mut |d| {
+        if shown.is_ok() {
+            shown = emit(&format!(
+                "{} trunks\n{}",
+                d.trunks,
+                mc::oracle_table(&d.oracle)
+            ));
         }
-        let setup = MissionSetup::from_world(&w, &SetupOptions::default())?;
-        let csv = dir.join(format!("density-{count}")).join("runs.csv");
-        let sweep = mc::Sweep {
-            setup: &setup,
-            runs: a.runs,
-            controllers: controllers.clone(),
-            seed: a.seed,
-            jobs,
-            shard,
-            csv: csv.clone(),
-            resume: a.resume,
-            rrd_failures: None,
-            progress: true,
-        };
-        let oracle = mc::pair(&mc::run(&sweep)?);
-        emit(&format!("{count} trunks\n{}", mc::oracle_table(&oracle)))?;
-        rows.push(skyguide::report::density_plot::DensityRow {
-            trunks: count,
-            oracle,
-        });
-    }
+    })?;
+    shown?;
     let csv = dir.join("density.csv");
     skyguide::report::density_plot::density_csv(&csv, &rows)?;
     let png = dir.join("density.png");

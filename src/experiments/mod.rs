@@ -1,11 +1,13 @@
 //! The paper's experiments as data: Table I (planning time on five map sizes), Table II
 //! (controller time), Section IV-A (plans and trajectories of the three methods) and
-//! Section IV-B (RGC against APF at the paper's protocol, paired seeds). Each returns
-//! its numbers; `report/` writes them as Markdown and figures.
+//! Section IV-B (RGC against APF at the paper's protocol, paired seeds), and beyond the
+//! paper the closed loop against the oracle (sensed forests against the same ones
+//! known). Each returns its numbers; `report/` writes them as Markdown and figures.
 
 pub mod compare;
 pub mod iv_a;
 pub mod iv_b;
+pub mod oracle;
 pub mod table_i;
 pub mod table_ii;
 
@@ -33,6 +35,10 @@ pub enum ExperimentError {
     Control(#[from] ControlError),
     #[error("thread pool: {0}")]
     Pool(String),
+    #[error("sweep: {0}")]
+    Sweep(#[from] crate::montecarlo::SweepError),
+    #[error("density sweep: {0}")]
+    Density(#[from] crate::montecarlo::DensityError),
 }
 
 /// The median of `v` (the upper one of an even count; NaN when empty).

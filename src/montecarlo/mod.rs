@@ -3,9 +3,11 @@
 //! (so an interrupted sweep keeps what it did and resumes), sliced into shards for a
 //! cluster, and summarised with confidence intervals.
 
+mod density;
 mod oracle;
 mod stats;
 
+pub use density::{density_sweep, DensityError, DensityRow, DensitySweep};
 pub use oracle::{known, oracle_table, pair, split, OracleSummary, RatioStats, KNOWN};
 
 pub use stats::{summarise, table, wilson, ControllerSummary, MetricStats};

@@ -8,11 +8,7 @@ use crate::montecarlo::OracleSummary;
 use plotters::prelude::*;
 use std::path::Path;
 
-/// One density of the sweep: the trunk count and each law's pairing.
-pub struct DensityRow {
-    pub trunks: usize,
-    pub oracle: Vec<OracleSummary>,
-}
+pub use crate::montecarlo::DensityRow;
 
 fn ratio_cells(r: Option<crate::montecarlo::RatioStats>) -> String {
     r.map_or(",,".to_string(), |r| {

@@ -130,10 +130,19 @@ fn fig7(
     let title = format!("Formation trajectories, ideal vs actual ({controller}; cf. Fig. 7)");
     let mut chart = map_chart(&root, &title, (w, h), &e)?;
     draw_obstacles(&mut chart, &world.obstacles, &e)?;
-    let ideal = traj.sample_times(0.5).into_iter().map(|t| {
-        let p = traj.position(t);
-        (p[0], p[1])
-    });
+    // The reference as the formation followed it: on a sensing world every committed
+    // replan, not only the first (straight) plan.
+    let ideal: Vec<(f64, f64)> = if samples.is_empty() {
+        traj.sample_times(0.5)
+            .into_iter()
+            .map(|t| {
+                let p = traj.position(t);
+                (p[0], p[1])
+            })
+            .collect()
+    } else {
+        samples.iter().map(|s| (s.leader[0], s.leader[1])).collect()
+    };
     labelled_line(&mut chart, ideal, BLACK, 2, "ideal T_r(t)", &e)?;
     let n = samples.first().map_or(0, |s| s.uavs.len());
     for i in 0..n {

@@ -5,6 +5,7 @@ pub mod density_plot;
 pub mod iv_b_report;
 pub mod mission_report;
 pub mod npy;
+pub mod oracle_report;
 pub mod plan_report;
 pub mod plot;
 pub mod reproduce;

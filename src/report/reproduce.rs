@@ -6,6 +6,7 @@ use super::iv_b_report::{iv_b_json, iv_b_section};
 use super::{io_err, min_max, mission_report, plan_report, ReportError};
 use crate::experiments::iv_a::{iv_a, Claims as _, IvA};
 use crate::experiments::iv_b::iv_b;
+use crate::experiments::oracle::{closed_loop_oracle, OracleOptions};
 use crate::experiments::table_i::{table_i_row, PAPER_TABLE_I, TABLE_I_MAPS, TABLE_I_SIZES};
 use crate::experiments::table_ii::{table_ii, TableIICell};
 use crate::experiments::ExperimentError;
@@ -33,20 +34,22 @@ pub struct ReproduceOptions {
     /// Threads for the IV-B missions.
     pub jobs: usize,
     pub progress: bool,
+    /// The closed loop against the oracle (`None`: that section is left out).
+    pub oracle: Option<OracleOptions>,
 }
 
 // `writeln!` into a `String` cannot fail (`fmt::Write for String` never returns an
 // error), so its results below are discarded with `let _`.
 
 /// Run everything, write the figures, `report.md` and `report.json` (every number of
-/// the report, in sections `table_i`, `table_ii`, `iv_a`, `iv_b`) into `opts.out`, and
+/// the report, in sections `table_i`, `table_ii`, `iv_a`, `iv_b`, `oracle`) into `opts.out`, and
 /// return the report's text.
 pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
     let dir = &opts.out;
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
     let reps = opts.repeats.max(1);
     let bar = if opts.progress {
-        indicatif::ProgressBar::new(10)
+        indicatif::ProgressBar::new(11)
     } else {
         indicatif::ProgressBar::hidden()
     };
@@ -121,6 +124,12 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
     }
     iv_b_section(&mut md, &b);
     doc["iv_b"] = iv_b_json(&b);
+    if let Some(o) = &opts.oracle {
+        let odir = dir.join("oracle");
+        let x = closed_loop_oracle(o, &odir, &|m: &str| bar.set_message(m.to_string()))?;
+        doc["oracle"] = super::oracle_report::oracle_section(&mut md, &x, &odir)?;
+    }
+    bar.inc(1);
     bar.finish_and_clear();
     let p = dir.join("report.md");
     std::fs::write(&p, &md).map_err(io_err(&p))?;

@@ -2,7 +2,8 @@
 //! (`skyguide_controllers::drive`) to the state. It hands the law the members' broadcast
 //! (measured) positions, the UGV's exact ranges to them, the other UGVs' broadcasts and
 //! the expected wrecks, and writes the law's engine force, steering and brake into the
-//! UGV's drive command for the physics' wheels.
+//! UGV's drive command for the physics' wheels; before them, the convoy's slot
+//! assignment as the layout turns.
 
 use crate::sim::core::{Component, DriveCommand, Rate, State, Stop, UgvId};
 use skyguide_controllers::convoy::Neighbour;
@@ -87,6 +88,44 @@ impl Component for UgvDriver {
                 brake: out.brake,
             };
         }
+        Ok(())
+    }
+}
+
+/// The convoy's layout direction (the reference's direction of travel,
+/// [`skyguide_controllers::convoy::Convoy::follow_travel`]) and slot assignment
+/// ([`skyguide_controllers::convoy::Convoy::reassign`]), once per drive period before
+/// the drivers step, from the UGVs' broadcast estimates about the reference's centre.
+pub struct ConvoySlots {
+    rate: Rate,
+    positions: Vec<V2>,
+}
+
+impl ConvoySlots {
+    pub fn new(rate: Rate) -> Self {
+        Self {
+            rate,
+            positions: Vec::new(),
+        }
+    }
+}
+
+impl Component for ConvoySlots {
+    fn name(&self) -> &str {
+        "convoy slots"
+    }
+
+    fn rate(&self) -> Rate {
+        self.rate
+    }
+
+    fn step(&mut self, state: &mut State) -> Result<(), Stop> {
+        self.positions.clear();
+        self.positions
+            .extend(state.ugvs.iter().map(|(_, g)| g.estimate));
+        let r = state.reference.now;
+        state.convoy.follow_travel(&r);
+        state.convoy.reassign(&self.positions, r.leader, &r);
         Ok(())
     }
 }

@@ -100,9 +100,6 @@ const MAX_STRETCH_ROUNDS: usize = 24;
 const STRETCH_MARGIN: f64 = 1.01;
 /// Most pieces the corridor remedies may grow a fit to.
 pub const MAX_REMEDY_PIECES: usize = 4000;
-/// Largest excess over the limits a fit from a moving start may keep (see
-/// [`scale_onto_limits`]).
-pub const MOVING_START_TOLERANCE: f64 = 1.05;
 /// Margin of the uniform scale: exact from rest, so the dense sampling's resolution only.
 const SCALE_MARGIN: f64 = 1.001;
 /// Largest duration of a fitted trajectory (s): beyond it the fit is refused (the
@@ -383,8 +380,9 @@ fn rest_to_rest(nodes: &[[f64; 2]], lim: &Limits) -> Option<(Trajectory, f64)> {
 /// The uniform scale onto the limits, when local stretching left an excess: from rest
 /// the curve is the same and derivative d scales by k^−d. From a moving start a uniform
 /// scale is no remedy (the start's velocity is given, so longer pieces make the curve
-/// swing): an excess up to [`MOVING_START_TOLERANCE`] is accepted there (it lies on the
-/// first pieces, where the given start state and the new path meet), a larger one refused.
+/// swing): any excess is refused there (it lies on the first pieces, where the given
+/// start state and the new path meet; `fit_along` tries once more with a longer free
+/// first leg).
 fn scale_onto_limits(
     traj: &mut Trajectory,
     w: &mut Work,
@@ -398,10 +396,7 @@ fn scale_onto_limits(
         return Ok(1.0);
     }
     if opts.start.is_some() {
-        return match k <= MOVING_START_TOLERANCE {
-            true => Ok(1.0),
-            false => Err(TrajError::OverLimits { excess: k }),
-        };
+        return Err(TrajError::OverLimits { excess: k });
     }
     let k = k * SCALE_MARGIN;
     for t in w.times.iter_mut() {

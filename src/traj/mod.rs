@@ -15,7 +15,7 @@ mod stop;
 mod work;
 
 pub use corners::{round_corners, simplify, Rounded};
-pub use fit::{fit, peaks, piece_peaks, Fit, FitOptions, MAX_DURATION_S, MOVING_START_TOLERANCE};
+pub use fit::{fit, peaks, piece_peaks, Fit, FitOptions, MAX_DURATION_S};
 pub use formation::{
     corridor_size, gen_formation, gen_formation_along, turn_rate_max, FormationParams,
     FormationPlan, PLAN_DT, TURN_RATE_MAX,
@@ -286,9 +286,60 @@ pub fn fit_along(
 ) -> Result<ProposedTrajectory, TrajError> {
     let p = &problem.params;
     let centres = &route.path;
+    let fit_with = |free_m: Option<f64>| {
+        let nodes = fit_nodes(problem, route, corridor, free_m);
+        let opts = FitOptions {
+            limits: Limits::of(p),
+            start: join.start,
+            corridor: Some(CorridorFit {
+                corridor,
+                floor: problem.fit_floor(),
+                path: centres,
+                node_s: &nodes.s,
+            }),
+            max_rounds: join.rounds.unwrap_or(FIT_ROUNDS),
+        };
+        fit(&nodes.points, &opts)
+    };
+    // From a moving start a fit over the limits (where the given start state meets the
+    // new path) is tried once more with twice the free first leg, so that the curve has
+    // room to turn onto the route; a fit still over them is refused (the committed plan
+    // is kept), so no committed plan exceeds the world's limits.
+    let fit = match (fit_with(join.free_m), join.free_m) {
+        (Err(TrajError::OverLimits { .. }), Some(f)) => fit_with(Some(MOVING_START_RETRY * f))?,
+        (r, _) => r?,
+    };
+    let formation = gen_formation_along(
+        &fit.traj,
+        |q| corridor.f_u.sample(q),
+        &formation_params(world),
+        join.scale,
+    )?;
+    let stats = traj_stats(&fit, problem);
+    Ok(ProposedTrajectory {
+        fit,
+        stats,
+        formation,
+    })
+}
+
+/// How much longer a moving start's free first leg is on the second try of a fit that
+/// exceeded the limits.
+const MOVING_START_RETRY: f64 = 2.0;
+
+/// The fit's nodes along `route`: gradient-sampled, each kept where the corridor admits
+/// it at the fit's floor (or on a vertex of the route), none inside an arc or within
+/// `free_m` of the start; the first and last exactly at the route's ends.
+fn fit_nodes(
+    problem: &Problem,
+    route: &Rounded,
+    corridor: &Corridor,
+    free_m: Option<f64>,
+) -> sampling::Nodes {
+    let centres = &route.path;
     let origin = centres.first().copied().unwrap_or(problem.start);
     let end = centres.last().copied().unwrap_or(problem.goal);
-    let mut nodes = gradient_sampling(centres, &problem.f_o, p.sampling_s);
+    let mut nodes = gradient_sampling(centres, &problem.f_o, problem.params.sampling_s);
     let fit_floor = problem.fit_floor();
     let is_vertex = |q: &[f64; 2]| centres.iter().any(|c| c == q);
     let last = nodes.points.len().saturating_sub(1);
@@ -299,7 +350,7 @@ pub fn fit_along(
         .enumerate()
         .map(|(i, (&s, q))| {
             let admitted = cell_in_corridor(corridor, *q) && corridor.f_u.sample(*q) >= fit_floor;
-            let free = join.free_m.is_some_and(|f| s < f);
+            let free = free_m.is_some_and(|f| s < f);
             i == 0 || i == last || (!free && !route.inside_arc(s) && (admitted || is_vertex(q)))
         })
         .collect();
@@ -313,30 +364,7 @@ pub fn fit_along(
     if let Some(last) = nodes.points.last_mut() {
         *last = end;
     }
-    let opts = FitOptions {
-        limits: Limits::of(p),
-        start: join.start,
-        corridor: Some(CorridorFit {
-            corridor,
-            floor: problem.fit_floor(),
-            path: centres,
-            node_s: &nodes.s,
-        }),
-        max_rounds: join.rounds.unwrap_or(FIT_ROUNDS),
-    };
-    let fit = fit(&nodes.points, &opts)?;
-    let formation = gen_formation_along(
-        &fit.traj,
-        |q| corridor.f_u.sample(q),
-        &formation_params(world),
-        join.scale,
-    )?;
-    let stats = traj_stats(&fit, problem);
-    Ok(ProposedTrajectory {
-        fit,
-        stats,
-        formation,
-    })
+    nodes
 }
 
 /// Fit a method's plan for the comparison: the proposed method as [`fit_proposed`]; the

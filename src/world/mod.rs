@@ -64,11 +64,14 @@ impl World {
     /// The UGVs' layout under the formation (`vehicles.ugv_specs()` and `vehicles.convoy`).
     pub fn convoy(&self) -> skyguide_controllers::convoy::Convoy {
         let v = &self.spec.vehicles;
-        skyguide_controllers::convoy::Convoy::new(
+        let mut c = skyguide_controllers::convoy::Convoy::new(
             v.ugv_specs().len(),
             v.convoy.spacing,
             v.convoy.safety_distance,
-        )
+        );
+        c.reassign_gain = v.convoy.reassign_gain;
+        c.follows_travel = v.convoy.follow_travel;
+        c
     }
 
     /// Validate a parsed spec. `src` is the file text (used to point at lines).

@@ -247,6 +247,12 @@ fn reproduce_writes_the_report_with_every_table_and_the_figures() {
         "1",
         "--iv-b-runs",
         "2",
+        "--oracle-runs",
+        "2",
+        "--oracle-densities",
+        "100",
+        "--density-runs",
+        "1",
     ]);
     assert!(
         out.status.success(),
@@ -264,6 +270,8 @@ fn reproduce_writes_the_report_with_every_table_and_the_figures() {
         "## Table II",
         "## Section IV-A",
         "## Section IV-B",
+        "## Beyond the paper: the closed loop against the oracle",
+        "### Against forest density",
     ] {
         assert!(md.contains(heading), "{heading} missing");
     }
@@ -315,10 +323,26 @@ fn reproduce_writes_the_report_with_every_table_and_the_figures() {
         doc["iv_b"]["paired_rgc_minus_apf"].as_array().map(Vec::len),
         Some(5)
     );
+    // The oracle section: each law sensed against known over 2 forests, and 1 forest at
+    // 100 trunks, every law both ways.
+    for lead in ["| rgc | ", "| apf | ", "| 100, rgc | ", "| 100, apf | "] {
+        assert_eq!(rows(lead), 1, "{lead}\n{md}");
+    }
+    let o = &doc["oracle"];
+    assert_eq!(o["runs"].as_u64(), Some(2));
+    assert_eq!(o["pairing"].as_array().map(Vec::len), Some(2));
+    assert_eq!(o["density"].as_array().map(Vec::len), Some(1));
+    for p in o["pairing"].as_array().unwrap() {
+        assert_eq!(p["runs"].as_u64(), Some(2), "{p}");
+    }
     for f in [
         "iv_a_forest/plan.png",
         "iv_b_rgc/fig7_trajectories.png",
         "iv_b_apf/mission.csv",
+        "oracle/runs.csv",
+        "oracle/density.png",
+        "oracle/density.csv",
+        "oracle/density-100/runs.csv",
     ] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }

@@ -85,11 +85,85 @@ fn the_spacing_push_acts_only_inside_its_reach_and_away_from_the_other() {
     assert!((p[0] + 2.0 * (reach - 1.0)).abs() < 1e-9, "{p:?}");
 }
 
+#[test]
+fn when_the_layout_turns_half_round_the_ugvs_take_the_slots_beside_them() {
+    let mut c = Convoy::new(3, 3.0, 1.5);
+    let r = |heading: f64| FormationRef {
+        heading,
+        scale: 1.0,
+        ..FormationRef::default()
+    };
+    let at_slots = |c: &Convoy, heading: f64| -> Vec<[f64; 2]> {
+        (0..3).map(|j| c.slot(j, [0.0, 0.0], &r(heading))).collect()
+    };
+    // On their slots nothing changes; a small turn (within the hysteresis) neither.
+    let here = at_slots(&c, 0.0);
+    assert!(!c.reassign(&here, [0.0, 0.0], &r(0.0)));
+    assert!(!c.reassign(&here, [0.0, 0.0], &r(0.3)));
+    assert_eq!(c.assignment, vec![0, 1, 2]);
+    // The layout turned through 180°: each UGV takes the slot nearest it, so none
+    // crosses the convoy, and each slot still has one UGV.
+    assert!(c.reassign(&here, [0.0, 0.0], &r(std::f64::consts::PI)));
+    let mut taken = c.assignment.clone();
+    taken.sort_unstable();
+    assert_eq!(taken, vec![0, 1, 2]);
+    let turned = r(std::f64::consts::PI);
+    let worst = (0..3)
+        .map(|j| {
+            let q = c.slot(j, [0.0, 0.0], &turned);
+            (q[0] - here[j][0]).hypot(q[1] - here[j][1])
+        })
+        .fold(0.0, f64::max);
+    // The triangle's circumradius is √3 m: a vertex turned half round is 2√3 m away,
+    // the nearest slot of the turned one √3 m.
+    assert!(worst < 1.8, "a UGV's slot is {worst:.2} m away");
+    // Off (gain 0) the UGVs keep their slots.
+    let mut fixed = Convoy::new(3, 3.0, 1.5);
+    fixed.reassign_gain = 0.0;
+    assert!(!fixed.reassign(&here, [0.0, 0.0], &turned));
+}
+
+#[test]
+fn the_layout_turns_over_with_the_travel_and_no_ugv_crosses_the_convoy() {
+    let mut c = Convoy::new(3, 3.0, 1.5);
+    let moving = |vx: f64| FormationRef {
+        velocity: [vx, 0.0],
+        heading: 0.0,
+        scale: 1.0,
+        ..FormationRef::default()
+    };
+    c.follow_travel(&moving(2.0));
+    let here: Vec<[f64; 2]> = (0..3)
+        .map(|j| c.slot(j, [0.0, 0.0], &moving(2.0)))
+        .collect();
+    // Too slow to tell a direction: the layout keeps the last one.
+    c.follow_travel(&moving(-0.1));
+    assert_eq!(c.travel_heading, Some(0.0));
+    // The route reversed (ψ still 0, turning at its rate limit): the layout turns over
+    // at once, and each UGV takes the slot nearest it.
+    let back = moving(-2.0);
+    c.follow_travel(&back);
+    assert!((c.travel_heading.unwrap() - std::f64::consts::PI).abs() < 1e-12);
+    assert!(c.reassign(&here, [0.0, 0.0], &back));
+    for (j, p) in here.iter().enumerate() {
+        let q = c.slot(j, [0.0, 0.0], &back);
+        assert!(
+            (q[0] - p[0]).hypot(q[1] - p[1]) < 1.8,
+            "UGV {j}: {q:?} from {p:?}"
+        );
+    }
+    // Along ψ (follow_travel off) the layout stays with the heading.
+    let mut along_psi = Convoy::new(3, 3.0, 1.5);
+    along_psi.follows_travel = false;
+    along_psi.follow_travel(&back);
+    assert_eq!(along_psi.slot(0, [0.0, 0.0], &back), here[0]);
+}
+
 /// A UGV at `position` at rest, as another hears it.
 fn at_rest(position: [f64; 2]) -> Neighbour {
     Neighbour {
         position,
-        velocity: [0.0, 0.0],
+        ..Default::default()
     }
 }
 
@@ -180,6 +254,10 @@ fn a_convoy_that_cannot_fly_names_its_field() {
             "vehicles.convoy.safety_distance",
         ),
         ("ugvs: [(), (mass: -1.0)]", "vehicles.ugvs[1].mass"),
+        (
+            "ugvs: [(), ()], convoy: (reassign_gain: 1.5)",
+            "vehicles.convoy.reassign_gain",
+        ),
         (
             "ugvs: [(), ()], convoy: (spacing: 6.0, safety_distance: 3.5)",
             "planner.d_min",

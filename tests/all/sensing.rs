@@ -242,6 +242,59 @@ fn the_late_wall_is_passed_and_every_replan_joins_the_reference_c3() {
     );
 }
 
+/// Largest |v|, |a|, |j|, |s| of a trajectory on 1000 points per piece.
+fn dense_peaks(t: &skyguide::traj::Trajectory) -> [f64; 4] {
+    let mut out = [0.0f64; 4];
+    for p in &t.pieces {
+        for k in 0..=1000 {
+            let tau = k as f64 / 1000.0;
+            for (d, o) in out.iter_mut().enumerate() {
+                let n = p
+                    .derivative(0, tau, d + 1)
+                    .hypot(p.derivative(1, tau, d + 1));
+                *o = o.max(n);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn every_plan_committed_in_flight_holds_the_world_limits_from_its_moving_start() {
+    let w = World::load(super::world_path("forest_unknown.ron").to_str().unwrap()).unwrap();
+    let pl = &w.spec.planner;
+    let limits = [pl.v_max, pl.a_max, pl.j_max, pl.s_max];
+    let setup = super::sim::setup(&w);
+    let mut m = Mission::new(&setup, &MissionOptions::new("rgc", 1)).unwrap();
+    let mut committed: Option<Arc<PlanReference>> = None;
+    let (mut moving, mut worst) = (0usize, 0.0f64);
+    let stop = loop {
+        if let Err(s) = m.step() {
+            break s;
+        }
+        let Some(now) = m.state().planning.committed.clone() else {
+            continue;
+        };
+        if committed.as_ref().is_none_or(|o| !Arc::ptr_eq(o, &now)) {
+            let peaks = dense_peaks(now.trajectory());
+            for (p, l) in peaks.iter().zip(limits) {
+                worst = worst.max(p / l);
+            }
+            moving += usize::from(now.moving_start());
+            committed = Some(now);
+        }
+    };
+    let res = m.result(&stop, 0.0);
+    assert_eq!(stop, Stop::GoalReached, "{:?}", res.failure);
+    assert!(moving >= 20, "only {moving} plans from a moving start");
+    // 1e-4: the dense sampling's resolution against the fit's own (64 points per piece,
+    // refined 16-fold around each peak); the 5 % once allowed from a moving start is gone.
+    assert!(
+        worst <= 1.0 + 1e-4,
+        "a committed plan exceeds a limit {worst:.5}-fold"
+    );
+}
+
 #[test]
 fn a_wall_no_plan_can_pass_stops_the_formation_before_it_without_a_collision() {
     let src = std::fs::read_to_string(super::world_path("late_wall.ron")).unwrap();

@@ -15,7 +15,7 @@ use crate::sim::core::{
     Component, DriveCommand, Fleet, FormationState, Pose, Rate, Scheduler, Stage, State, Uav, Ugv,
     UgvId,
 };
-use crate::sim::drive::UgvDriver;
+use crate::sim::drive::{ConvoySlots, UgvDriver};
 use crate::sim::faults::{FaultInjector, FaultMonitor};
 use crate::sim::flight::FlightControl;
 use crate::sim::observe::{Accumulate, Derive, MissionMonitor};
@@ -131,6 +131,9 @@ impl<'a> MissionBuilder<'a> {
         if !faults.is_empty() {
             let injector = FaultInjector::new(&faults, &state.formation.members);
             scheduler.add(Stage::Flight, Box::new(injector));
+        }
+        if state.convoy.len() > 1 {
+            scheduler.add(Stage::Drive, Box::new(ConvoySlots::new(control)));
         }
         for (j, g) in s.vehicles.ugv_specs().iter().enumerate() {
             let start = state.convoy.slot(j, r0.leader, &r0);

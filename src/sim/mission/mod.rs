@@ -13,7 +13,7 @@
 //! | Derive | [`Derive`] (slot errors, sizes, clearance) | gcd of control and log | — |
 //! | Control | [`FormationControl`] (the law by name) | `sim.control_hz` | `control` |
 //! | Flight | [`FlightControl`] | physics | `vehicles.uav` |
-//! | Drive | [`UgvDriver`], one per UGV | `sim.control_hz` | `vehicles.ugv`, `vehicles.ugvs`, `vehicles.convoy` |
+//! | Drive | [`ConvoySlots`] (with several UGVs), then [`UgvDriver`], one per UGV | `sim.control_hz` | `vehicles.ugv`, `vehicles.ugvs`, `vehicles.convoy` |
 //! | Metrics | [`Accumulate`] | `sim.control_hz` | — |
 //! | Log | a recorder, when one is added | `sim.log_hz` | — |
 //! | Physics | [`Physics`] (motors, wind, rapier, copy back; the range scans at `sensing.rate_hz`) | `sim.physics_hz` | `vehicles`, `montecarlo`, `sensing` |

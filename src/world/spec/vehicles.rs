@@ -41,6 +41,14 @@ pub struct ConvoySpec {
     pub spacing: f64,
     /// No two UGV centres closer than this (m).
     pub safety_distance: f64,
+    /// The UGVs take each other's slots when that lowers the sum of their squared
+    /// distances to the slots by this fraction (and by more than the safety distance
+    /// squared): as the layout turns under a reversing route, two UGVs whose slots swap
+    /// sides swap slots instead of crossing. 0 keeps every UGV on its slot. Default 0.25.
+    pub reassign_gain: f64,
+    /// The layout turns with the formation's direction of travel (true, the default)
+    /// or with its heading ψ, which turns at its rate limit (false, as before issue 26).
+    pub follow_travel: bool,
 }
 
 impl Default for ConvoySpec {
@@ -48,6 +56,8 @@ impl Default for ConvoySpec {
         Self {
             spacing: 3.0,
             safety_distance: 1.5,
+            reassign_gain: skyguide_controllers::convoy::DEFAULT_REASSIGN_GAIN,
+            follow_travel: true,
         }
     }
 }

@@ -57,6 +57,7 @@ pub(super) fn check_ugvs(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), World
     let c = &v.convoy;
     ck.positive("vehicles.convoy.spacing", c.spacing)?;
     ck.positive("vehicles.convoy.safety_distance", c.safety_distance)?;
+    ck.within("vehicles.convoy.reassign_gain", c.reassign_gain, 0.0, 1.0)?;
     let body = ugvs.iter().map(|g| g.body_radius()).fold(0.0, f64::max);
     if c.safety_distance < 2.0 * body {
         return Err(ck.fail(
