@@ -381,8 +381,7 @@ fn rest_to_rest(nodes: &[[f64; 2]], lim: &Limits) -> Option<(Trajectory, f64)> {
 /// the curve is the same and derivative d scales by k^−d. From a moving start a uniform
 /// scale is no remedy (the start's velocity is given, so longer pieces make the curve
 /// swing): any excess is refused there (it lies on the first pieces, where the given
-/// start state and the new path meet; `fit_along` tries once more with a longer free
-/// first leg).
+/// start state and the new path meet; the replanner keeps its committed plan).
 fn scale_onto_limits(
     traj: &mut Trajectory,
     w: &mut Work,

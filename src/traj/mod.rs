@@ -286,29 +286,21 @@ pub fn fit_along(
 ) -> Result<ProposedTrajectory, TrajError> {
     let p = &problem.params;
     let centres = &route.path;
-    let fit_with = |free_m: Option<f64>| {
-        let nodes = fit_nodes(problem, route, corridor, free_m);
-        let opts = FitOptions {
-            limits: Limits::of(p),
-            start: join.start,
-            corridor: Some(CorridorFit {
-                corridor,
-                floor: problem.fit_floor(),
-                path: centres,
-                node_s: &nodes.s,
-            }),
-            max_rounds: join.rounds.unwrap_or(FIT_ROUNDS),
-        };
-        fit(&nodes.points, &opts)
+    let nodes = fit_nodes(problem, route, corridor, join.free_m);
+    let opts = FitOptions {
+        limits: Limits::of(p),
+        start: join.start,
+        corridor: Some(CorridorFit {
+            corridor,
+            floor: problem.fit_floor(),
+            path: centres,
+            node_s: &nodes.s,
+        }),
+        max_rounds: join.rounds.unwrap_or(FIT_ROUNDS),
     };
-    // From a moving start a fit over the limits (where the given start state meets the
-    // new path) is tried once more with twice the free first leg, so that the curve has
-    // room to turn onto the route; a fit still over them is refused (the committed plan
-    // is kept), so no committed plan exceeds the world's limits.
-    let fit = match (fit_with(join.free_m), join.free_m) {
-        (Err(TrajError::OverLimits { .. }), Some(f)) => fit_with(Some(MOVING_START_RETRY * f))?,
-        (r, _) => r?,
-    };
+    // From a moving start a fit over the limits is refused ([`TrajError::OverLimits`]):
+    // the replanner keeps the committed plan, so none exceeds the world's limits.
+    let fit = fit(&nodes.points, &opts)?;
     let formation = gen_formation_along(
         &fit.traj,
         |q| corridor.f_u.sample(q),
@@ -322,10 +314,6 @@ pub fn fit_along(
         formation,
     })
 }
-
-/// How much longer a moving start's free first leg is on the second try of a fit that
-/// exceeded the limits.
-const MOVING_START_RETRY: f64 = 2.0;
 
 /// The fit's nodes along `route`: gradient-sampled, each kept where the corridor admits
 /// it at the fit's floor (or on a vertex of the route), none inside an arc or within
