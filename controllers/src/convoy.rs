@@ -143,19 +143,14 @@ impl Convoy {
     /// whether the assignment changed.
     pub fn reassign(&mut self, positions: &[V2], centre: V2, r: &FormationRef) -> bool {
         let n = self.offsets.len();
-        if n < 2 || positions.len() != n || self.reassign_gain <= 0.0 {
+        if n < 2 || n > MAX_UGVS || positions.len() != n || self.reassign_gain <= 0.0 {
             return false;
         }
-        let s = self.scale(r.scale);
-        let heading = self.layout_heading(r);
-        let slots: Vec<V2> = self
-            .offsets
-            .iter()
-            .map(|&d| {
-                let o = rotate(d, heading);
-                [centre[0] + s * o[0], centre[1] + s * o[1]]
-            })
-            .collect();
+        // Fixed-size buffers: this runs every drive period.
+        let mut slots = [[0.0; 2]; MAX_UGVS];
+        for (q, &d) in slots.iter_mut().zip(&self.offsets) {
+            *q = self.place(d, centre, r);
+        }
         let cost = |a: &[usize]| -> f64 {
             positions
                 .iter()
@@ -168,19 +163,20 @@ impl Convoy {
                 .sum()
         };
         let now = cost(&self.assignment);
-        let mut best = (now, self.assignment.clone());
-        let mut perm: Vec<usize> = (0..n).collect();
-        for_each_permutation(&mut perm, 0, &mut |a| {
+        let (mut best_cost, mut best) = (now, [0usize; MAX_UGVS]);
+        let mut perm: [usize; MAX_UGVS] = std::array::from_fn(|i| i);
+        for_each_permutation(&mut perm[..n], 0, &mut |a| {
             let c = cost(a);
-            if c < best.0 {
-                best = (c, a.to_vec());
+            if c < best_cost {
+                best_cost = c;
+                best[..n].copy_from_slice(a);
             }
         });
-        let gain = now - best.0;
+        let gain = now - best_cost;
         let enough =
             gain > self.reassign_gain * now && gain > self.safety_distance * self.safety_distance;
-        if enough && best.0.is_finite() && best.1 != self.assignment {
-            self.assignment = best.1;
+        if enough && best_cost.is_finite() && best[..n] != self.assignment[..] {
+            self.assignment.copy_from_slice(&best[..n]);
             return true;
         }
         false
@@ -225,9 +221,15 @@ impl Convoy {
     /// UGV `j`'s slot about a formation centre `centre` (the reference's heading and
     /// scale); the centre itself for a UGV the layout does not have.
     pub fn slot(&self, j: usize, centre: V2, r: &FormationRef) -> V2 {
-        let Some(d) = self.offset_of(j) else {
-            return centre;
-        };
+        match self.offset_of(j) {
+            Some(d) => self.place(d, centre, r),
+            None => centre,
+        }
+    }
+
+    /// Where layout offset `d` lies about `centre`: turned to the layout's heading and
+    /// scaled to the convoy's scale.
+    fn place(&self, d: V2, centre: V2, r: &FormationRef) -> V2 {
         let o = rotate(d, self.layout_heading(r));
         let s = self.scale(r.scale);
         [centre[0] + s * o[0], centre[1] + s * o[1]]

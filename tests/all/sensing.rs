@@ -457,7 +457,7 @@ fn on_a_sensing_world_the_potential_field_senses_only_what_the_map_holds() {
     // that close, and the law does get some (obstacle range widened to 8 m).
     use skyguide::sim::control::obstacles::{PotentialField, PotentialLaw};
     use skyguide::sim::{Component, LawRegistry, Rate, Stage, State};
-    use skyguide_controllers::apf::{Apf, ApfGains};
+    use skyguide_controllers::apf::Apf;
     use skyguide_controllers::{FormationLaw, FormationRef, ObstacleSense, V2};
     use std::sync::Mutex;
     type Felt = Arc<Mutex<Vec<(u64, usize, f64)>>>;
@@ -534,17 +534,7 @@ fn on_a_sensing_world_the_potential_field_senses_only_what_the_map_holds() {
     let mut laws = LawRegistry::default();
     let f2 = felt.clone();
     laws.register("spy", move |cx| {
-        let a = &cx.world.spec.control.apf;
-        let gains = ApfGains {
-            k_att: a.k_att,
-            e_max: a.e_max,
-            k_rep: a.k_rep,
-            rho: a.rho,
-            k_obs: a.k_obs,
-            rho_obs: a.rho_obs,
-            u_max: cx.u_max,
-        };
-        let apf = Apf::new(cx.formation.clone(), gains).unwrap();
+        let apf = Apf::new(cx.formation.clone(), skyguide::sim::control::apf_gains(cx)).unwrap();
         Ok(Box::new(Spy {
             inner: PotentialField::new(PotentialLaw::Slots(apf)),
             felt: f2.clone(),

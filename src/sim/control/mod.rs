@@ -6,7 +6,7 @@ pub mod obstacles;
 pub mod registry;
 
 pub use obstacles::{KnownObstacles, ObstacleSource};
-pub use registry::{BoxedLaw, LawContext, LawError, LawRegistry};
+pub use registry::{apf_gains, BoxedLaw, LawContext, LawError, LawRegistry};
 
 use crate::sensing::SensedMap;
 use crate::sim::core::{Component, Failure, Rate, State, Stop};

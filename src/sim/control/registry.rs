@@ -90,17 +90,8 @@ impl Default for LawRegistry {
             )
         });
         r.register("apf", |cx| {
-            let a = &cx.world.spec.control.apf;
-            let gains = ApfGains {
-                k_att: a.k_att,
-                e_max: a.e_max,
-                k_rep: a.k_rep,
-                rho: a.rho,
-                k_obs: a.k_obs,
-                rho_obs: a.rho_obs,
-                u_max: cx.u_max,
-            };
-            let apf = Apf::new(cx.formation.clone(), gains).map_err(|e| cx.control_error(e))?;
+            let apf =
+                Apf::new(cx.formation.clone(), apf_gains(cx)).map_err(|e| cx.control_error(e))?;
             Ok(Box::new(PotentialField::new(PotentialLaw::Slots(apf))))
         });
         r.register("apf_pairwise", |cx| {
@@ -119,6 +110,21 @@ impl Default for LawRegistry {
             Ok(Box::new(PotentialField::new(PotentialLaw::Pairwise(law))))
         });
         r
+    }
+}
+
+/// The slot-tracking APF's gains: the world's `control.apf` section and the UAVs'
+/// command bound.
+pub fn apf_gains(cx: &LawContext<'_>) -> ApfGains {
+    let a = &cx.world.spec.control.apf;
+    ApfGains {
+        k_att: a.k_att,
+        e_max: a.e_max,
+        k_rep: a.k_rep,
+        rho: a.rho,
+        k_obs: a.k_obs,
+        rho_obs: a.rho_obs,
+        u_max: cx.u_max,
     }
 }
 
