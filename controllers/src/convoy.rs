@@ -143,7 +143,7 @@ impl Convoy {
     /// whether the assignment changed.
     pub fn reassign(&mut self, positions: &[V2], centre: V2, r: &FormationRef) -> bool {
         let n = self.offsets.len();
-        if n < 2 || n > MAX_UGVS || positions.len() != n || self.reassign_gain <= 0.0 {
+        if !(2..=MAX_UGVS).contains(&n) || positions.len() != n || self.reassign_gain <= 0.0 {
             return false;
         }
         // Fixed-size buffers: this runs every drive period.
