@@ -59,6 +59,14 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
     let bad_law = |e: &LawError| matches!(e, LawError::Unknown { .. } | LawError::Config { .. });
     let bad = err.downcast_ref::<WorldError>().is_some()
         || err.downcast_ref::<BadInput>().is_some()
+        || matches!(
+            err.downcast_ref::<skyguide::montecarlo::SweepError>(),
+            Some(
+                skyguide::montecarlo::SweepError::OtherSweep { .. }
+                    | skyguide::montecarlo::SweepError::ForeignRow { .. }
+                    | skyguide::montecarlo::SweepError::BadRow { .. }
+            )
+        )
         || err.downcast_ref::<PlanError>().is_some_and(bad_plan_input)
         || err.downcast_ref::<LawError>().is_some_and(bad_law)
         || matches!(err.downcast_ref::<SimError>(), Some(SimError::Law(e)) if bad_law(e))

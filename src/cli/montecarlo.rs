@@ -92,8 +92,18 @@ pub fn run(a: MonteCarloArgs) -> anyhow::Result<ExitCode> {
         rrd_failures: a.rrd_failures.then(|| dir.clone()),
         progress: true,
     };
-    let rows = mc::run(&sweep)?;
+    let mut rows = mc::run(&sweep)?;
+    // By run, then the laws in the order given: the summary does not depend on which
+    // thread finished first, and equals a merge of the same sweep's shards.
+    let manifest = mc::SweepManifest::of(&sweep);
+    let order = |c: &str| manifest.controllers.iter().position(|x| x == c);
+    rows.sort_by_key(|r| (r.run, order(&r.controller), r.controller.clone()));
     let summary = mc::summarise(&rows);
+    if shard.1 == 1 {
+        let present = std::collections::BTreeSet::from([0]);
+        let missing = mc::merge::missing(&manifest, &rows, &present);
+        mc::merge::SweepSummary::new(&manifest, &rows, missing).write(&dir.join("summary.json"))?;
+    }
     if plots {
         let png = dir.join("boxplots.png");
         skyguide::report::sweep_plot::box_plots(&png, &rows)?;

@@ -4,10 +4,13 @@
 //! cluster, and summarised with confidence intervals.
 
 mod density;
+mod manifest;
+pub mod merge;
 mod oracle;
 mod stats;
 
 pub use density::{density_sweep, DensityError, DensityRow, DensitySweep};
+pub use manifest::{manifest_path, world_digest, SweepManifest};
 pub use oracle::{known, oracle_table, pair, split, OracleSummary, RatioStats, KNOWN};
 
 pub use stats::{summarise, table, wilson, ControllerSummary, MetricStats};
@@ -36,6 +39,18 @@ pub enum SweepError {
     BadShard(String),
     #[error("thread pool: {0}")]
     Pool(String),
+    #[error(
+        "{path}: its rows belong to another sweep ({field} {theirs} there, {ours} here); \
+         give another --out or remove the file"
+    )]
+    OtherSweep {
+        path: String,
+        field: &'static str,
+        ours: String,
+        theirs: String,
+    },
+    #[error("{path}: {msg}; it belongs to another sweep")]
+    ForeignRow { path: String, msg: String },
 }
 
 /// Why one run of a sweep could not fly (a row with this reason; the sweep goes on).
@@ -386,6 +401,32 @@ fn record_failure(s: &Sweep<'_>, dir: &Path, run: u64, seed: u64, law: &str) -> 
         .map_err(|p| format!("panic: {}", panic_text(&*p)))
 }
 
+/// Refuse to resume rows of another sweep: the manifest beside the CSV (when there is
+/// one; older CSVs have none) must name the same world, seed and shard, and every row
+/// must be a run of this shard with the seed this sweep gives it.
+fn check_resumed(m: &SweepManifest, csv: &Path, rows: &[RunRow]) -> Result<(), SweepError> {
+    let path = csv.display().to_string();
+    if !rows.is_empty() {
+        if let Some(old) = SweepManifest::read(&manifest_path(csv))? {
+            if let Some((field, ours, theirs)) = m.resume_mismatch(&old) {
+                return Err(SweepError::OtherSweep {
+                    path,
+                    field,
+                    ours,
+                    theirs,
+                });
+            }
+        }
+    }
+    for r in rows {
+        m.owns(r).map_err(|msg| SweepError::ForeignRow {
+            path: path.clone(),
+            msg,
+        })?;
+    }
+    Ok(())
+}
+
 /// Run the sweep; returns every row of the CSV afterwards (old and new).
 pub fn run(s: &Sweep<'_>) -> Result<Vec<RunRow>, SweepError> {
     run_with(s, fly_mission)
@@ -410,6 +451,9 @@ where
     } else {
         Vec::new()
     };
+    let manifest = SweepManifest::of(s);
+    check_resumed(&manifest, &s.csv, &existing)?;
+    manifest.write(&manifest_path(&s.csv))?;
     let done: BTreeSet<(u64, String)> = existing
         .iter()
         .map(|r| (r.run, r.controller.clone()))

@@ -377,3 +377,69 @@ fn the_oracle_options_refuse_what_they_cannot_do() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no `obstacles.random`"));
 }
+
+#[test]
+fn merge_refuses_an_incomplete_sweep_and_summarises_a_complete_one() {
+    let dir = std::env::temp_dir().join(format!("skyguide-cli-merge-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    for k in 0..2 {
+        let shard_dir = dir.join(format!("shard-{k}"));
+        let shard = format!("{k}/2");
+        let out = skyguide(&[
+            "montecarlo",
+            "narrow_gap.ron",
+            "--runs",
+            "2",
+            "--controller",
+            "rgc",
+            "--jobs",
+            "1",
+            "--shard",
+            &shard,
+            "--out",
+            shard_dir.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let s0 = dir.join("shard-0");
+    let merged = dir.join("merged");
+    let out = skyguide(&[
+        "merge",
+        s0.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("shards missing (of 2): 1") && err.contains("rgc: runs missing: 1"),
+        "{err}"
+    );
+    let s1 = dir.join("shard-1");
+    let out = skyguide(&[
+        "merge",
+        s0.to_str().unwrap(),
+        s1.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    assert_eq!(v["complete"], true);
+    assert_eq!(v["controllers"][0]["runs"], 2);
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(merged.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(file, v);
+    assert!(merged.join("boxplots.png").is_file() && merged.join("merged.csv").is_file());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -372,3 +372,67 @@ fn the_density_figure_and_table_hold_every_density_and_law() {
     let png = std::fs::read(dir.join("density.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
 }
+
+#[test]
+fn a_resumed_shard_refuses_rows_of_another_sweep() {
+    use skyguide::montecarlo::SweepError;
+    let s = setup(None);
+    let csv = tmp("other-seed");
+    run(&sweep(&s, 2, 1, (0, 2), csv.clone(), false)).unwrap();
+    let mut other = sweep(&s, 2, 1, (0, 2), csv.clone(), true);
+    other.seed = 12;
+    match run(&other) {
+        Err(SweepError::OtherSweep { field, .. }) => assert_eq!(field, "seed"),
+        r => panic!("resumed over another seed's rows: {r:?}"),
+    }
+    // The rows are kept as they were.
+    assert_eq!(read_csv(&csv).unwrap().len(), 1);
+    // A CSV without a manifest (older versions) is checked row by row: run 1 is not
+    // in shard 0/2.
+    let bare = tmp("bare");
+    std::fs::create_dir_all(bare.parent().unwrap()).unwrap();
+    let mut row = read_csv(&csv).unwrap().remove(0);
+    row.run = 1;
+    let text = format!("{}\n{}\n", skyguide::montecarlo::header(), row.to_csv());
+    std::fs::write(&bare, text).unwrap();
+    match run(&sweep(&s, 2, 1, (0, 2), bare, true)) {
+        Err(SweepError::ForeignRow { msg, .. }) => assert!(msg.contains("shard 0/2"), "{msg}"),
+        r => panic!("resumed a row of another shard: {r:?}"),
+    }
+}
+
+#[test]
+fn merge_checks_the_shards_are_one_sweep_and_names_what_is_missing() {
+    use skyguide::montecarlo::merge::{merge, MergeError};
+    let s = setup(None);
+    let one = run(&sweep(&s, 4, 2, (0, 1), tmp("m-one"), false)).unwrap();
+    let (a, b) = (tmp("m-s0"), tmp("m-s1"));
+    run(&sweep(&s, 4, 1, (0, 2), a.clone(), false)).unwrap();
+    run(&sweep(&s, 4, 1, (1, 2), b.clone(), false)).unwrap();
+    let m = merge(&[b.clone(), a.clone()]).unwrap();
+    assert!(m.missing.is_empty(), "{:?}", m.missing);
+    assert_eq!(
+        m.rows.iter().map(|r| r.run).collect::<Vec<_>>(),
+        [0, 1, 2, 3]
+    );
+    assert_eq!(sorted(m.rows.clone()), sorted(one.clone()));
+    assert_eq!(summarise(&m.rows), summarise(&one));
+    // Shard 1 absent: named, with its runs.
+    let half = merge(std::slice::from_ref(&a)).unwrap();
+    assert_eq!(half.missing.shards, [1]);
+    assert_eq!(half.missing.runs[0].runs, [1, 3]);
+    assert!(half.missing.describe(2).contains("runs missing: 1, 3"));
+    // The same shard twice, and a shard of another seed.
+    assert!(matches!(
+        merge(&[a.clone(), a.clone()]),
+        Err(MergeError::DuplicateShard { k: 0, .. })
+    ));
+    let c = tmp("m-s1-seed12");
+    let mut other = sweep(&s, 4, 1, (1, 2), c.clone(), false);
+    other.seed = 12;
+    run(&other).unwrap();
+    match merge(&[a, c]) {
+        Err(MergeError::Mismatch { field, .. }) => assert_eq!(field, "seed"),
+        r => panic!("merged shards of two seeds: {r:?}"),
+    }
+}
