@@ -7,7 +7,7 @@
 use crate::plan::{gen_corridor, Corridor, PlanError, Problem, Proposed};
 use crate::sensing::SensedMap;
 use crate::traj::{
-    cut_route, fit_along, fit_route, formation_params, gen_formation_along, stop_along,
+    cut_route, fit_plan_along, fit_route, formation_params, gen_formation_along, stop_along,
     FormationParams, FormationPlan, Join, Limits, NodeDerivs, Rounded, TrajError, Trajectory,
 };
 use crate::world::World;
@@ -96,15 +96,18 @@ impl Replanner {
         &self.limits
     }
 
-    fn problem(&self, map: &SensedMap, start: [f64; 2]) -> Problem {
+    /// The planning problem on `map` from `start`; with `search`, genAStar's cost field
+    /// too (unseen ground at the typical clearance, when the world asks for it; the fit
+    /// does not read it).
+    fn problem(&self, map: &SensedMap, start: [f64; 2], search: bool) -> Problem {
         let mut pb = Problem::on_map(&self.world, map.grid.clone(), map.f_o.clone(), start);
-        if self
+        let typical = self
             .world
             .spec
             .sensing
             .as_ref()
-            .is_some_and(|s| s.unknown_as_typical)
-        {
+            .is_some_and(|s| s.unknown_as_typical);
+        if search && typical {
             pb.search_field = map.expected_field();
         }
         pb
@@ -146,7 +149,7 @@ impl Replanner {
     /// Search the route again from `from` to the goal on `map` (genAStar → optRecon →
     /// genCorridor → W_fin, unknown cells free) and fit its first horizon.
     pub fn reroute(&self, map: &SensedMap, from: &StartState) -> Result<NewPlan, ReplanError> {
-        let pb = self.problem(map, from.position);
+        let pb = self.problem(map, from.position, true);
         let (plan, escape) = match Proposed.plan_proposed(&pb) {
             Err(PlanError::TooClose { what: "start", .. }) => {
                 // The formation stopped (or flew) where the route searches' clearance is
@@ -171,7 +174,7 @@ impl Replanner {
             waypoints.insert(0, from.position);
         }
         let route = fit_route(&pb, &self.world, &waypoints, &plan.detail.corridor);
-        self.fit_ahead(map, from, &route, true)
+        self.fit_ahead(&pb, from, &route, true)
     }
 
     /// Where the formation already is narrower than the fit's floor (it stopped there at
@@ -262,19 +265,18 @@ impl Replanner {
         from: &StartState,
         route: &Rounded,
     ) -> Result<NewPlan, ReplanError> {
-        self.fit_ahead(map, from, route, false)
+        self.fit_ahead(&self.problem(map, from.position, false), from, route, false)
     }
 
     /// Fit `route` (starting where the reference is) up to the horizon, in a corridor
-    /// grown around that stretch on `map`, joining the start state.
+    /// grown around that stretch on the problem's map, joining the start state.
     fn fit_ahead(
         &self,
-        map: &SensedMap,
+        pb: &Problem,
         from: &StartState,
         route: &Rounded,
         rerouted: bool,
     ) -> Result<NewPlan, ReplanError> {
-        let pb = self.problem(map, from.position);
         let ahead = cut_route(route, self.horizon_m);
         let mut cells: Vec<usize> = ahead
             .path
@@ -284,12 +286,13 @@ impl Replanner {
         cells.dedup();
         let p = &pb.params;
         let mut corridor = gen_corridor(&cells, &pb.f_o, p.d_min, p.corridor_layers);
-        self.grant_start(&pb, &mut corridor, from.position);
-        let t = fit_along(&pb, &self.world, &ahead, &corridor, &self.join(from))?;
+        self.grant_start(pb, &mut corridor, from.position);
+        let (fit, formation) =
+            fit_plan_along(pb, &self.world, &ahead, &corridor, &self.join(from))?;
         Ok(NewPlan {
-            reaches_goal: self.reaches(&t.fit.traj),
-            traj: t.fit.traj,
-            formation: t.formation,
+            reaches_goal: self.reaches(&fit.traj),
+            traj: fit.traj,
+            formation,
             corridor,
             route: route.clone(),
             rerouted,

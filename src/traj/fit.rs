@@ -5,7 +5,7 @@
 use super::guard::{guard_constraints, lift, point_at, remedy};
 use super::limits::Limits;
 use super::minsnap::{solve, NodeDerivs, SolveInput};
-use super::polynomial::{heading_speed, Piece, Trajectory};
+use super::polynomial::{falling, heading_speed, Piece, Trajectory, N_COEF};
 use super::profile::{
     allocate_times, cap_durations, node_speeds, rest_to_rest_times, split_phases,
 };
@@ -21,7 +21,98 @@ const REFINE_SAMPLES: usize = 16;
 /// Largest |v|, |a|, |j|, |s| of one piece: on [`PEAK_SAMPLES`] + 1 points, each then
 /// refined on [`REFINE_SAMPLES`] points between the neighbours of its largest sample (a
 /// sharp peak between two coarse samples once exceeded a limit by 0.7 %).
+///
+/// The derivative polynomials are formed once per piece, with the same products and
+/// the same Horner order as [`Piece::derivative`], and the magnitudes are screened by
+/// their squares: `hypot` is taken only where the square is within 1e-9 of the
+/// largest, so the result, and which sample wins, are bit for bit those of taking
+/// `hypot` everywhere.
 pub fn piece_peaks(p: &Piece) -> [f64; 4] {
+    let polys = DerivativePolys::of(p);
+    let mut out = [0.0f64; 4];
+    for (d, o) in out.iter_mut().enumerate() {
+        let coarse = |k: usize| k as f64 / PEAK_SAMPLES as f64;
+        let Some((at, peak)) = largest(PEAK_SAMPLES, |k| polys.at(coarse(k), d)) else {
+            return piece_peaks_plain(p);
+        };
+        let lo = at.saturating_sub(1) as f64 / PEAK_SAMPLES as f64;
+        let hi = (at + 1).min(PEAK_SAMPLES) as f64 / PEAK_SAMPLES as f64;
+        let fine = |k: usize| lo + (hi - lo) * k as f64 / REFINE_SAMPLES as f64;
+        let Some((_, refined)) = largest(REFINE_SAMPLES, |k| polys.at(fine(k), d)) else {
+            return piece_peaks_plain(p);
+        };
+        *o = peak.max(refined);
+    }
+    out
+}
+
+/// The first sample k of 0..=n with the largest `hypot` of `xy(k)` (0 and 0.0 when all
+/// are zero), computing `hypot` only on samples whose squared magnitude is within 1e-9
+/// of the largest; `None` when a square is not finite (the caller then takes `hypot`
+/// everywhere).
+fn largest(n: usize, xy: impl Fn(usize) -> [f64; 2]) -> Option<(usize, f64)> {
+    let mut v = [[0.0f64; 2]; PEAK_SAMPLES + 1];
+    let mut top = 0.0f64;
+    for (k, slot) in v.iter_mut().enumerate().take(n + 1) {
+        *slot = xy(k);
+        let sq = slot[0] * slot[0] + slot[1] * slot[1];
+        if !sq.is_finite() {
+            return None;
+        }
+        top = top.max(sq);
+    }
+    let screen = top * (1.0 - 1e-9);
+    let (mut at, mut best) = (0usize, 0.0f64);
+    for (k, q) in v.iter().enumerate().take(n + 1) {
+        if q[0] * q[0] + q[1] * q[1] >= screen {
+            let h = q[0].hypot(q[1]);
+            if h > best {
+                (at, best) = (k, h);
+            }
+        }
+    }
+    Some((at, best))
+}
+
+/// The 1st to 4th derivatives of a piece, both axes, as polynomials in τ.
+struct DerivativePolys {
+    /// `coef[d][axis][k]` = falling(k, d+1)·c_k, as [`Piece::derivative`] forms them.
+    coef: [[[f64; N_COEF]; 2]; 4],
+    /// T^(d+1), the divisor of [`Piece::derivative`].
+    scale: [f64; 4],
+}
+
+impl DerivativePolys {
+    fn of(p: &Piece) -> Self {
+        let mut coef = [[[0.0; N_COEF]; 2]; 4];
+        let mut scale = [1.0; 4];
+        for (d, (c, s)) in coef.iter_mut().zip(scale.iter_mut()).enumerate() {
+            for (axis, row) in c.iter_mut().enumerate() {
+                for (k, v) in row.iter_mut().enumerate().skip(d + 1) {
+                    *v = falling(k, d + 1) * p.coef[axis][k];
+                }
+            }
+            *s = p.duration.powi(d as i32 + 1);
+        }
+        Self { coef, scale }
+    }
+
+    /// The (d+1)-th derivative of both axes at τ.
+    #[inline]
+    fn at(&self, tau: f64, d: usize) -> [f64; 2] {
+        let eval = |row: &[f64; N_COEF]| {
+            let mut acc = 0.0;
+            for c in row.iter().skip(d + 1).rev() {
+                acc = acc * tau + c;
+            }
+            acc / self.scale[d]
+        };
+        [eval(&self.coef[d][0]), eval(&self.coef[d][1])]
+    }
+}
+
+/// [`piece_peaks`] by `hypot` on every sample (for non-finite pieces).
+fn piece_peaks_plain(p: &Piece) -> [f64; 4] {
     let norm = |tau: f64, d: usize| {
         p.derivative(0, tau, d + 1)
             .hypot(p.derivative(1, tau, d + 1))
@@ -51,14 +142,8 @@ pub fn piece_peaks(p: &Piece) -> [f64; 4] {
 
 /// Largest |v|, |a|, |j|, |s| of a trajectory on the dense sampling.
 pub fn peaks(traj: &Trajectory) -> [f64; 4] {
-    traj.pieces.iter().map(piece_peaks).fold([0.0; 4], |a, b| {
-        [
-            a[0].max(b[0]),
-            a[1].max(b[1]),
-            a[2].max(b[2]),
-            a[3].max(b[3]),
-        ]
-    })
+    let each: Vec<[f64; 4]> = traj.pieces.iter().map(piece_peaks).collect();
+    fold_peaks(&each)
 }
 
 /// Options of a fit.
@@ -155,10 +240,10 @@ impl Work {
     /// Slow the profile down on the pieces that exceed a limit by their excess, and
     /// allocate the times again (the passes carry the change smoothly to the neighbours);
     /// `false` when every piece is within the limits.
-    fn stretch(&mut self, traj: &Trajectory, lim: &Limits) -> bool {
+    fn stretch(&mut self, piece_peaks: &[[f64; 4]], lim: &Limits) -> bool {
         let mut any = false;
-        for (f, p) in self.slowdown.iter_mut().zip(&traj.pieces) {
-            let k = lim.excess(piece_peaks(p));
+        for (f, p) in self.slowdown.iter_mut().zip(piece_peaks) {
+            let k = lim.excess(*p);
             if k > 1.0 {
                 *f *= k * STRETCH_MARGIN;
                 any = true;
@@ -206,14 +291,22 @@ pub fn fit(input_nodes: &[[f64; 2]], opts: &FitOptions<'_>) -> Result<Fit, TrajE
         return Err(TrajError::TooFewNodes(nodes.len()));
     }
     let mut w = prepare(&nodes, node_s, opts)?;
-    let (mut traj, rounds, stretch_rounds) = solve_loop(&mut w, opts)?;
+    let Solved {
+        mut traj,
+        peaks: solved_peaks,
+        rounds,
+        stretch_rounds,
+    } = solve_loop(&mut w, opts)?;
     let lim = &opts.limits;
-    let mut time_scale = scale_onto_limits(&mut traj, &mut w, opts)?;
+    let mut time_scale = scale_onto_limits(&mut traj, solved_peaks, &mut w, opts)?;
+    // The peaks found in the loop hold while the trajectory is the loop's own.
+    let mut final_peaks = (time_scale == 1.0).then_some(solved_peaks);
     if opts.corridor.is_none() && opts.start.is_none() {
         if let Some((t, k)) = rest_to_rest(&nodes, lim) {
             if t.duration() < traj.duration() {
                 (traj, time_scale, w.nodes) = (t, k, nodes);
                 w.slowdown.clear();
+                final_peaks = None;
             }
         }
     }
@@ -235,7 +328,7 @@ pub fn fit(input_nodes: &[[f64; 2]], opts: &FitOptions<'_>) -> Result<Fit, TrajE
     .map(|v| v / time_scale)
     .collect();
     Ok(Fit {
-        peaks: peaks(&traj),
+        peaks: final_peaks.unwrap_or_else(|| peaks(&traj)),
         traj,
         rounds,
         stretch_rounds,
@@ -293,13 +386,10 @@ fn prepare(nodes: &[[f64; 2]], node_s: Vec<f64>, opts: &FitOptions<'_>) -> Resul
 /// or the rounds run out; returns the best state's trajectory (the one that scaled onto
 /// the limits is fastest), the corridor rounds and the stretch rounds, and leaves `w` in
 /// that state.
-fn solve_loop(
-    w: &mut Work,
-    opts: &FitOptions<'_>,
-) -> Result<(Trajectory, usize, usize), TrajError> {
+fn solve_loop(w: &mut Work, opts: &FitOptions<'_>) -> Result<Solved, TrajError> {
     let lim = &opts.limits;
     let (mut rounds, mut stretch_rounds) = (0usize, 0usize);
-    let mut best: Option<(f64, Work, Trajectory)> = None;
+    let mut best: Option<(f64, Work, Trajectory, [f64; 4])> = None;
     loop {
         let traj = match (w.solve(), &best) {
             (Ok(t), _) => t,
@@ -324,7 +414,9 @@ fn solve_loop(
                 continue;
             }
         }
-        let excess = lim.excess(peaks(&traj));
+        let each: Vec<[f64; 4]> = traj.pieces.iter().map(piece_peaks).collect();
+        let all = fold_peaks(&each);
+        let excess = lim.excess(all);
         if !excess.is_finite() {
             break;
         }
@@ -335,16 +427,42 @@ fn solve_loop(
             false => traj.duration() * excess.max(1.0),
         };
         if best.as_ref().is_none_or(|b| feasible < b.0) {
-            best = Some((feasible, w.clone(), traj.clone()));
+            best = Some((feasible, w.clone(), traj.clone(), all));
         }
-        if excess <= 1.0 || stretch_rounds >= MAX_STRETCH_ROUNDS || !w.stretch(&traj, lim) {
+        if excess <= 1.0 || stretch_rounds >= MAX_STRETCH_ROUNDS || !w.stretch(&each, lim) {
             break;
         }
         stretch_rounds += 1;
     }
-    let (_, state, traj) = best.ok_or(TrajError::NonFinite)?;
+    let (_, state, traj, peaks) = best.ok_or(TrajError::NonFinite)?;
     *w = state;
-    Ok((traj, rounds, stretch_rounds))
+    Ok(Solved {
+        traj,
+        peaks,
+        rounds,
+        stretch_rounds,
+    })
+}
+
+/// What [`solve_loop`] leaves: the best state's trajectory with its [`peaks`], and the
+/// corridor and stretch rounds taken.
+struct Solved {
+    traj: Trajectory,
+    peaks: [f64; 4],
+    rounds: usize,
+    stretch_rounds: usize,
+}
+
+/// The largest of each of v, a, j, s over the pieces' [`piece_peaks`].
+fn fold_peaks(each: &[[f64; 4]]) -> [f64; 4] {
+    each.iter().fold([0.0; 4], |a, b| {
+        [
+            a[0].max(b[0]),
+            a[1].max(b[1]),
+            a[2].max(b[2]),
+            a[3].max(b[3]),
+        ]
+    })
 }
 
 /// Node speeds of the rest-to-rest allocation: at rest at every node.
@@ -384,10 +502,11 @@ fn rest_to_rest(nodes: &[[f64; 2]], lim: &Limits) -> Option<(Trajectory, f64)> {
 /// start state and the new path meet; the replanner keeps its committed plan).
 fn scale_onto_limits(
     traj: &mut Trajectory,
+    traj_peaks: [f64; 4],
     w: &mut Work,
     opts: &FitOptions<'_>,
 ) -> Result<f64, TrajError> {
-    let k = opts.limits.excess(peaks(traj));
+    let k = opts.limits.excess(traj_peaks);
     if !k.is_finite() || k <= 0.0 {
         return Err(TrajError::NonFinite);
     }

@@ -284,6 +284,24 @@ pub fn fit_along(
     corridor: &Corridor,
     join: &Join,
 ) -> Result<ProposedTrajectory, TrajError> {
+    let (fit, formation) = fit_plan_along(problem, world, route, corridor, join)?;
+    let stats = traj_stats(&fit, problem);
+    Ok(ProposedTrajectory {
+        fit,
+        stats,
+        formation,
+    })
+}
+
+/// [`fit_along`] without the statistics of the fitted trajectory (a replan needs only
+/// T_r and F_r; the statistics sample it at [`SAMPLE_HZ`]).
+pub fn fit_plan_along(
+    problem: &Problem,
+    world: &World,
+    route: &Rounded,
+    corridor: &Corridor,
+    join: &Join,
+) -> Result<(Fit, FormationPlan), TrajError> {
     let p = &problem.params;
     let centres = &route.path;
     let nodes = fit_nodes(problem, route, corridor, join.free_m);
@@ -307,12 +325,7 @@ pub fn fit_along(
         &formation_params(world),
         join.scale,
     )?;
-    let stats = traj_stats(&fit, problem);
-    Ok(ProposedTrajectory {
-        fit,
-        stats,
-        formation,
-    })
+    Ok((fit, formation))
 }
 
 /// The fit's nodes along `route`: gradient-sampled, each kept where the corridor admits

@@ -460,3 +460,55 @@ proptest! {
         }
     }
 }
+
+/// The limit checks' peaks as they were first written: `hypot` of both axes' derivative
+/// on every coarse sample, the largest refined between its neighbours.
+fn peaks_by_hypot_everywhere(p: &skyguide::traj::Piece) -> [f64; 4] {
+    const COARSE: usize = 64;
+    const FINE: usize = 16;
+    let norm = |tau: f64, d: usize| {
+        p.derivative(0, tau, d + 1)
+            .hypot(p.derivative(1, tau, d + 1))
+    };
+    let mut out = [0.0f64; 4];
+    let mut at = [0usize; 4];
+    for k in 0..=COARSE {
+        for (d, o) in out.iter_mut().enumerate() {
+            let n = norm(k as f64 / COARSE as f64, d);
+            if n > *o {
+                *o = n;
+                at[d] = k;
+            }
+        }
+    }
+    for (d, o) in out.iter_mut().enumerate() {
+        let lo = at[d].saturating_sub(1) as f64 / COARSE as f64;
+        let hi = (at[d] + 1).min(COARSE) as f64 / COARSE as f64;
+        for k in 0..=FINE {
+            *o = o.max(norm(lo + (hi - lo) * k as f64 / FINE as f64, d));
+        }
+    }
+    out
+}
+
+proptest::proptest! {
+    /// The screened peaks (squares first, `hypot` near the top only) are bit for bit
+    /// those of `hypot` on every sample, for pieces of any scale, and for a piece that
+    /// is constant (all derivatives zero).
+    #[test]
+    fn piece_peaks_equal_hypot_on_every_sample(
+        coef in proptest::array::uniform2(proptest::array::uniform8(-1e3f64..1e3)),
+        duration in 0.05f64..40.0,
+        flat in proptest::bool::weighted(0.1),
+    ) {
+        let mut coef = coef;
+        if flat {
+            for c in coef.iter_mut() {
+                c[1..].fill(0.0);
+            }
+        }
+        let p = skyguide::traj::Piece { t0: 0.0, duration, coef };
+        let ours = skyguide::traj::piece_peaks(&p).map(f64::to_bits);
+        proptest::prop_assert_eq!(ours, peaks_by_hypot_everywhere(&p).map(f64::to_bits));
+    }
+}
