@@ -435,3 +435,55 @@ fn apf_pairwise_lets_the_formation_size_fluctuate_more_than_rgc_on_the_same_run(
     );
     assert!(p > 2.0 * r, "size error std: apf_pairwise {p} vs rgc {r}");
 }
+
+/// forest.ron with twenty followers on its r_max of 8 m (neighbours 2.5 m apart at full
+/// size) and the safety distance lowered to 0.8 m so that the formation fits.
+fn twenty_in_the_forest() -> World {
+    let src = std::fs::read_to_string(super::world_path("forest.ron")).unwrap();
+    let src = src
+        .replace("followers: 5,", "followers: 20,")
+        .replace("safety_distance: 1.5", "safety_distance: 0.8");
+    assert!(src.contains("followers: 20,") && src.contains("safety_distance: 0.8"));
+    World::from_str(&src, std::path::Path::new("forest20.ron")).unwrap()
+}
+
+#[test]
+fn a_slot_start_keeps_every_pair_the_safety_distance_apart_and_flies_its_first_second() {
+    let w = twenty_in_the_forest();
+    let s = setup(&w);
+    let safety = w.spec.formation.safety_distance;
+    let plan = plan_of(&s);
+    let r0 = plan.reference(0.0);
+    let mut closest = f64::INFINITY;
+    for seed in 1..=40 {
+        let start = skyguide::sim::mission::start::start_positions(&s, &r0, seed).unwrap();
+        assert_eq!(start.len(), 20);
+        for (i, p) in start.iter().enumerate() {
+            for q in &start[i + 1..] {
+                closest = closest.min((p[0] - q[0]).hypot(p[1] - q[1]));
+            }
+            let clear = w
+                .obstacles
+                .iter()
+                .map(|o| o.signed_distance([p[0], p[1]]))
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                clear >= w.spec.planner.d_min,
+                "seed {seed}: UAV {i} {clear:.2} m from a trunk"
+            );
+        }
+    }
+    assert!(closest >= safety, "two UAVs start {closest:.3} m apart");
+    // The potential-field law, which keeps the safety distance itself, flies its first
+    // second without contact from such a start. (RGC does not yet: with twenty
+    // followers its rigidity graph draws UAV 0 and UAV 19 together, 0.6 m apart at
+    // 0.95 s from 2.9 m at the start; issue 27's formations for many UAVs.)
+    for law in ["apf"] {
+        let mut m = mission(&s, law, 1);
+        while m.time() < 1.0 {
+            m.step()
+                .unwrap_or_else(|e| panic!("{law}: {e:?} at {:.2} s", m.time()));
+        }
+        assert!(m.state().collisions.is_empty(), "{law}");
+    }
+}

@@ -42,21 +42,73 @@ pub fn start_positions(
     match s.sim.start {
         StartSpec::Slots { jitter } => {
             let amp = jitter * s.formation.r_max * r0.scale;
-            Ok(slots
-                .iter()
-                .map(|p| {
-                    [
-                        p[0] + rng.random_range(-amp..=amp),
-                        p[1] + rng.random_range(-amp..=amp),
-                        s.mission.altitude,
-                    ]
-                })
-                .collect())
+            Ok(jittered(setup, &slots, amp, &mut rng))
         }
         StartSpec::Scattered { spread, altitude } => {
             scattered(setup, r0, &slots, spread, altitude, &mut rng)
         }
     }
+}
+
+/// Draws of the push per UAV before it starts at its slot unpushed.
+const JITTER_DRAWS: usize = 64;
+
+/// The slot start: each UAV at its slot pushed by up to `amp` per axis, and by no more
+/// than half of what the closest pair of slots leaves beyond the safety distance (so
+/// that UAVs flying straight to their slots stay that far apart; in a dense formation
+/// this caps the push), UAV by UAV in node order, a push redrawn while it would bring the UAV within the safety distance of
+/// a UAV already placed or of a slot still to fill, or nearer an obstacle than d_min
+/// (or than its slot is, where the slot itself is nearer). After [`JITTER_DRAWS`]
+/// draws the UAV starts at its slot, which always qualifies: F_r never goes below the
+/// scale at which the closest pair of slots is the safety distance apart, and every
+/// push kept its distance from the slots to fill. A push that qualifies at the first
+/// draw consumes the generator as an unchecked one did, so starts that never came
+/// near each other are unchanged.
+fn jittered(
+    setup: &MissionSetup,
+    slots: &[[f64; 2]],
+    amp: f64,
+    rng: &mut ChaCha8Rng,
+) -> Vec<[f64; 3]> {
+    let s = &setup.world.spec;
+    let safety = s.formation.safety_distance;
+    let mut closest = f64::INFINITY;
+    for (i, p) in slots.iter().enumerate() {
+        for q in slots.iter().skip(i + 1) {
+            closest = closest.min((p[0] - q[0]).hypot(p[1] - q[1]));
+        }
+    }
+    let reach = (closest - safety).max(0.0) / 2.0;
+    let amp = amp.min(reach / std::f64::consts::SQRT_2);
+    let clearance = |p: [f64; 2]| {
+        setup
+            .world
+            .obstacles
+            .iter()
+            .map(|o| o.signed_distance(p))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut out: Vec<[f64; 3]> = Vec::with_capacity(slots.len());
+    for (i, slot) in slots.iter().enumerate() {
+        let need = clearance(*slot).min(s.planner.d_min);
+        let others = || {
+            let placed = out.iter().map(|q| [q[0], q[1]]);
+            placed.chain(slots.iter().skip(i + 1).copied())
+        };
+        let fits = |p: [f64; 2]| {
+            others().all(|q| (p[0] - q[0]).hypot(p[1] - q[1]) >= safety) && clearance(p) >= need
+        };
+        let pushed = (0..JITTER_DRAWS).find_map(|_| {
+            let p = [
+                slot[0] + rng.random_range(-amp..=amp),
+                slot[1] + rng.random_range(-amp..=amp),
+            ];
+            fits(p).then_some(p)
+        });
+        let p = pushed.unwrap_or(*slot);
+        out.push([p[0], p[1], s.mission.altitude]);
+    }
+    out
 }
 
 /// Rejection sampling of the scattered start, UAV by UAV in node order.

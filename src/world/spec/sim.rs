@@ -40,7 +40,10 @@ impl Default for SimSpec {
 #[serde(deny_unknown_fields)]
 pub enum StartSpec {
     /// Each UAV at its slot of the reference's start, pushed by up to `jitter`·r_max per
-    /// axis, at the flight altitude.
+    /// axis, at the flight altitude. The push never brings a UAV within the safety
+    /// distance of another or nearer an obstacle than d_min, and is at most half of
+    /// what the closest pair of slots leaves beyond the safety distance (in a dense
+    /// formation this caps it below `jitter`·r_max).
     Slots { jitter: f64 },
     /// The paper's chaotic initial state: each UAV drawn uniformly over a disc of radius
     /// `spread`·r_max around the leader's start, at least r_max from its own slot, at
