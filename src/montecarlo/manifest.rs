@@ -80,12 +80,7 @@ impl SweepManifest {
 
     /// Write it (pretty JSON).
     pub fn write(&self, path: &Path) -> Result<(), SweepError> {
-        let io = |msg: String| SweepError::Io {
-            path: path.display().to_string(),
-            msg,
-        };
-        let text = serde_json::to_string_pretty(self).map_err(|e| io(e.to_string()))?;
-        std::fs::write(path, format!("{text}\n")).map_err(|e| io(e.to_string()))
+        super::write_json(path, self)
     }
 
     /// The first field in which `other` belongs to a different sweep than `self` when

@@ -225,12 +225,7 @@ impl SweepSummary {
 
     /// Write it as pretty JSON.
     pub fn write(&self, path: &Path) -> Result<(), SweepError> {
-        let io = |msg: String| SweepError::Io {
-            path: path.display().to_string(),
-            msg,
-        };
-        let text = serde_json::to_string_pretty(self).map_err(|e| io(e.to_string()))?;
-        std::fs::write(path, format!("{text}\n")).map_err(|e| io(e.to_string()))
+        super::write_json(path, self)
     }
 }
 

@@ -209,6 +209,16 @@ impl Columns {
     }
 }
 
+/// Write `value` to `path` as pretty JSON with a final newline.
+fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<(), SweepError> {
+    let io = |msg: String| SweepError::Io {
+        path: path.display().to_string(),
+        msg,
+    };
+    let text = serde_json::to_string_pretty(value).map_err(|e| io(e.to_string()))?;
+    std::fs::write(path, format!("{text}\n")).map_err(|e| io(e.to_string()))
+}
+
 /// The seed of run `i` of a sweep with seed `s` (SplitMix64 of both).
 pub fn run_seed(s: u64, i: u64) -> u64 {
     let mut z = s.wrapping_add(0x9E37_79B9_7F4A_7C15u64.wrapping_mul(i.wrapping_add(1)));
