@@ -56,9 +56,10 @@ const JITTER_DRAWS: usize = 64;
 /// The slot start: each UAV at its slot pushed by up to `amp` per axis, and by no more
 /// than half of what the closest pair of slots leaves beyond the safety distance (so
 /// that UAVs flying straight to their slots stay that far apart; in a dense formation
-/// this caps the push), UAV by UAV in node order, a push redrawn while it would bring the UAV within the safety distance of
-/// a UAV already placed or of a slot still to fill, or nearer an obstacle than d_min
-/// (or than its slot is, where the slot itself is nearer). After [`JITTER_DRAWS`]
+/// this caps the push). UAV by UAV in node order, a push is redrawn while it would
+/// bring the UAV within the safety distance of a UAV already placed or of a slot still
+/// to fill, or nearer an obstacle than d_min (or than its slot is, where the slot
+/// itself is nearer). After [`JITTER_DRAWS`]
 /// draws the UAV starts at its slot, which always qualifies: F_r never goes below the
 /// scale at which the closest pair of slots is the safety distance apart, and every
 /// push kept its distance from the slots to fill. A push that qualifies at the first
