@@ -69,12 +69,47 @@ impl UgvGuidance {
     }
 }
 
+/// Running sums of actual − ideal formation size.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SizeSums {
+    n: usize,
+    sum: f64,
+    sq: f64,
+}
+
+impl SizeSums {
+    fn add(&mut self, e: f64) {
+        self.n += 1;
+        self.sum += e;
+        self.sq += e * e;
+    }
+
+    /// The standard deviation (0 over no tick).
+    pub fn std(&self) -> f64 {
+        if self.n == 0 {
+            return 0.0;
+        }
+        let n = self.n as f64;
+        let mean = self.sum / n;
+        (self.sq / n - mean * mean).max(0.0).sqrt()
+    }
+
+    /// Ticks added.
+    pub fn ticks(&self) -> usize {
+        self.n
+    }
+}
+
 /// The running sums.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct GuidanceMetrics {
-    size_n: usize,
-    size_sum: f64,
-    size_sq: f64,
+    /// Size error after the hold at the start.
+    size: SizeSums,
+    /// Size error in the tracking window (after the hold, once acquired).
+    pub tracking_size: SizeSums,
+    /// Largest slot error before the formation was acquired (m; the whole run when it
+    /// never was).
+    pub acquisition_max_error: f64,
     /// Each UGV's steering, energy and inside share, in id order.
     pub ugvs: Vec<UgvGuidance>,
     /// First time the largest slot error was at most [`ACQUIRED_ERROR_M`].
@@ -83,14 +118,18 @@ pub struct GuidanceMetrics {
 
 impl GuidanceMetrics {
     pub fn record(&mut self, g: &GuidanceTick<'_>) {
-        if self.acquired_at.is_none() && g.max_error <= ACQUIRED_ERROR_M {
-            self.acquired_at = Some(g.t);
+        if self.acquired_at.is_none() {
+            self.acquisition_max_error = self.acquisition_max_error.max(g.max_error);
+            if g.max_error <= ACQUIRED_ERROR_M {
+                self.acquired_at = Some(g.t);
+            }
         }
         if g.after_acquisition && g.actual_size.is_finite() && g.ideal_size.is_finite() {
             let e = g.actual_size - g.ideal_size;
-            self.size_n += 1;
-            self.size_sum += e;
-            self.size_sq += e * e;
+            self.size.add(e);
+            if self.acquired_at.is_some() {
+                self.tracking_size.add(e);
+            }
         }
         if self.ugvs.len() < g.ugvs.len() {
             self.ugvs.resize(g.ugvs.len(), UgvGuidance::default());
@@ -102,12 +141,12 @@ impl GuidanceMetrics {
 
     /// Standard deviation of actual − ideal formation size after acquisition (m).
     pub fn size_error_std(&self) -> f64 {
-        if self.size_n == 0 {
-            return 0.0;
-        }
-        let n = self.size_n as f64;
-        let mean = self.size_sum / n;
-        (self.size_sq / n - mean * mean).max(0.0).sqrt()
+        self.size.std()
+    }
+
+    /// Whether the formation has been acquired.
+    pub fn acquired(&self) -> bool {
+        self.acquired_at.is_some()
     }
 
     /// Total steering effort of the UGVs (rad).

@@ -161,13 +161,59 @@ impl Sample {
     }
 }
 
-/// Running sums of the metrics.
+/// Running sums of the slot errors over a window of ticks: GMAE and FSE.
 #[derive(Debug, Clone, Default)]
-pub struct Metrics {
+pub struct ErrorSums {
     abs_sum: [f64; 2],
     abs_count: usize,
     fse_sum: [f64; 2],
     fse_count: usize,
+}
+
+impl ErrorSums {
+    /// Add one tick's slot errors (true positions).
+    fn add(&mut self, errors: &[[f64; 2]]) {
+        if errors.is_empty() {
+            return;
+        }
+        let n = errors.len() as f64;
+        for k in 0..2 {
+            let mean = errors.iter().map(|e| e[k]).sum::<f64>() / n;
+            let var = errors.iter().map(|e| (e[k] - mean).powi(2)).sum::<f64>() / n;
+            self.fse_sum[k] += var.sqrt();
+            self.abs_sum[k] += errors.iter().map(|e| e[k].abs()).sum::<f64>();
+        }
+        self.abs_count += errors.len();
+        self.fse_count += 1;
+    }
+
+    /// Ticks added.
+    pub fn ticks(&self) -> usize {
+        self.fse_count
+    }
+
+    /// GMAE_x, GMAE_y (0 over no tick).
+    pub fn gmae(&self) -> [f64; 2] {
+        let n = self.abs_count.max(1) as f64;
+        [self.abs_sum[0] / n, self.abs_sum[1] / n]
+    }
+
+    /// FSE_x, FSE_y (0 over no tick).
+    pub fn fse(&self) -> [f64; 2] {
+        let n = self.fse_count.max(1) as f64;
+        [self.fse_sum[0] / n, self.fse_sum[1] / n]
+    }
+}
+
+/// Running sums of the metrics.
+#[derive(Debug, Clone, Default)]
+pub struct Metrics {
+    /// Slot errors after the hold at the start (`mission.acquisition_s`).
+    errors: ErrorSums,
+    /// Slot errors in the tracking window: after the hold and once the formation is
+    /// acquired (every slot error within [`ACQUIRED_ERROR_M`]), so that a scattered
+    /// start's fly-in is not counted as tracking.
+    pub tracking: ErrorSums,
     rot_abs_sum: f64,
     pub ugv_min_clearance: f64,
     /// Each UGV's smallest clearance (m), in id order.
@@ -197,10 +243,14 @@ impl Metrics {
     }
 
     /// Record one tick's derived quantities; its slot errors and rotation count once
-    /// formation acquisition is over.
-    pub fn record(&mut self, d: &Derived, after_acquisition: bool) {
+    /// the hold at the start is over, and in the tracking window once the formation is
+    /// also `acquired`.
+    pub fn record(&mut self, d: &Derived, after_acquisition: bool, acquired: bool) {
         if after_acquisition {
-            self.record_errors(&d.errors);
+            self.errors.add(&d.errors);
+            if acquired {
+                self.tracking.add(&d.errors);
+            }
         }
         self.ugv_min_clearance = self.ugv_min_clearance.min(d.ugv_clearance);
         self.ugv_ugv_min_distance = self.ugv_ugv_min_distance.min(d.ugv_spacing);
@@ -220,37 +270,19 @@ impl Metrics {
         }
     }
 
-    /// Record slot errors (true positions) once formation acquisition is over.
-    fn record_errors(&mut self, errors: &[[f64; 2]]) {
-        if errors.is_empty() {
-            return;
-        }
-        let n = errors.len() as f64;
-        for k in 0..2 {
-            let mean = errors.iter().map(|e| e[k]).sum::<f64>() / n;
-            let var = errors.iter().map(|e| (e[k] - mean).powi(2)).sum::<f64>() / n;
-            self.fse_sum[k] += var.sqrt();
-            self.abs_sum[k] += errors.iter().map(|e| e[k].abs()).sum::<f64>();
-        }
-        self.abs_count += errors.len();
-        self.fse_count += 1;
-    }
-
-    /// GMAE_x, GMAE_y.
+    /// GMAE_x, GMAE_y after the hold.
     pub fn gmae(&self) -> [f64; 2] {
-        let n = self.abs_count.max(1) as f64;
-        [self.abs_sum[0] / n, self.abs_sum[1] / n]
+        self.errors.gmae()
     }
 
-    /// FSE_x, FSE_y.
+    /// FSE_x, FSE_y after the hold.
     pub fn fse(&self) -> [f64; 2] {
-        let n = self.fse_count.max(1) as f64;
-        [self.fse_sum[0] / n, self.fse_sum[1] / n]
+        self.errors.fse()
     }
 
     /// Mean |rotation| after acquisition, degrees.
     pub fn rotation_drift_deg(&self) -> f64 {
-        (self.rot_abs_sum / self.fse_count.max(1) as f64).to_degrees()
+        (self.rot_abs_sum / self.errors.ticks().max(1) as f64).to_degrees()
     }
 }
 

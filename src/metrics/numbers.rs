@@ -75,6 +75,20 @@ mission_numbers! {
     acquisition_time_s,
     /// Smallest distance between two UGV centres (m; +∞ with one UGV, `null` in JSON).
     ugv_ugv_min_distance_m,
+    /// GMAE x over the tracking window: after the hold and from the acquisition on (m;
+    /// NaN, `null` in JSON, when the formation was never acquired after the hold).
+    tracking_gmae_x,
+    /// GMAE y over the tracking window (m).
+    tracking_gmae_y,
+    /// FSE x over the tracking window (m).
+    tracking_fse_x,
+    /// FSE y over the tracking window (m).
+    tracking_fse_y,
+    /// Standard deviation of actual − ideal formation size over the tracking window (m).
+    tracking_size_error_std_m,
+    /// Largest slot error before the acquisition (m; over the whole run when the
+    /// formation was never acquired).
+    acquisition_max_error_m,
 }
 
 impl MissionNumbers {
@@ -98,11 +112,23 @@ impl MissionNumbers {
     /// The numbers that are +∞ where they do not apply (one UGV has no UGV–UGV distance).
     pub const MAY_NOT_APPLY: [&'static str; 1] = ["ugv_ugv_min_distance_m"];
 
+    /// The numbers of the tracking window, NaN when the window is empty (a formation
+    /// never acquired after the hold).
+    pub const TRACKING: [&'static str; 5] = [
+        "tracking_gmae_x",
+        "tracking_gmae_y",
+        "tracking_fse_x",
+        "tracking_fse_y",
+        "tracking_size_error_std_m",
+    ];
+
     /// Whether every number is finite (those of [`MissionNumbers::MAY_NOT_APPLY`] may also
-    /// be +∞).
+    /// be +∞, those of [`MissionNumbers::TRACKING`] NaN).
     pub fn all_finite(&self) -> bool {
         Self::NAMES.iter().zip(self.values()).all(|(name, v)| {
-            v.is_finite() || (v == f64::INFINITY && Self::MAY_NOT_APPLY.contains(name))
+            v.is_finite()
+                || (v == f64::INFINITY && Self::MAY_NOT_APPLY.contains(name))
+                || (v.is_nan() && Self::TRACKING.contains(name))
         })
     }
 }

@@ -129,6 +129,12 @@ fn failed_runs_are_rows_with_a_reason_and_the_sweep_goes_on() {
             acquisition_time_s: 5.0,
             // +inf where it does not apply (one UGV): not a failure on its own.
             ugv_ugv_min_distance_m: f64::INFINITY,
+            tracking_gmae_x: 0.1,
+            tracking_gmae_y: 0.1,
+            tracking_fse_x: 0.1,
+            tracking_fse_y: 0.1,
+            tracking_size_error_std_m: 0.1,
+            acquisition_max_error_m: 1.0,
         },
         real_time_factor: 1.0,
         controller: "rgc".into(),

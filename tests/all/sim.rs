@@ -341,6 +341,22 @@ fn both_laws_acquire_from_the_scattered_start_and_reach_the_goal_at_the_iv_b_pro
             n.acquisition_time_s
         );
         assert!(n.gmae_x < 0.2 && n.gmae_y < 0.2, "{law}: {n:?}");
+        // The tracking window starts at the acquisition (well after the 10 s hold), so
+        // the fly-in from the scattered start is not in it: its errors and its size
+        // fluctuation are smaller than the whole run's after the hold, and the
+        // acquisition's own worst slot error is the scattered start's metres.
+        let [tx, ty] = [n.tracking_gmae_x, n.tracking_gmae_y];
+        assert!(tx < n.gmae_x && ty < n.gmae_y, "{law}: {tx} {ty} vs {n:?}");
+        assert!(
+            n.tracking_fse_x < n.fse_x && n.tracking_fse_y < n.fse_y,
+            "{law}"
+        );
+        assert!(n.tracking_size_error_std_m < n.size_error_std_m, "{law}");
+        assert!(
+            n.acquisition_max_error_m > 2.0,
+            "{law}: {}",
+            n.acquisition_max_error_m
+        );
         // The UGV no longer bangs its steering on the broadcast noise at 0.25 m/s
         // (15 600 rad over the mission with APF before its error filter and look-ahead).
         assert!(
@@ -486,4 +502,23 @@ fn a_slot_start_keeps_every_pair_the_safety_distance_apart_and_flies_its_first_s
         }
         assert!(m.state().collisions.is_empty(), "{law}");
     }
+}
+
+#[test]
+fn a_formation_acquired_during_the_hold_tracks_over_the_whole_run() {
+    // forest.ron starts the UAVs at their slots: acquired within the 10 s hold, so the
+    // tracking window is the whole run after the hold, bit for bit.
+    let r = fly("forest.ron", "rgc", 1);
+    let n = &r.numbers;
+    assert!(n.acquisition_time_s < 10.0, "{}", n.acquisition_time_s);
+    assert!(n.acquisition_max_error_m > 0.0 && n.acquisition_max_error_m < 3.0);
+    let whole = [n.gmae_x, n.gmae_y, n.fse_x, n.fse_y, n.size_error_std_m];
+    let tracking = [
+        n.tracking_gmae_x,
+        n.tracking_gmae_y,
+        n.tracking_fse_x,
+        n.tracking_fse_y,
+        n.tracking_size_error_std_m,
+    ];
+    assert_eq!(whole.map(f64::to_bits), tracking.map(f64::to_bits));
 }

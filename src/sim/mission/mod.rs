@@ -161,6 +161,9 @@ impl Mission {
         let m = &self.state.metrics;
         let [gmae_x, gmae_y] = m.gmae();
         let [fse_x, fse_y] = m.fse();
+        let (gmae_t, fse_t) = (m.tracking.gmae(), m.tracking.fse());
+        let window = m.tracking.ticks() > 0;
+        let tracking = |v: f64| if window { v } else { f64::NAN };
         // A mission that flew on through collisions failed on its first.
         let failure = match stop {
             Stop::GoalReached => self
@@ -193,6 +196,12 @@ impl Mission {
                 ugv_inside_fraction: m.guidance.inside_fraction(),
                 acquisition_time_s: m.guidance.acquired_at.unwrap_or(self.time()),
                 ugv_ugv_min_distance_m: m.ugv_ugv_min_distance,
+                tracking_gmae_x: tracking(gmae_t[0]),
+                tracking_gmae_y: tracking(gmae_t[1]),
+                tracking_fse_x: tracking(fse_t[0]),
+                tracking_fse_y: tracking(fse_t[1]),
+                tracking_size_error_std_m: tracking(m.guidance.tracking_size.std()),
+                acquisition_max_error_m: m.guidance.acquisition_max_error,
             },
             ugvs: self.ugv_results(),
             real_time_factor,

@@ -89,7 +89,6 @@ impl Component for Accumulate {
 
     fn step(&mut self, state: &mut State) -> Result<(), Stop> {
         let after = state.reference.acquisition_over;
-        state.metrics.record(&state.derived, after);
         let polygon: Vec<V2> = state.members().map(|(_, u)| u.position()).collect();
         let ugvs: Vec<UgvTick> = state
             .ugvs
@@ -116,7 +115,11 @@ impl Component for Accumulate {
             polygon: &polygon,
             ugvs: &ugvs,
         };
+        // Guidance first: it sees this tick's errors and marks the acquisition the
+        // tracking window starts from.
         state.metrics.guidance.record(&tick);
+        let acquired = state.metrics.guidance.acquired();
+        state.metrics.record(&state.derived, after, acquired);
         if state.metrics.keep_samples {
             let truth: Vec<V2> = state.members().map(|(_, u)| u.position()).collect();
             let measured: Vec<V2> = state.members().map(|(_, u)| u.measured).collect();
