@@ -20,16 +20,24 @@ pub const PAPER_IV_B_APF: [f64; 4] = [0.070, 0.148, 0.091, 0.188];
 /// The laws compared, in report order.
 pub const IV_B_LAWS: [&str; 2] = ["rgc", "apf"];
 
-/// The metrics of every IV-B row (names of [`MissionNumbers`]).
-pub const IV_B_METRICS: [&str; 8] = [
+/// The metrics of every IV-B row (names of [`MissionNumbers`]): the whole run after the
+/// hold, the same over the tracking window (from the acquisition on), and the
+/// acquisition on its own.
+pub const IV_B_METRICS: [&str; 14] = [
     "gmae_x",
     "gmae_y",
     "fse_x",
     "fse_y",
     "size_error_std_m",
+    "tracking_gmae_x",
+    "tracking_gmae_y",
+    "tracking_fse_x",
+    "tracking_fse_y",
+    "tracking_size_error_std_m",
     "ugv_steering_effort",
     "ugv_energy_j",
     "acquisition_time_s",
+    "acquisition_max_error_m",
 ];
 
 /// The wind of the disturbed rows: the Monte-Carlo robustness setting of

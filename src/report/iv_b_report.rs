@@ -22,8 +22,59 @@ fn digits(metric: &str) -> usize {
     match metric {
         "ugv_steering_effort" | "ugv_energy_j" => 0,
         "acquisition_time_s" => 1,
+        "acquisition_max_error_m" => 2,
+        m if m.starts_with("tracking_") => 4,
         _ => 3,
     }
+}
+
+/// The column heading of a metric of [`IV_B_METRICS`].
+fn label(metric: &str) -> String {
+    fn base(m: &str) -> &str {
+        match m {
+            "gmae_x" => "GMAE x",
+            "gmae_y" => "GMAE y",
+            "fse_x" => "FSE x",
+            "fse_y" => "FSE y",
+            "size_error_std_m" => "size std (m)",
+            "ugv_steering_effort" => "steering (rad)",
+            "ugv_energy_j" => "UGV energy (J)",
+            "acquisition_time_s" => "acquisition (s)",
+            "acquisition_max_error_m" => "acquisition worst error (m)",
+            other => other,
+        }
+    }
+    match metric.strip_prefix("tracking_") {
+        Some(m) => format!("tracking {}", base(m)),
+        None => base(metric).to_string(),
+    }
+}
+
+/// A table heading: the leading columns, then one per metric of [`IV_B_METRICS`].
+fn heading(first: &[&str]) -> String {
+    let cols: Vec<String> = first
+        .iter()
+        .map(|c| c.to_string())
+        .chain(IV_B_METRICS.iter().map(|m| label(m)))
+        .collect();
+    let rule = vec!["---"; cols.len()].join("|");
+    format!("| {} |\n|{rule}|", cols.join(" | "))
+}
+
+/// The paper's row for `law`: its four accuracy numbers under GMAE and FSE, blank
+/// elsewhere.
+fn paper_row(law: &str, v: [f64; 4]) -> String {
+    let cells: Vec<String> = IV_B_METRICS
+        .iter()
+        .map(|m| match *m {
+            "gmae_x" => format!("{:.3}", v[0]),
+            "gmae_y" => format!("{:.3}", v[1]),
+            "fse_x" => format!("{:.3}", v[2]),
+            "fse_y" => format!("{:.3}", v[3]),
+            _ => String::new(),
+        })
+        .collect();
+    format!("| paper | {law} | | | | {} |", cells.join(" | "))
 }
 
 fn row_of<'a>(b: &'a IvB, setting: &str, law: &str) -> Option<&'a IvBRow> {
@@ -84,7 +135,8 @@ pub fn iv_b_section(md: &mut String, b: &IvB) {
     );
     let _ = writeln!(
         md,
-        "| setting | law | runs | success | acquired | GMAE x | GMAE y | FSE x | FSE y | size std (m) | steering (rad) | UGV energy (J) | acquisition (s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "{}",
+        heading(&["setting", "law", "runs", "success", "acquired"])
     );
     for r in &b.rows {
         let cells: Vec<String> = IV_B_METRICS
@@ -104,15 +156,9 @@ pub fn iv_b_section(md: &mut String, b: &IvB) {
     }
     let _ = writeln!(
         md,
-        "| paper | rgc | | | | {:.3} | {:.3} | {:.3} | {:.3} | | | | |\n| paper | [30] | | | | {:.3} | {:.3} | {:.3} | {:.3} | | | | |",
-        PAPER_IV_B_RGC[0],
-        PAPER_IV_B_RGC[1],
-        PAPER_IV_B_RGC[2],
-        PAPER_IV_B_RGC[3],
-        PAPER_IV_B_APF[0],
-        PAPER_IV_B_APF[1],
-        PAPER_IV_B_APF[2],
-        PAPER_IV_B_APF[3]
+        "{}\n{}",
+        paper_row("rgc", PAPER_IV_B_RGC),
+        paper_row("[30]", PAPER_IV_B_APF)
     );
     let failures: Vec<String> = b
         .rows
@@ -133,8 +179,8 @@ pub fn iv_b_section(md: &mut String, b: &IvB) {
 fn paired_table(md: &mut String, b: &IvB) {
     let _ = writeln!(
         md,
-        "\nPaired differences RGC − APF (same seeds, both successful; negative: RGC lower):\n\n\
-         | setting | pairs | GMAE x | GMAE y | FSE x | FSE y | size std (m) | steering (rad) | UGV energy (J) | acquisition (s) |\n|---|---|---|---|---|---|---|---|---|---|"
+        "\nPaired differences RGC − APF (same seeds, both successful; negative: RGC lower):\n\n{}",
+        heading(&["setting", "pairs"])
     );
     for p in &b.paired {
         let cells: Vec<String> = IV_B_METRICS
@@ -163,25 +209,40 @@ fn claims(md: &mut String, b: &IvB) {
         let (r, a) = (mean(b, proto, "rgc", m), mean(b, proto, "apf", m));
         100.0 * (r - a) / a
     };
-    let _ = writeln!(md, "\nThe paper's claims at its protocol, checked:\n");
+    let _ = writeln!(
+        md,
+        "\nThe paper's claims at its protocol, checked; the tracking numbers on the \
+         tracking window (after the hold, from the acquisition on), the whole run after \
+         the hold in brackets:\n"
+    );
     for (m, what) in [
         ("gmae_x", "GMAE x"),
         ("gmae_y", "GMAE y"),
         ("fse_x", "FSE x"),
         ("fse_y", "FSE y"),
     ] {
+        let t = format!("tracking_{m}");
         let _ = writeln!(
             md,
-            "- RGC's {what} below [30]'s (paper: 36–42 % below): ours {:+.0} % — {}.",
+            "- RGC's {what} below [30]'s (paper: 36–42 % below): ours {:+.0} % — {} \
+             (whole run {:+.0} % — {}).",
+            rel(&t),
+            verdict(d(&t), true),
             rel(m),
             verdict(d(m), true)
         );
     }
+    let size = "tracking_size_error_std_m";
+    let _ = writeln!(
+        md,
+        "- formation size fluctuates more under [30] (Fig. 9a): RGC {:+.0} % against APF — \
+         {} (whole run {:+.0} % — {}).",
+        rel(size),
+        verdict(d(size), true),
+        rel("size_error_std_m"),
+        verdict(d("size_error_std_m"), true)
+    );
     for (m, what) in [
-        (
-            "size_error_std_m",
-            "formation size fluctuates more under [30] (Fig. 9a)",
-        ),
         (
             "ugv_steering_effort",
             "the UGV steers more under [30] (Fig. 9b)",
