@@ -96,8 +96,7 @@ pub fn run(a: MonteCarloArgs) -> anyhow::Result<ExitCode> {
     // By run, then the laws in the order given: the summary does not depend on which
     // thread finished first, and equals a merge of the same sweep's shards.
     let manifest = mc::SweepManifest::of(&sweep);
-    let order = |c: &str| manifest.controllers.iter().position(|x| x == c);
-    rows.sort_by_key(|r| (r.run, order(&r.controller), r.controller.clone()));
+    manifest.order_rows(&mut rows);
     let summary = mc::summarise(&rows);
     if shard.1 == 1 {
         let present = std::collections::BTreeSet::from([0]);

@@ -124,6 +124,14 @@ impl SweepManifest {
         None
     }
 
+    /// Order rows by run index, then by this sweep's order of laws (rows of a law it
+    /// does not name first, by name): the order of a merge and of a one-machine
+    /// summary, whichever thread finished first.
+    pub fn order_rows(&self, rows: &mut [RunRow]) {
+        let order = |c: &str| self.controllers.iter().position(|x| x == c);
+        rows.sort_by_key(|r| (r.run, order(&r.controller), r.controller.clone()));
+    }
+
     /// Whether `row` is one of this file's runs: its index in the shard, its seed the
     /// sweep's seed for that index. Otherwise the reason.
     pub fn owns(&self, row: &RunRow) -> Result<(), String> {

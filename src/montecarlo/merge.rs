@@ -162,8 +162,7 @@ pub fn merge(files: &[PathBuf]) -> Result<Merged, MergeError> {
     }
     let (mut manifest, _) = first.ok_or_else(|| MergeError::NoFiles(String::new()))?;
     manifest.shard = [0, manifest.shard[1]];
-    let order = |c: &str| manifest.controllers.iter().position(|x| x == c);
-    rows.sort_by_key(|r| (r.run, order(&r.controller), r.controller.clone()));
+    manifest.order_rows(&mut rows);
     rows.dedup_by(|a, b| a.run == b.run && a.controller == b.controller);
     let present: BTreeSet<u64> = seen.iter().map(|(k, _)| *k).collect();
     let missing = missing(&manifest, &rows, &present);
