@@ -146,7 +146,12 @@ impl Trajectory {
     }
 
     /// Largest jump of each derivative 0..=6 across interior nodes (the continuity
-    /// actually achieved).
+    /// actually achieved), relative to the size of the numbers that evaluate it at the
+    /// end of the piece before the node: Σ_k k!/(k−d)!·max(|c_k|, |c_0|)/T^d (at least
+    /// 1). Both sides share the node's derivatives by construction, so what is left is
+    /// rounding: of the node positions (|c_0|, tens of metres) through the Hermite
+    /// inverse into every c_k, amplified by 1/T^d on a short piece. A jump of a few ε
+    /// (≈1e-15) is rounding; a real discontinuity is orders of magnitude above it.
     pub fn continuity_jumps(&self) -> [f64; 7] {
         let mut out = [0.0; 7];
         for w in self.pieces.windows(2) {
@@ -154,7 +159,12 @@ impl Trajectory {
                 for axis in 0..2 {
                     let a = w[0].derivative(axis, 1.0, d);
                     let b = w[1].derivative(axis, 0.0, d);
-                    let scale = a.abs().max(b.abs()).max(1.0);
+                    let c = &w[0].coef[axis];
+                    let terms: f64 = (d..N_COEF)
+                        .map(|k| falling(k, d) * c[k].abs().max(c[0].abs()))
+                        .sum::<f64>()
+                        / w[0].duration.powi(d as i32);
+                    let scale = terms.max(a.abs()).max(b.abs()).max(1.0);
                     *o = f64::max(*o, (a - b).abs() / scale);
                 }
             }

@@ -42,3 +42,18 @@ pub fn tight_gap_source() -> String {
             "(x: 100.0, y: 77.25, half_x: 2.0, half_y: 22.75",
         )
 }
+
+/// A property test's configuration: `cases` cases drawn from a fixed seed, so that CI
+/// runs the same cases every time (failures found while exploring with another seed,
+/// `PROPTEST_RNG_SEED=...`, are kept in `tests/proptest-regressions/` and run first).
+pub fn seeded_cases(cases: u32) -> proptest::test_runner::Config {
+    let seed = std::env::var("PROPTEST_RNG_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20_261_223);
+    proptest::test_runner::Config {
+        cases,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
+        ..proptest::test_runner::Config::default()
+    }
+}

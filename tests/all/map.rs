@@ -21,7 +21,7 @@ fn brute(nx: usize, ny: usize, seed: &[bool]) -> Vec<f32> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(crate::seeded_cases(64))]
     #[test]
     fn edt_equals_brute_force(nx in 1usize..24, ny in 1usize..24, bits in prop::collection::vec(prop::bool::weighted(0.1), 576)) {
         let seed: Vec<bool> = bits[..nx * ny].to_vec();

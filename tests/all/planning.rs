@@ -298,7 +298,7 @@ fn w_fin_on_the_compact_corridor_is_the_full_grid_search() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(crate::seeded_cases(48))]
     #[test]
     fn random_maps_w_fin_is_the_full_grid_search(seed in 0u64..1_000_000, count in 5usize..60) {
         let pb = Problem::from_world(&random_world(seed, count, false));
@@ -497,7 +497,7 @@ fn corridor_with_far_apart_stretches_in_a_row_is_the_eq_6_layer_set() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(crate::seeded_cases(48))]
     #[test]
     fn random_maps_corridor_is_the_eq_6_layer_set(
         seed in 0u64..1_000_000,
@@ -579,7 +579,7 @@ fn segment_touches(a: (i64, i64), b: (i64, i64), c: (i64, i64)) -> bool {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(256))]
+    #![proptest_config(crate::seeded_cases(256))]
     /// The supercover visits exactly the cells whose closed square the segment between
     /// the two cell centres meets (corner crossings included), each once, each step to an
     /// 8-neighbour, from a to b.

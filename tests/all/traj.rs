@@ -52,7 +52,7 @@ fn passes_through_nodes_with_c3_and_rest_at_the_ends() {
     );
     let jumps = f.traj.continuity_jumps();
     for (d, j) in jumps.iter().enumerate().take(4) {
-        assert!(*j < 1e-6, "derivative {d} jumps by {j}");
+        assert!(*j < 1e-12, "derivative {d} jumps by {j}");
     }
     let d = f.traj.duration();
     for k in 1..4 {
@@ -117,10 +117,14 @@ fn assert_inside(tr: &MethodTrajectory, pb: &Problem) {
     }
     assert_within_limits(traj, &Limits::of(&pb.params));
     // C³ by construction (both sides of a node share its derivatives); what is left is
-    // the rounding of evaluating them over pieces of different lengths.
+    // rounding, relative to the numbers that evaluate each side (a 12 ms piece after
+    // node 6 of seed 938786 put 1.2e-5 of absolute rounding into its jerk).
     let jumps = traj.continuity_jumps();
     for (d, j) in jumps.iter().enumerate().take(4) {
-        assert!(*j < 1e-5, "derivative {d} jumps by {j} at a node");
+        assert!(
+            *j < 1e-12,
+            "derivative {d} jumps by {j} (relative) at a node"
+        );
     }
     assert!(node_error(traj, &tr.fit.nodes) < 1e-6);
 }
@@ -405,7 +409,7 @@ fn a_route_dipping_out_of_the_corridor_between_vertices_still_fits_inside() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(24))]
+    #![proptest_config(crate::seeded_cases(24))]
     #[test]
     fn random_maps_give_trajectories_inside_the_corridor(seed in 0u64..1_000_000, count in 5usize..40) {
         let w = super::planning::random_world(seed, count, false);
@@ -422,7 +426,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(12))]
+    #![proptest_config(crate::seeded_cases(12))]
     /// Extreme but valid limits (each over five decades) plan and fit in bounded work or
     /// are refused by the world's validation with the field to blame; what fits holds
     /// its limits.
