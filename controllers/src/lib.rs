@@ -152,6 +152,9 @@ pub enum ControlError {
     BadParameter { what: &'static str, value: f64 },
     #[error("follower {lost} cannot be lost: the formation has followers 1..={followers}")]
     BadLostNode { lost: usize, followers: usize },
+    /// A law written outside Rust (a Python law) failed or returned what it may not.
+    #[error("{law}: {msg}")]
+    External { law: String, msg: String },
 }
 
 /// What a gain must be.

@@ -1,6 +1,6 @@
 //! The code's own rules, checked on its source: every module opens with a `//!` line, no
 //! file over 600 lines, no function over 100 lines, and no import cycle between the
-//! modules of `src/` or of `controllers/src/`.
+//! modules of `src/`, of `controllers/src/` or of the Python extension (`python/rust/`).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -261,7 +261,7 @@ fn cycles(graph: &BTreeMap<Vec<String>, BTreeSet<Vec<String>>>) -> Vec<Vec<Strin
 
 #[test]
 fn no_import_cycles_in_src_or_controllers() {
-    for dir in ["src", "controllers/src"] {
+    for dir in ["src", "controllers/src", "python/rust"] {
         let g = module_graph(&root().join(dir));
         assert!(g.len() > 5, "{dir}: found only {} modules", g.len());
         let c = cycles(&g);
@@ -345,7 +345,7 @@ fn long_functions(file: &Path) -> Vec<(String, usize)> {
 #[test]
 fn files_and_functions_within_their_bounds_and_every_module_says_what_it_owns() {
     let mut problems = Vec::new();
-    for dir in ["src", "controllers/src"] {
+    for dir in ["src", "controllers/src", "python/rust"] {
         for f in rust_files(&root().join(dir)) {
             let src = std::fs::read_to_string(&f).unwrap();
             let shown = f.strip_prefix(root()).unwrap().display().to_string();
