@@ -8,7 +8,7 @@
 
 use crate::convoy::{Convoy, Neighbour};
 use crate::ugv::{trilaterate, Avoid, UgvGuidance};
-use crate::{FormationRef, V2};
+use crate::{norm, sub, FormationRef, V2};
 
 /// The driver's gains and distances (defaults: today's tuning; world file
 /// `vehicles.ugv.drive`).
@@ -159,10 +159,21 @@ impl UgvDrive {
             point,
             radius: wreck_avoid,
         }));
-        self.avoid.extend(self.others.iter().map(|&point| Avoid {
-            point,
-            radius: clear,
-        }));
+        // Another UGV counts only when its near side is nearer than the UGV's own
+        // target: one it follows in line (its slot short of the other) is kept apart by
+        // the priority rule below, not by steering round it, which swung the UGV
+        // behind from side to side under a formation flying straight.
+        let reach = norm(sub(target, self.estimate));
+        let from = self.estimate;
+        self.avoid.extend(
+            self.others
+                .iter()
+                .filter(|&&o| norm(sub(o, from)) - clear <= reach)
+                .map(|&point| Avoid {
+                    point,
+                    radius: clear,
+                }),
+        );
         let cmd = self.guidance.step_avoiding(
             self.estimate,
             x.heading,
