@@ -1,6 +1,7 @@
 //! Table II: total controller time over a D = 100 s scenario at Δt = 0.02 s (5000 steps)
 //! for FM, DF and DFM with n = 3, 5, 7 followers, RGC and APF in the same run, beside
-//! the paper's milliseconds.
+//! the paper's milliseconds; and one RGC step (eq. (15)) for 5, 20 and 50 followers
+//! (issue 27: ≤ 50 µs at 50).
 
 use criterion::{criterion_group, BenchmarkId, Criterion};
 use skyguide::experiments::median;
@@ -12,7 +13,9 @@ use skyguide_controllers::apf::{Apf, ApfGains};
 use skyguide_controllers::graph::Formation;
 use skyguide_controllers::kinematic::{run, Scenario, Trace};
 use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
-use skyguide_controllers::FormationLaw;
+use skyguide_controllers::shapes::Shape;
+use skyguide_controllers::{FormationLaw, FormationRef, V2};
+use std::time::Instant;
 
 /// The whole Table II scenario with `law` from the fixed chaotic start.
 fn fly<L: FormationLaw>(law: &mut L, f: &Formation, sc: Scenario) -> Trace {
@@ -61,6 +64,72 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
+/// A formation of `n` followers as a swarm flies it (the polygon up to 7, else the
+/// lattice), the followers 0.3 m off their slots in a moving reference.
+fn swarm_step_inputs(n: usize) -> (Formation, Vec<V2>, FormationRef) {
+    let shape = if n <= 7 {
+        Shape::Polygon
+    } else {
+        Shape::Lattice
+    };
+    let f = Formation::of_shape(&shape, n, 8.0).expect("formation");
+    let r = FormationRef {
+        leader: [50.0, 20.0],
+        velocity: [2.0, 0.5],
+        omega: 0.05,
+        heading: 0.3,
+        scale: 0.8,
+        scale_rate: -0.01,
+    };
+    let p = f.slots[1..]
+        .iter()
+        .enumerate()
+        .map(|(i, &c)| {
+            let s = r.slot(c);
+            let a = i as f64 * 2.4;
+            [s[0] + 0.3 * a.cos(), s[1] + 0.3 * a.sin()]
+        })
+        .collect();
+    (f, p, r)
+}
+
+const SWARM_SIZES: [usize; 3] = [5, 20, 50];
+
+fn bench_swarm(c: &mut Criterion) {
+    let mut g = c.benchmark_group("rgc_step");
+    for n in SWARM_SIZES {
+        let (f, p, r) = swarm_step_inputs(n);
+        let mut rgc = Rgc::new(f, RgcGains::default(), RgcForm::Pseudoinverse).expect("rgc");
+        let mut out = vec![[0.0; 2]; n];
+        g.bench_function(BenchmarkId::from_parameter(n), |b| {
+            b.iter(|| rgc.step(&p, &r, &mut out).expect("step"))
+        });
+    }
+    g.finish();
+}
+
+fn swarm_table() {
+    println!(
+        "
+One RGC step (eq. (15), pseudoinverse), median of 2001 steps (issue 27: <= 50 us at n = 50)"
+    );
+    for n in SWARM_SIZES {
+        let (f, p, r) = swarm_step_inputs(n);
+        let mut rgc = Rgc::new(f, RgcGains::default(), RgcForm::Pseudoinverse).expect("rgc");
+        let mut out = vec![[0.0; 2]; n];
+        let us = median(
+            (0..2001)
+                .map(|_| {
+                    let t = Instant::now();
+                    rgc.step(&p, &r, &mut out).expect("step");
+                    t.elapsed().as_secs_f64() * 1e6
+                })
+                .collect(),
+        );
+        println!("  n = {n:>2}: {us:8.2} us");
+    }
+}
+
 fn table() {
     println!("\nTable II: total controller time per 100 s scenario, ms (median of 21 runs; paper beside)");
     println!(
@@ -101,7 +170,7 @@ fn table() {
     }
 }
 
-criterion_group!(benches, bench);
+criterion_group!(benches, bench, bench_swarm);
 
 fn main() {
     benches();
@@ -109,4 +178,5 @@ fn main() {
         .configure_from_args()
         .final_summary();
     table();
+    swarm_table();
 }

@@ -1,6 +1,9 @@
 //! Simulation speed: one scheduler step of the forest mission (RGC, noise, UGV, metrics,
 //! no logging, physics at 500 Hz) against a bare rapier step of the same bodies and
 //! colliders, measured in the same run; and the whole forest mission's real-time factor.
+//! Then the swarm (issue 27): the step at 5, 10, 20 and 50 followers on a lattice among
+//! forest.ron's trees with its growth exponent, and swarm_forest.ron whole, known and
+//! with forest_unknown.ron's lidars.
 
 use criterion::{criterion_group, Criterion};
 use skyguide::pipeline::{MissionSetup, SetupOptions};
@@ -134,6 +137,91 @@ fn table() {
     );
 }
 
+/// forest.ron's trees with `n` followers on a hexagonal lattice (safety distance 0.8 m,
+/// so that 50 on r_max 8 m still fit its passages).
+fn lattice_forest(n: usize) -> MissionSetup {
+    let src = std::fs::read_to_string(skyguide::world::resolve("forest.ron").expect("forest.ron"))
+        .expect("forest.ron");
+    let src = src.replace(
+        "formation: (followers: 5, r_max: 8.0, safety_distance: 1.5)",
+        &format!("formation: (shape: Lattice, followers: {n}, r_max: 8.0, safety_distance: 0.8)"),
+    );
+    let w = World::from_str(&src, std::path::Path::new("lattice_forest.ron")).expect("world");
+    MissionSetup::from_world(&w, &SetupOptions::default()).expect("plan and fit")
+}
+
+/// swarm_forest.ron, with forest_unknown.ron's sensing section when `sensed`.
+fn swarm_forest(sensed: bool) -> MissionSetup {
+    let mut src = std::fs::read_to_string(
+        skyguide::world::resolve("swarm_forest.ron").expect("swarm_forest.ron"),
+    )
+    .expect("swarm_forest.ron");
+    if sensed {
+        let unknown = std::fs::read_to_string(
+            skyguide::world::resolve("forest_unknown.ron").expect("forest_unknown.ron"),
+        )
+        .expect("forest_unknown.ron");
+        let start = unknown
+            .find("    sensing: Some((")
+            .expect("a sensing section");
+        let len = unknown[start..].find("    )),\n").expect("its end") + "    )),\n".len();
+        let at = src.find("    sim: (").expect("a sim section");
+        src.insert_str(at, &unknown[start..start + len]);
+    }
+    let w = World::from_str(&src, std::path::Path::new("swarm_forest.ron")).expect("world");
+    MissionSetup::from_world(&w, &SetupOptions::default()).expect("plan and fit")
+}
+
+fn swarm_table() {
+    println!("\nswarm: one mission step among forest.ron's trees, followers on a lattice (rgc, 500 Hz, 20000 steps into the flight)");
+    let mut rows = Vec::new();
+    for n in [5usize, 10, 20, 50] {
+        let s = lattice_forest(n);
+        let mut m = mission(&s);
+        into_flight(&mut m);
+        let steps = 20_000;
+        let t = Instant::now();
+        for _ in 0..steps {
+            let _stopped = m.step();
+        }
+        let step = t.elapsed().as_secs_f64() / steps as f64;
+        let rtf = m.state().dt / step;
+        println!(
+            "  n = {n:>2}: {:8.2} us per step, {rtf:6.0}x real time",
+            step * 1e6
+        );
+        rows.push(((n as f64).ln(), step.ln()));
+    }
+    // Least-squares slope of log(step) on log(n): the growth exponent.
+    let k = rows.len() as f64;
+    let (mx, my) = rows
+        .iter()
+        .fold((0.0, 0.0), |a, r| (a.0 + r.0 / k, a.1 + r.1 / k));
+    let (sxy, sxx) = rows.iter().fold((0.0, 0.0), |a, r| {
+        (a.0 + (r.0 - mx) * (r.1 - my), a.1 + (r.0 - mx) * (r.0 - mx))
+    });
+    println!(
+        "  growth exponent (step ~ n^e, 5..50): e = {:.2}",
+        sxy / sxx
+    );
+    for sensed in [false, true] {
+        let s = swarm_forest(sensed);
+        for law in ["rgc", "apf"] {
+            let r = Mission::new(&s, &MissionOptions::new(law, 1))
+                .expect("mission")
+                .run();
+            println!(
+                "  swarm_forest{} {law}: {:.0}x real time over {:.1} s (reached goal: {}, collisions: {})",
+                if sensed { " with forest_unknown's lidars" } else { "" },
+                r.real_time_factor,
+                r.numbers.mission_time_s,
+                r.reached_goal,
+                r.collisions
+            );
+        }
+    }
+}
+
 criterion_group!(benches, bench);
 
 fn main() {
@@ -142,4 +230,5 @@ fn main() {
         .configure_from_args()
         .final_summary();
     table();
+    swarm_table();
 }

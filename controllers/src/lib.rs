@@ -2,6 +2,8 @@
 //!
 //! - [`graph`]: formation templates, minimally rigid edge sets, the rigidity matrix (3)/(4)
 //!   and its rank test;
+//! - [`shapes`]: polygon, concentric rings, hexagonal lattice and slot lists, with
+//!   their Henneberg graphs;
 //! - [`rgc`]: the rigid-graph controller (15) with a virtual leader, and the per-agent
 //!   gradient form (20);
 //! - [`apf`]: the artificial-potential-field baseline;
@@ -24,6 +26,7 @@ pub mod graph;
 pub mod kinematic;
 pub mod reconfigure;
 pub mod rgc;
+pub mod shapes;
 pub mod ugv;
 
 /// A formation law: velocity commands for the followers from their positions and the

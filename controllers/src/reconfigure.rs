@@ -5,6 +5,7 @@
 //! [`crate::rgc::Rgc::new`] on the result.
 
 use crate::graph::Formation;
+pub use crate::shapes::{henneberg, Grown};
 use crate::{sub, ControlError, V2};
 
 /// Rotations of the new polygon tried over one symmetry period, by default (world file
@@ -113,64 +114,6 @@ pub fn hungarian(cost: &[f64], n: usize) -> Vec<usize> {
         }
     }
     col_of
-}
-
-/// The two placed nodes nearest to `p` whose directions from it are not (nearly)
-/// collinear, if any.
-fn anchors(slots: &[V2], placed: &[usize], p: V2) -> Option<(usize, usize)> {
-    let mut near: Vec<(f64, usize)> = placed
-        .iter()
-        .map(|&j| {
-            let d = sub(slots[j], p);
-            (d[0].hypot(d[1]), j)
-        })
-        .collect();
-    near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let (_, first) = *near.first()?;
-    let u = sub(slots[first], p);
-    let second = near[1..].iter().map(|&(_, j)| j).find(|&j| {
-        let w = sub(slots[j], p);
-        let cross = u[0] * w[1] - u[1] * w[0];
-        cross.abs() > 1e-3 * (u[0].hypot(u[1]) * w[0].hypot(w[1]))
-    })?;
-    Some((first, second))
-}
-
-/// Reordered slots and the edges over them.
-pub type Grown = (Vec<V2>, Vec<(usize, usize)>);
-
-/// A minimally rigid graph over `slots` (node 0 = leader) by Henneberg type-I steps:
-/// the slots reordered so that node 1 is tied to the leader and every later node to the
-/// two nearest earlier nodes whose directions from it are not (nearly) collinear (each
-/// step keeps the rank: 2n − 3 edges). Returns the reordered slots and the edges.
-pub fn henneberg(slots: &[V2]) -> Result<Grown, ControlError> {
-    let n = slots.len();
-    if n < 3 {
-        return Err(ControlError::TooFewNodes(n));
-    }
-    // `order[k]`: the input index of node k.
-    let mut order = vec![0usize, 1];
-    let mut edges = vec![(0, 1)];
-    let mut rest: Vec<usize> = (2..n).collect();
-    while !rest.is_empty() {
-        let next = rest
-            .iter()
-            .enumerate()
-            .find_map(|(i, &c)| anchors(slots, &order, slots[c]).map(|a| (i, c, a)));
-        let Some((i, c, (a, b))) = next else {
-            return Err(ControlError::NotRigid {
-                rank: 2 * order.len() - 3,
-                needed: 2 * n - 3,
-            });
-        };
-        rest.remove(i);
-        let k = order.len();
-        let node = |input: usize| order.iter().position(|&o| o == input).unwrap_or(0);
-        edges.push((node(a), k));
-        edges.push((node(b), k));
-        order.push(c);
-    }
-    Ok((order.iter().map(|&i| slots[i]).collect(), edges))
 }
 
 /// Rebuild a formation for the survivors: `old` the formation before the loss, `lost`

@@ -1,3 +1,4 @@
+import numpy as np
 import pytest
 
 import skyguide
@@ -52,3 +53,17 @@ def test_a_parse_error_and_a_missing_file():
     with pytest.raises(skyguide.WorldFileError) as e:
         skyguide.World.load("no_such_world.ron")
     assert "not found" in str(e.value)
+
+
+def test_a_swarm_world_gives_its_shape_and_grown_graph():
+    w = skyguide.World.load("swarm_forest")
+    assert w.formation.shape == "Lattice" and w.formation.followers == 20
+    slots, edges = w.formation_template()
+    assert slots.shape == (21, 2) and len(edges) == 2 * 21 - 3
+    d = np.hypot(*(slots[1:, None, :] - slots[None, 1:, :]).transpose(2, 0, 1))
+    assert d[~np.eye(20, dtype=bool)].min() > 3.0  # the lattice's 3.02 m
+    ring = w.with_changes(formation={"shape": "Rings"})
+    assert ring.formation.shape == "Rings"
+    with pytest.raises(skyguide.WorldFileError) as e:
+        w.with_changes(formation={"shape": {"Slots": [[1.0, 0.0]]}})
+    assert e.value.field == "formation.shape"

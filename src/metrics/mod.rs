@@ -24,7 +24,8 @@ pub struct Derived {
     pub slots: Vec<V2>,
     /// Slot error e_i(t) = p_i(t) − p_i*(t) on true positions.
     pub errors: Vec<V2>,
-    /// Ideal formation radius F_r(t)·r_max.
+    /// Ideal formation size F_r(t)·r̄: r̄ the members' mean template radius (r_max
+    /// for a polygon; less for rings and lattices, whose inner UAVs sit nearer).
     pub ideal_size: f64,
     /// Actual size: mean distance of the members from T_r(t).
     pub actual_size: f64,
@@ -56,6 +57,16 @@ pub struct Snapshot<'a> {
     pub obstacles: &'a [Obstacle],
 }
 
+/// The members' mean distance from the leader at full size: exactly `r_max` when every
+/// slot lies on that circle (a polygon), so that its numbers do not move by a rounding.
+fn full_size(offsets: &[V2], r_max: f64) -> f64 {
+    let radii = offsets.iter().map(|c| c[0].hypot(c[1]));
+    if offsets.is_empty() || radii.clone().all(|r| (r - r_max).abs() <= 1e-9 * r_max) {
+        return r_max;
+    }
+    radii.sum::<f64>() / offsets.len() as f64
+}
+
 impl Derived {
     /// Recompute in place (no allocation once the buffers have grown).
     pub fn update(&mut self, s: &Snapshot<'_>) {
@@ -68,7 +79,7 @@ impl Derived {
             self.slots.push(q);
             self.errors.push([p[0] - q[0], p[1] - q[1]]);
         }
-        self.ideal_size = r.scale * s.r_max;
+        self.ideal_size = r.scale * full_size(s.offsets, s.r_max);
         let n = s.positions.len().max(1) as f64;
         self.centre = s
             .positions

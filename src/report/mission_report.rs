@@ -1,7 +1,7 @@
 //! `skyguide world ... --out DIR`: the mission's time series as CSV (every reported metric
 //! can be recomputed from it) and Fig. 7–9-style PNGs.
 
-use super::plot::{draw_err, ensure_font, labelled_line, legend, map_chart, Chart};
+use super::plot::{draw_err, ensure_font, labelled_line, legend, map_chart, uav_label, Chart};
 use super::{io_err, ReportError};
 use crate::metrics::Sample;
 use crate::traj::Trajectory;
@@ -149,7 +149,7 @@ fn fig7(
         let track = samples
             .iter()
             .filter_map(|s| s.uavs.get(i).map(|p| (p[0], p[1])));
-        labelled_line(&mut chart, track, color(i), 1, &format!("UAV {i}"), &e)?;
+        labelled_line(&mut chart, track, color(i), 1, &uav_label(i, n), &e)?;
     }
     let ugv = samples.iter().map(|s| (s.ugv[0], s.ugv[1]));
     let more = samples.first().map_or(0, |s| s.more_ugvs.len());
@@ -269,7 +269,7 @@ fn fig8(path: &Path, samples: &[Sample], controller: &str) -> Result<(), ReportE
                     .iter()
                     .filter_map(|s| Some((s.t, s.uavs.get(i)?[k] - s.slots.get(i)?[k])))
                     .collect();
-                (format!("UAV {i}"), color(i), pts)
+                (uav_label(i, n), color(i), pts)
             })
             .collect()
     };
@@ -283,7 +283,7 @@ fn fig8(path: &Path, samples: &[Sample], controller: &str) -> Result<(), ReportE
 fn fig9(path: &Path, samples: &[Sample], controller: &str) -> Result<(), ReportError> {
     let size = vec![
         (
-            "ideal F_r(t)·r_max".to_string(),
+            "ideal F_r(t)·mean slot radius (r_max on a polygon)".to_string(),
             BLACK,
             samples.iter().map(|s| (s.t, s.ideal_size)).collect(),
         ),

@@ -90,13 +90,29 @@ pub(crate) fn labelled_line<'a, 'b: 'a>(
     label: &str,
     e: &dyn Fn(String) -> ReportError,
 ) -> Result<(), ReportError> {
-    chart
+    let series = chart
         .draw_series(LineSeries::new(points, color.stroke_width(width)))
-        .map_err(|x| e(x.to_string()))?
-        .label(label)
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2)));
+        .map_err(|x| e(x.to_string()))?;
+    if !label.is_empty() {
+        series.label(label).legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
+        });
+    }
     Ok(())
 }
+
+/// The legend label of UAV `i` of `n`: each its own up to [`LEGEND_UAVS`], else one
+/// entry for all of them (on the first) so that a swarm's legend fits the figure.
+pub(crate) fn uav_label(i: usize, n: usize) -> String {
+    match (n > LEGEND_UAVS, i) {
+        (false, _) => format!("UAV {i}"),
+        (true, 0) => format!("UAVs 0-{}", n - 1),
+        (true, _) => String::new(),
+    }
+}
+
+/// Most UAVs that get a legend entry each.
+pub(crate) const LEGEND_UAVS: usize = 12;
 
 /// The legend box at `position`.
 pub(crate) fn legend<'a, 'b: 'a>(

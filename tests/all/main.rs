@@ -14,6 +14,7 @@ mod planning;
 mod reconfigure;
 mod scheduler;
 mod sensing;
+mod shapes;
 mod sim;
 mod traj;
 mod world;

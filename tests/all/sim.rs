@@ -9,7 +9,7 @@ fn fly(name: &str, controller: &str, seed: u64) -> MissionResult {
     fly_world(&World::load(name).unwrap(), controller, seed)
 }
 
-fn fly_world(w: &World, controller: &str, seed: u64) -> MissionResult {
+pub fn fly_world(w: &World, controller: &str, seed: u64) -> MissionResult {
     mission(&setup(w), controller, seed).run()
 }
 
@@ -491,9 +491,10 @@ fn a_slot_start_keeps_every_pair_the_safety_distance_apart_and_flies_its_first_s
     }
     assert!(closest >= safety, "two UAVs start {closest:.3} m apart");
     // The potential-field law, which keeps the safety distance itself, flies its first
-    // second without contact from such a start. (RGC does not yet: with twenty
-    // followers its rigidity graph draws UAV 0 and UAV 19 together, 0.6 m apart at
-    // 0.95 s from 2.9 m at the start; issue 27's formations for many UAVs.)
+    // second without contact from such a start. (RGC on this polygon does not: the
+    // fan graph has no edge between UAV 0 and UAV 19, which it draws together, 0.6 m
+    // apart at 0.95 s from 2.9 m at the start. Twenty on a lattice, whose Henneberg
+    // graph ties each UAV to its nearest, fly the whole forest: shapes.rs.)
     for law in ["apf"] {
         let mut m = mission(&s, law, 1);
         while m.time() < 1.0 {

@@ -49,6 +49,9 @@ pub struct FaultMonitor {
     pending: Vec<(usize, f64)>,
     /// Lost links (UAV ids) the graph is kept without.
     cut: Vec<(UavId, UavId)>,
+    /// How the survivors' slots are chosen: a polygon again (for the polygon shape) or
+    /// the old slots (any other shape, whose polygon of survivors may not fit).
+    keep_slots: bool,
     /// Each lost UAV's entry in `State::wrecks`.
     wrecks: Vec<(UavId, usize)>,
 }
@@ -65,7 +68,15 @@ impl FaultMonitor {
             pending: Vec::new(),
             cut: Vec::new(),
             wrecks: Vec::new(),
+            keep_slots: false,
         }
+    }
+
+    /// Rebuild from the survivors' old slots instead of a new polygon (formations of
+    /// another shape than the polygon).
+    pub fn keeping_slots(mut self, keep: bool) -> Self {
+        self.keep_slots = keep;
+        self
     }
 
     fn mean_error(&self, from: f64, to: f64) -> Option<f64> {
@@ -166,8 +177,12 @@ impl FaultMonitor {
             &f.template,
             node,
             &positions,
-            SlotRule::RegularPolygon {
-                turns: self.spec.polygon_turns,
+            if self.keep_slots {
+                SlotRule::KeepSlots
+            } else {
+                SlotRule::RegularPolygon {
+                    turns: self.spec.polygon_turns,
+                }
             },
         )
         .map_err(|e| Failure::Reconfiguration(e.to_string()))?;

@@ -28,7 +28,7 @@ use crate::sim::safety::{SafetyMonitor, SafetyParams};
 use crate::sim::sense::mapping::Mapping;
 use crate::sim::sense::sensors::Sensing;
 use crate::traj::Limits;
-use crate::world::UgvSpec;
+use crate::world::{ShapeSpec, UgvSpec};
 use skyguide_controllers::drive::{DriveGains, UgvDrive};
 use skyguide_controllers::flight::{FlightCommand, FlightController, FlightGains};
 use skyguide_controllers::ugv::{UgvGains, UgvGuidance};
@@ -233,7 +233,8 @@ fn add_control(
     let mut control_law = FormationControl::new(law, control).sensing_obstacles(source);
     if faults {
         let spec = &setup.world.spec;
-        let monitor = FaultMonitor::new(control, spec.mission.altitude, spec.fault_monitor.clone());
+        let monitor = FaultMonitor::new(control, spec.mission.altitude, spec.fault_monitor.clone())
+            .keeping_slots(spec.formation.shape != ShapeSpec::Polygon);
         scheduler.add(Stage::Control, Box::new(monitor));
         control_law = control_law.rebuilding(Rebuild {
             registry: laws.clone(),

@@ -199,7 +199,8 @@ pub struct PlannerSpec {
     pub replan_hz: f64,
 }
 
-/// The UAV formation: followers on a regular polygon around a virtual leader.
+/// The UAV formation: followers around a virtual leader, on a regular polygon unless
+/// `shape` says otherwise.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FormationSpec {
@@ -207,12 +208,40 @@ pub struct FormationSpec {
     pub followers: usize,
     /// Radius r_max of the formation's enclosing circle at full size.
     pub r_max: f64,
-    /// Optional edge list over nodes 0 = leader, 1..=followers; default: a minimally rigid set.
+    /// Where the followers sit: `Polygon` (default, the paper's), `Rings`, `Lattice` or
+    /// `Slots([(x, y), ...])` (offsets from the leader in m, one per follower, within r_max).
+    #[serde(default)]
+    pub shape: ShapeSpec,
+    /// Optional edge list over nodes 0 = leader, 1..=followers; default: a minimally
+    /// rigid set (the polygon's fan, or the Henneberg graph grown over the shape's slots,
+    /// whose node order it sets).
     #[serde(default)]
     pub edges: Option<Vec<(usize, usize)>>,
     /// UAVs must never be planned closer than this to each other.
     #[serde(default = "default_safety_distance")]
     pub safety_distance: f64,
+}
+
+/// The formation's shape in the world file (see `skyguide_controllers::shapes::Shape`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub enum ShapeSpec {
+    #[default]
+    Polygon,
+    Rings,
+    Lattice,
+    Slots(Vec<(f64, f64)>),
+}
+
+impl ShapeSpec {
+    pub fn shape(&self) -> skyguide_controllers::shapes::Shape {
+        use skyguide_controllers::shapes::Shape;
+        match self {
+            Self::Polygon => Shape::Polygon,
+            Self::Rings => Shape::Rings,
+            Self::Lattice => Shape::Lattice,
+            Self::Slots(s) => Shape::Slots(s.iter().map(|&(x, y)| [x, y]).collect()),
+        }
+    }
 }
 
 pub(super) fn default_gust_tau() -> f64 {

@@ -3,6 +3,7 @@
 
 use super::{Checker, MAX_PLAN_S};
 use crate::world::forest::random_forest;
+use crate::world::spec::ShapeSpec;
 use crate::world::{Obstacle, WorldError, WorldSpec};
 use skyguide_controllers::graph::Formation;
 
@@ -142,21 +143,44 @@ pub(super) fn check_formation(ck: &Checker<'_>, spec: &WorldSpec) -> Result<Form
         }
     }
 
-    let formation = match &f.edges {
-        None => Formation::regular_polygon(f.followers, f.r_max),
-        Some(edges) => Formation::regular_polygon(f.followers, f.r_max)
-            .and_then(|t| Formation::new(t.slots, edges.clone())),
+    if let ShapeSpec::Slots(slots) = &f.shape {
+        if slots.len() != f.followers {
+            return Err(ck.fail(
+                "formation.shape",
+                format!(
+                    "expected one slot per follower ({}), got {}",
+                    f.followers,
+                    slots.len()
+                ),
+            ));
+        }
+        for (i, &(x, y)) in slots.iter().enumerate() {
+            let r = x.hypot(y);
+            if !(r.is_finite() && r > 0.0 && r <= f.r_max * (1.0 + 1e-9)) {
+                return Err(ck.fail(
+                    "formation.shape",
+                    format!(
+                        "slot {} at ({x}, {y}) must lie off the leader and within r_max = {} of it",
+                        i + 1,
+                        f.r_max
+                    ),
+                ));
+            }
+        }
     }
-    .map_err(|e| {
-        ck.fail(
-            if f.edges.is_some() {
-                "formation.edges"
-            } else {
-                "formation"
-            },
-            e.to_string(),
-        )
-    })?;
+    let shaped =
+        Formation::of_shape(&f.shape.shape(), f.followers, f.r_max).map_err(|e| match f.shape {
+            ShapeSpec::Polygon => ck.fail("formation", e.to_string()),
+            _ => ck.fail(
+                "formation.shape",
+                format!("{e}: no minimally rigid graph over these slots"),
+            ),
+        })?;
+    let formation = match &f.edges {
+        None => Ok(shaped),
+        Some(edges) => Formation::new(shaped.slots, edges.clone()),
+    }
+    .map_err(|e| ck.fail("formation.edges", e.to_string()))?;
     if formation.min_follower_distance() < f.safety_distance {
         return Err(ck.fail(
             "formation.safety_distance",
