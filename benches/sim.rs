@@ -137,14 +137,24 @@ fn table() {
     );
 }
 
-/// forest.ron's trees with `n` followers on a hexagonal lattice (safety distance 0.8 m,
-/// so that 50 on r_max 8 m still fit its passages).
+/// forest.ron's trees with `n` followers on a hexagonal lattice 3 m apart (r_max grows
+/// with n; safety distance 0.8 m, so that the smallest formation fits its passages).
 fn lattice_forest(n: usize) -> MissionSetup {
     let src = std::fs::read_to_string(skyguide::world::resolve("forest.ron").expect("forest.ron"))
         .expect("forest.ron");
+    let unit = skyguide_controllers::shapes::lattice_slots(n, 1.0);
+    let mut spacing = f64::INFINITY;
+    for (i, p) in unit.iter().enumerate() {
+        for q in &unit[i + 1..] {
+            spacing = spacing.min((p[0] - q[0]).hypot(p[1] - q[1]));
+        }
+    }
+    let r_max = 3.0 / spacing;
     let src = src.replace(
         "formation: (followers: 5, r_max: 8.0, safety_distance: 1.5)",
-        &format!("formation: (shape: Lattice, followers: {n}, r_max: 8.0, safety_distance: 0.8)"),
+        &format!(
+            "formation: (shape: Lattice, followers: {n}, r_max: {r_max}, safety_distance: 0.8)"
+        ),
     );
     let w = World::from_str(&src, std::path::Path::new("lattice_forest.ron")).expect("world");
     MissionSetup::from_world(&w, &SetupOptions::default()).expect("plan and fit")
@@ -181,11 +191,18 @@ fn swarm_table() {
         into_flight(&mut m);
         let steps = 20_000;
         let t = Instant::now();
+        let mut stopped = None;
         for _ in 0..steps {
-            let _stopped = m.step();
+            if let Err(stop) = m.step() {
+                stopped = Some(stop);
+            }
         }
         let step = t.elapsed().as_secs_f64() / steps as f64;
         let rtf = m.state().dt / step;
+        if let Some(stop) = stopped {
+            println!("  n = {n:>2}: the mission stopped ({stop:?}): no row");
+            continue;
+        }
         println!(
             "  n = {n:>2}: {:8.2} us per step, {rtf:6.0}x real time",
             step * 1e6

@@ -159,18 +159,28 @@ impl UgvDrive {
             point,
             radius: wreck_avoid,
         }));
-        // Another UGV counts only when its near side is nearer than the UGV's own
-        // target: one it follows in line (its slot short of the other) is kept apart by
-        // the priority rule below, not by steering round it, which swung the UGV
-        // behind from side to side under a formation flying straight.
+        // Another UGV it follows in line (beyond its own target, and not closing) is
+        // kept apart by the priority rule below, not by steering round it, which swung
+        // the UGV behind from side to side under a formation flying straight; one
+        // nearer than its target, or closing on it, is steered round.
         let reach = norm(sub(target, self.estimate));
         let from = self.estimate;
+        let mine = [x.speed * x.heading.cos(), x.speed * x.heading.sin()];
         self.avoid.extend(
-            self.others
+            x.neighbours
                 .iter()
-                .filter(|&&o| norm(sub(o, from)) - clear <= reach)
-                .map(|&point| Avoid {
-                    point,
+                .filter(|o| {
+                    let q = sub(o.position, from);
+                    let d = norm(q);
+                    let closing = if d > 1e-9 {
+                        ((mine[0] - o.velocity[0]) * q[0] + (mine[1] - o.velocity[1]) * q[1]) / d
+                    } else {
+                        f64::INFINITY
+                    };
+                    !(d - clear > reach && closing <= IN_LINE_CLOSING)
+                })
+                .map(|o| Avoid {
+                    point: o.position,
                     radius: clear,
                 }),
         );
@@ -195,6 +205,10 @@ impl UgvDrive {
         }
     }
 }
+
+/// Closing speed (m/s) below which a UGV beyond the target counts as one followed in
+/// line (not steered round).
+const IN_LINE_CLOSING: f64 = 0.3;
 
 /// The speed loop: the total drive force (N) for `speed_cmd` at `speed`, within the
 /// acceleration limit, and the brake held while the UGV stands.
