@@ -159,10 +159,10 @@ impl UgvDrive {
             point,
             radius: wreck_avoid,
         }));
-        // Another UGV it follows in line (beyond its own target, and not closing) is
-        // kept apart by the priority rule below, not by steering round it, which swung
-        // the UGV behind from side to side under a formation flying straight; one
-        // nearer than its target, or closing on it, is steered round.
+        // Another UGV it follows in line (straight ahead, beyond its own target, and
+        // not closing) is kept apart by the priority rule below, not by steering round
+        // it, which swung the UGV behind from side to side under a formation flying
+        // straight; any other is steered round.
         let reach = norm(sub(target, self.estimate));
         let from = self.estimate;
         let mine = [x.speed * x.heading.cos(), x.speed * x.heading.sin()];
@@ -177,7 +177,12 @@ impl UgvDrive {
                     } else {
                         f64::INFINITY
                     };
-                    !(d - clear > reach && closing <= IN_LINE_CLOSING)
+                    let ahead = if d > 1e-9 {
+                        (q[0] * x.heading.cos() + q[1] * x.heading.sin()) / d
+                    } else {
+                        0.0
+                    };
+                    !(d - clear > reach && closing <= IN_LINE_CLOSING && ahead >= IN_LINE_COS)
                 })
                 .map(|o| Avoid {
                     point: o.position,
@@ -209,6 +214,10 @@ impl UgvDrive {
 /// Closing speed (m/s) below which a UGV beyond the target counts as one followed in
 /// line (not steered round).
 const IN_LINE_CLOSING: f64 = 0.3;
+
+/// cos of the widest bearing off the UGV's heading (20°) at which another counts as
+/// straight ahead: a convoy's triangle puts the leader 30° off its followers' heading.
+const IN_LINE_COS: f64 = 0.939_692_620_785_908_4;
 
 /// The speed loop: the total drive force (N) for `speed_cmd` at `speed`, within the
 /// acceleration limit, and the brake held while the UGV stands.
