@@ -183,11 +183,12 @@ fn swarm_forest(sensed: bool) -> MissionSetup {
 }
 
 fn swarm_table() {
-    println!("\nswarm: one mission step among forest.ron's trees, followers on a lattice (rgc, 500 Hz, 20000 steps into the flight)");
+    println!("\nswarm: one mission step among forest.ron's trees, followers on a lattice 3 m apart (apf, 500 Hz, 20000 steps into the flight)");
     let mut rows = Vec::new();
     for n in [5usize, 10, 20, 50] {
         let s = lattice_forest(n);
-        let mut m = mission(&s);
+        // apf: rgc draws two of fifty together within the first seconds (issue 27).
+        let mut m = Mission::new(&s, &MissionOptions::new("apf", 1)).expect("mission");
         into_flight(&mut m);
         let steps = 20_000;
         let t = Instant::now();
