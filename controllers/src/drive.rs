@@ -34,6 +34,12 @@ pub struct DriveGains {
     /// Push (m per metre inside the convoy's spacing reach) away from another UGV too
     /// close.
     pub spacing_push: f64,
+    /// Another UGV within this bearing of the heading (degrees), beyond the UGV's own
+    /// target and closing at most `in_line_closing` (m/s), is one it follows in line:
+    /// kept apart by the priority rule, not steered round. A convoy's triangle puts its
+    /// leader 30° off its followers' heading.
+    pub in_line_deg: f64,
+    pub in_line_closing: f64,
 }
 
 impl Default for DriveGains {
@@ -47,6 +53,8 @@ impl Default for DriveGains {
             wreck_push: 3.0,
             wreck_avoid_m: 2.0,
             spacing_push: 2.0,
+            in_line_deg: 20.0,
+            in_line_closing: 0.3,
         }
     }
 }
@@ -166,6 +174,8 @@ impl UgvDrive {
         let reach = norm(sub(target, self.estimate));
         let from = self.estimate;
         let mine = [x.speed * x.heading.cos(), x.speed * x.heading.sin()];
+        let cone = self.gains.in_line_deg.to_radians().cos();
+        let in_line_closing = self.gains.in_line_closing;
         self.avoid.extend(
             x.neighbours
                 .iter()
@@ -182,7 +192,7 @@ impl UgvDrive {
                     } else {
                         0.0
                     };
-                    !(d - clear > reach && closing <= IN_LINE_CLOSING && ahead >= IN_LINE_COS)
+                    !(d - clear > reach && closing <= in_line_closing && ahead >= cone)
                 })
                 .map(|o| Avoid {
                     point: o.position,
@@ -210,14 +220,6 @@ impl UgvDrive {
         }
     }
 }
-
-/// Closing speed (m/s) below which a UGV beyond the target counts as one followed in
-/// line (not steered round).
-const IN_LINE_CLOSING: f64 = 0.3;
-
-/// cos of the widest bearing off the UGV's heading (20°) at which another counts as
-/// straight ahead: a convoy's triangle puts the leader 30° off its followers' heading.
-const IN_LINE_COS: f64 = 0.939_692_620_785_908_4;
 
 /// The speed loop: the total drive force (N) for `speed_cmd` at `speed`, within the
 /// acceleration limit, and the brake held while the UGV stands.

@@ -255,6 +255,14 @@ fn a_convoy_that_cannot_fly_names_its_field() {
         ),
         ("ugvs: [(), (mass: -1.0)]", "vehicles.ugvs[1].mass"),
         (
+            "ugvs: [(), (drive: (in_line_deg: 120.0))]",
+            "vehicles.ugvs[1].drive.in_line_deg",
+        ),
+        (
+            "ugvs: [(drive: (in_line_closing: -0.1)), ()]",
+            "vehicles.ugvs[0].drive.in_line_closing",
+        ),
+        (
             "ugvs: [(), ()], convoy: (reassign_gain: 1.5)",
             "vehicles.convoy.reassign_gain",
         ),

@@ -333,6 +333,8 @@ fn driver(setup: &MissionSetup, j: usize, g: &UgvSpec, start: V2, rate: Rate) ->
         wreck_push: d.wreck_push,
         wreck_avoid_m: d.wreck_avoid_m,
         spacing_push: d.spacing_push,
+        in_line_deg: d.in_line_deg,
+        in_line_closing: d.in_line_closing,
     };
     // Two chassis may touch when their centres are two half-diagonals apart.
     let contact = 2.0

@@ -174,6 +174,10 @@ pub struct UgvDriveSpec {
     pub wreck_avoid_m: f64,
     /// Push away from another UGV too close (m per metre inside the convoy's reach).
     pub spacing_push: f64,
+    /// Another UGV within in_line_deg of the heading, beyond the UGV's target and
+    /// closing at most in_line_closing m/s, is followed in line, not steered round.
+    pub in_line_deg: f64,
+    pub in_line_closing: f64,
 }
 
 impl Default for UgvDriveSpec {
@@ -200,6 +204,8 @@ impl Default for UgvDriveSpec {
             wreck_push: d.wreck_push,
             wreck_avoid_m: d.wreck_avoid_m,
             spacing_push: d.spacing_push,
+            in_line_deg: d.in_line_deg,
+            in_line_closing: d.in_line_closing,
         }
     }
 }

@@ -277,9 +277,16 @@ fn check_drive(
         ("drive.wreck_push", d.wreck_push),
         ("drive.wreck_avoid_m", d.wreck_avoid_m),
         ("drive.spacing_push", d.spacing_push),
+        ("drive.in_line_closing", d.in_line_closing),
         ("wheels.suspension_damping", g.wheels.suspension_damping),
     ] {
         ck.non_negative(&f(name), v)?;
+    }
+    if !(0.0..=90.0).contains(&d.in_line_deg) {
+        return Err(ck.fail(
+            &f("drive.in_line_deg"),
+            format!("expected 0 to 90 degrees, got {}", d.in_line_deg),
+        ));
     }
     if d.park_exit_m < d.park_enter_m {
         return Err(ck.fail(
