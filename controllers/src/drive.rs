@@ -173,27 +173,27 @@ impl UgvDrive {
         // straight; any other is steered round.
         let reach = norm(sub(target, self.estimate));
         let from = self.estimate;
-        let mine = [x.speed * x.heading.cos(), x.speed * x.heading.sin()];
+        let dir = [x.heading.cos(), x.heading.sin()];
         let cone = self.gains.in_line_deg.to_radians().cos();
         let in_line_closing = self.gains.in_line_closing;
+        let followed_in_line = |o: &Neighbour| {
+            let q = sub(o.position, from);
+            let d = norm(q);
+            if !(d > 1e-9 && d - clear > reach) {
+                return false;
+            }
+            let rel = [
+                x.speed * dir[0] - o.velocity[0],
+                x.speed * dir[1] - o.velocity[1],
+            ];
+            let closing = (rel[0] * q[0] + rel[1] * q[1]) / d;
+            let ahead = (q[0] * dir[0] + q[1] * dir[1]) / d;
+            closing <= in_line_closing && ahead >= cone
+        };
         self.avoid.extend(
             x.neighbours
                 .iter()
-                .filter(|o| {
-                    let q = sub(o.position, from);
-                    let d = norm(q);
-                    let closing = if d > 1e-9 {
-                        ((mine[0] - o.velocity[0]) * q[0] + (mine[1] - o.velocity[1]) * q[1]) / d
-                    } else {
-                        f64::INFINITY
-                    };
-                    let ahead = if d > 1e-9 {
-                        (q[0] * x.heading.cos() + q[1] * x.heading.sin()) / d
-                    } else {
-                        0.0
-                    };
-                    !(d - clear > reach && closing <= in_line_closing && ahead >= cone)
-                })
+                .filter(|o| !followed_in_line(o))
                 .map(|o| Avoid {
                     point: o.position,
                     radius: clear,

@@ -2,7 +2,7 @@
 //! hexagonal lattice around the virtual leader, and slot lists, each with a minimally
 //! rigid graph grown by Henneberg type-I steps ([`henneberg`]).
 
-use crate::graph::{default_edges, Formation};
+use crate::graph::Formation;
 use crate::{norm, sub, ControlError, V2};
 use std::f64::consts::{PI, TAU};
 
@@ -10,7 +10,7 @@ use std::f64::consts::{PI, TAU};
 #[derive(Debug, Clone, PartialEq)]
 pub enum Shape {
     /// One regular polygon of radius r_max (the paper's; its default graph is the fan
-    /// of [`default_edges`]: every spoke and the open ring).
+    /// of [`crate::graph::default_edges`]: every spoke and the open ring).
     Polygon,
     /// Concentric rings at r_max·k/K, k = 1..K, the fewest rings whose chords hold
     /// the followers at least r_max/K apart ([`ring_slots`]).
@@ -48,12 +48,6 @@ impl Formation {
         };
         let slots: Vec<V2> = std::iter::once([0.0, 0.0]).chain(offsets).collect();
         let (slots, edges) = henneberg(&slots)?;
-        Self::new(slots, edges)
-    }
-
-    /// The same slots with the fan graph of [`default_edges`] (the polygon's).
-    pub fn with_default_edges(slots: Vec<V2>) -> Result<Self, ControlError> {
-        let edges = default_edges(slots.len())?;
         Self::new(slots, edges)
     }
 }
