@@ -5,6 +5,7 @@ pub mod merge;
 pub mod montecarlo;
 pub mod plan;
 pub mod reproduce;
+pub mod tune;
 pub mod world;
 
 use clap::{Parser, Subcommand};
@@ -36,6 +37,9 @@ pub enum Command {
     /// Run the paper's experiments (Tables I and II, Sections IV-A and IV-B) and write a
     /// Markdown report with our numbers beside the paper's, and the figures.
     Reproduce(reproduce::ReproduceArgs),
+    /// Search one law's gains on a world over tuning seeds (a compass search on the
+    /// tracking GMAE) and print them as the world file's `control` section.
+    Tune(tune::TuneArgs),
     /// Plan and fly a whole mission in the rapier simulation.
     World(world::WorldArgs),
 }
@@ -47,6 +51,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
         Command::Montecarlo(a) => montecarlo::run(a),
         Command::Merge(a) => merge::run(a),
         Command::Reproduce(a) => reproduce::run(a),
+        Command::Tune(a) => tune::run(a),
         Command::World(a) => world::run(a),
     }
 }

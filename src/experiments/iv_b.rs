@@ -1,9 +1,13 @@
-//! Section IV-B as the paper ran it: RGC against APF at the IV-B limits with the UAVs
-//! starting scattered and the laws reading raw measurements (`paper_iv_b.ron`), for
-//! paired seeds (both laws fly the same noise and start); then the same with the
-//! paper-exact options (F_r rule, ω_0 of eq. (19)), with the position filter, with wind
-//! and mass perturbation, and our fast forest setting, as further rows. Means with 95 % intervals per law and the paired differences.
+//! Section IV-B as the paper ran it: RGC (both forms) against [30] in both readings (the
+//! slot-tracking and the pairwise APF) at the IV-B limits with the UAVs starting
+//! scattered and the laws reading raw measurements (`paper_iv_b.ron`), for paired seeds
+//! (every law flies the same noise and start), at the world's gains and at each law's
+//! gains tuned on seeds of their own; then RGC against APF with the paper-exact options
+//! (F_r rule, ω_0 of eq. (19)), with the position filter, with wind and mass
+//! perturbation, and our fast forest setting, as further rows. Means with 95 % intervals
+//! per law and the paired differences.
 
+use super::tune::{tune, Candidate, Objective, TuneOptions, Tuned};
 use super::ExperimentError;
 use crate::metrics::{MissionNumbers, Sample};
 use crate::montecarlo::run_seed;
@@ -17,13 +21,82 @@ use serde::Serialize;
 pub const PAPER_IV_B_RGC: [f64; 4] = [0.043, 0.089, 0.054, 0.109];
 pub const PAPER_IV_B_APF: [f64; 4] = [0.070, 0.148, 0.091, 0.188];
 
-/// The laws compared, in report order.
-pub const IV_B_LAWS: [&str; 2] = ["rgc", "apf"];
+/// The laws of the protocol rows, in report order: the proposed law in the forms of
+/// eq. (15) and eq. (20), then [30] read as slot tracking and as pairwise potentials.
+pub const IV_B_LAWS: [&str; 4] = ["rgc", "rgc_distributed", "apf", "apf_pairwise"];
+/// The laws of the further settings.
+pub const IV_B_PAIR: [&str; 2] = ["rgc", "apf"];
+/// The proposed laws and the baselines of the paired differences (proposed − baseline).
+pub const IV_B_PROPOSED: [&str; 2] = ["rgc", "rgc_distributed"];
+pub const IV_B_BASELINES: [&str; 2] = ["apf", "apf_pairwise"];
+/// The setting at the world's gains, and the one at the tuned gains the claims are
+/// checked on.
+pub const PROTOCOL: &str = "paper protocol";
+pub const PROTOCOL_TUNED: &str = "paper protocol, tuned gains";
+
+/// How `reproduce` tunes each law before the protocol rows.
+#[derive(Debug, Clone)]
+pub struct IvBTuning {
+    /// Run indices of the tuning seeds (disjoint from the report's runs 0..).
+    pub runs: std::ops::Range<u64>,
+    /// Each tuning mission stops at this simulated time (s).
+    pub time_limit_s: f64,
+    /// Candidate gain sets per law.
+    pub evaluations: usize,
+}
+
+impl Default for IvBTuning {
+    /// Runs 100..103, missions to 300 s (the formation acquired by about 50 s, then
+    /// 250 s of tracking), 16 candidates per law.
+    fn default() -> Self {
+        Self {
+            runs: 100..103,
+            time_limit_s: 300.0,
+            evaluations: 16,
+        }
+    }
+}
+
+/// The objective `reproduce` tunes `law` on: GMAE, but the formation size for
+/// `apf_pairwise`, which keeps no heading (its slot errors measure the formation's free
+/// rotation).
+pub fn tuning_objective(law: &str) -> Objective {
+    if law == "apf_pairwise" {
+        Objective::Size
+    } else {
+        Objective::Gmae
+    }
+}
+
+/// Tune every law of [`IV_B_LAWS`] on `paper_iv_b.ron` (`jobs` threads), reporting
+/// each candidate as (law, candidate).
+pub fn iv_b_tuning(
+    t: &IvBTuning,
+    jobs: usize,
+    progress: &(dyn Fn(&str, &Candidate) + Sync),
+) -> Result<Vec<Tuned>, ExperimentError> {
+    let paper = World::load("paper_iv_b.ron")?;
+    IV_B_LAWS
+        .iter()
+        .map(|law| {
+            let opts = TuneOptions {
+                law: law.to_string(),
+                objective: tuning_objective(law),
+                runs: t.runs.clone(),
+                time_limit_s: Some(t.time_limit_s),
+                max_evaluations: t.evaluations,
+                max_acquisition_s: None,
+                jobs,
+            };
+            tune(&paper, &opts, &|c| progress(law, c))
+        })
+        .collect()
+}
 
 /// The metrics of every IV-B row (names of [`MissionNumbers`]): the whole run after the
 /// hold, the same over the tracking window (from the acquisition on), and the
 /// acquisition on its own.
-pub const IV_B_METRICS: [&str; 14] = [
+pub const IV_B_METRICS: [&str; 15] = [
     "gmae_x",
     "gmae_y",
     "fse_x",
@@ -38,6 +111,7 @@ pub const IV_B_METRICS: [&str; 14] = [
     "ugv_energy_j",
     "acquisition_time_s",
     "acquisition_max_error_m",
+    "rotation_drift_deg",
 ];
 
 /// The wind of the disturbed rows: the Monte-Carlo robustness setting of
@@ -59,20 +133,34 @@ pub fn iv_b_wind() -> MonteCarloSpec {
     }
 }
 
-/// One setting of the experiment: a world, whether the disturbances are on, the runs.
+/// One setting of the experiment: a world, whether the disturbances are on, the runs
+/// and the laws flown.
 #[derive(Debug, Clone)]
 pub struct IvBSetting {
     pub name: &'static str,
     pub world: World,
     pub disturbed: bool,
     pub runs: usize,
+    pub laws: &'static [&'static str],
 }
 
-/// The settings: the paper's protocol; the same with the paper's F_r rule and eq. (19)'s
-/// ω_0 for the reference rotation; with the filter; with wind (twice the runs); and our
+/// The settings: the paper's protocol at the `tuned` gains for every law and at the
+/// world's gains for RGC and APF; then for RGC and APF the same with the paper's F_r rule and eq. (19)'s ω_0 for
+/// the reference rotation; with the filter; with wind; and our
 /// forest.ron setting.
-pub fn iv_b_settings(runs: usize) -> Result<Vec<IvBSetting>, ExperimentError> {
+///
+/// The protocol settings fly `runs` paired seeds, the further ones `further` (runs 0..
+/// of the same seed stream).
+pub fn iv_b_settings(
+    runs: usize,
+    further: usize,
+    tuned: &[Tuned],
+) -> Result<Vec<IvBSetting>, ExperimentError> {
     let paper = World::load("paper_iv_b.ron")?;
+    let mut at_tuned = paper.clone();
+    for t in tuned {
+        t.apply(&mut at_tuned.spec.control)?;
+    }
     let mut filtered = paper.clone();
     filtered.spec.sensors.filter_tau_s = 3.0;
     filtered.spec.control = ControlSpec::default();
@@ -84,34 +172,46 @@ pub fn iv_b_settings(runs: usize) -> Result<Vec<IvBSetting>, ExperimentError> {
     exact.spec.planner.paper_opt_recon = true;
     Ok(vec![
         IvBSetting {
-            name: "paper protocol",
+            name: PROTOCOL,
             world: paper,
             disturbed: false,
             runs,
+            laws: &IV_B_PAIR,
+        },
+        IvBSetting {
+            name: PROTOCOL_TUNED,
+            world: at_tuned,
+            disturbed: false,
+            runs,
+            laws: &IV_B_LAWS,
         },
         IvBSetting {
             name: "paper-exact options",
             world: exact,
             disturbed: false,
-            runs,
+            runs: further,
+            laws: &IV_B_PAIR,
         },
         IvBSetting {
             name: "with filter",
             world: filtered,
             disturbed: false,
-            runs,
+            runs: further,
+            laws: &IV_B_PAIR,
         },
         IvBSetting {
             name: "with wind",
             world: windy,
             disturbed: true,
-            runs: 2 * runs,
+            runs: further,
+            laws: &IV_B_PAIR,
         },
         IvBSetting {
             name: "ours: forest.ron",
             world: World::load("forest.ron")?,
             disturbed: false,
-            runs,
+            runs: further,
+            laws: &IV_B_PAIR,
         },
     ])
 }
@@ -188,19 +288,25 @@ impl IvBRow {
     }
 }
 
-/// RGC − APF per metric over the seeds both flew successfully.
+/// Proposed − baseline per metric over the seeds both flew successfully.
 #[derive(Debug, Clone, Serialize)]
 pub struct IvBPaired {
     pub setting: String,
+    pub proposed: String,
+    pub baseline: String,
     pub pairs: usize,
     pub differences: Vec<(String, MeanCi)>,
 }
 
 /// The whole experiment.
 pub struct IvB {
+    /// Each law's tuning, in [`IV_B_LAWS`] order.
+    pub tuned: Vec<Tuned>,
+    pub tuning: IvBTuning,
     pub rows: Vec<IvBRow>,
     pub paired: Vec<IvBPaired>,
-    /// Seed-1 missions of the paper protocol, per law, with every sample (figures).
+    /// Seed-1 missions of the protocol at the tuned gains, per law, with every sample
+    /// (figures).
     pub figures: Vec<(String, MissionSetup, Vec<Sample>)>,
 }
 
@@ -219,14 +325,26 @@ fn ok(r: &MissionResult) -> bool {
     r.reached_goal && r.collisions == 0 && r.failure.is_none()
 }
 
-/// Fly every setting for both laws on paired seeds (`jobs` threads), and the figure
-/// missions. `progress` is called after each mission with (done, total).
+/// Fly every setting for its laws on paired seeds (`runs` for the protocol, `further`
+/// for the further settings; `jobs` threads) at the gains `tuned` found, and the figure
+/// missions. `progress` is called after each mission with (done,
+/// total).
 pub fn iv_b(
-    runs: usize,
+    [runs, further]: [usize; 2],
     jobs: usize,
+    tuned: Vec<Tuned>,
+    tuning: IvBTuning,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<IvB, ExperimentError> {
-    let settings = iv_b_settings(runs.max(2))?;
+    let (runs, further) = (runs.max(2), further.max(2));
+    let report_runs = 0..runs.max(further) as u64;
+    if tuning.runs.start < report_runs.end && report_runs.start < tuning.runs.end {
+        return Err(ExperimentError::Tune(format!(
+            "tuning runs {}..{} overlap the report's runs {}..{}",
+            tuning.runs.start, tuning.runs.end, report_runs.start, report_runs.end
+        )));
+    }
+    let settings = iv_b_settings(runs, further, &tuned)?;
     let setups = settings
         .iter()
         .map(|s| MissionSetup::from_world(&s.world, &SetupOptions::default()))
@@ -236,11 +354,8 @@ pub fn iv_b(
         .enumerate()
         .flat_map(|(k, s)| {
             let seed0 = s.world.spec.sim.seed;
-            (0..s.runs as u64).flat_map(move |i| {
-                IV_B_LAWS
-                    .iter()
-                    .map(move |law| (k, *law, run_seed(seed0, i)))
-            })
+            (0..s.runs as u64)
+                .flat_map(move |i| s.laws.iter().map(move |law| (k, *law, run_seed(seed0, i))))
         })
         .collect();
     let total = jobs_list.len();
@@ -275,26 +390,37 @@ pub fn iv_b(
                 .map(|(_, _, seed, r)| (*seed, r))
                 .collect()
         };
-        for law in IV_B_LAWS {
+        for law in s.laws {
             rows.push(row(s.name, law, &of(law)));
         }
-        paired.push(pair(s.name, &of("rgc"), &of("apf")));
+        for p in IV_B_PROPOSED.iter().filter(|l| s.laws.contains(l)) {
+            for b in IV_B_BASELINES.iter().filter(|l| s.laws.contains(l)) {
+                paired.push(pair(s.name, [p, b], &of(p), &of(b)));
+            }
+        }
     }
-    let figures = IV_B_LAWS
-        .iter()
-        .map(|law| {
-            let setup = setups[0].clone();
-            let opts = MissionOptions {
-                keep_samples: true,
-                ..MissionOptions::new(law, setup.world.spec.sim.seed)
-            };
-            let mut m = Mission::new(&setup, &opts)?;
-            m.run();
-            let samples = m.take_samples();
-            Ok((law.to_string(), setup, samples))
-        })
-        .collect::<Result<Vec<_>, ExperimentError>>()?;
+    let tuned_setup = setups
+        .get(1)
+        .ok_or_else(|| ExperimentError::Tune("no tuned setting".into()))?;
+    let figures = pool.install(|| {
+        IV_B_LAWS
+            .par_iter()
+            .map(|law| {
+                let setup = tuned_setup.clone();
+                let opts = MissionOptions {
+                    keep_samples: true,
+                    ..MissionOptions::new(law, setup.world.spec.sim.seed)
+                };
+                let mut m = Mission::new(&setup, &opts)?;
+                m.run();
+                let samples = m.take_samples();
+                Ok((law.to_string(), setup, samples))
+            })
+            .collect::<Result<Vec<_>, ExperimentError>>()
+    })?;
     Ok(IvB {
+        tuned,
+        tuning,
         rows,
         paired,
         figures,
@@ -334,7 +460,12 @@ fn row(setting: &str, law: &str, runs: &[(u64, &MissionResult)]) -> IvBRow {
     }
 }
 
-fn pair(setting: &str, a: &[(u64, &MissionResult)], b: &[(u64, &MissionResult)]) -> IvBPaired {
+fn pair(
+    setting: &str,
+    [proposed, baseline]: [&str; 2],
+    a: &[(u64, &MissionResult)],
+    b: &[(u64, &MissionResult)],
+) -> IvBPaired {
     let both: Vec<(&MissionResult, &MissionResult)> = a
         .iter()
         .filter_map(|(s, ra)| b.iter().find(|(sb, _)| sb == s).map(|(_, rb)| (*ra, *rb)))
@@ -352,6 +483,8 @@ fn pair(setting: &str, a: &[(u64, &MissionResult)], b: &[(u64, &MissionResult)])
         .collect();
     IvBPaired {
         setting: setting.to_string(),
+        proposed: proposed.to_string(),
+        baseline: baseline.to_string(),
         pairs: both.len(),
         differences,
     }

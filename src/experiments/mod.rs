@@ -1,6 +1,7 @@
 //! The paper's experiments as data: Table I (planning time on five map sizes), Table II
 //! (controller time), Section IV-A (plans and trajectories of the three methods) and
-//! Section IV-B (RGC against APF at the paper's protocol, paired seeds), and beyond the
+//! Section IV-B (RGC against APF at the paper's protocol, paired seeds, each law at the
+//! gains `tune` finds on seeds of its own), and beyond the
 //! paper the closed loop against the oracle (sensed forests against the same ones
 //! known). Each returns its numbers; `report/` writes them as Markdown and figures.
 
@@ -10,6 +11,7 @@ pub mod iv_b;
 pub mod oracle;
 pub mod table_i;
 pub mod table_ii;
+pub mod tune;
 
 use crate::pipeline::SetupError;
 use crate::plan::PlanError;
@@ -37,6 +39,8 @@ pub enum ExperimentError {
     Pool(String),
     #[error("sweep: {0}")]
     Sweep(#[from] crate::montecarlo::SweepError),
+    #[error("tuning: {0}")]
+    Tune(String),
     #[error("density sweep: {0}")]
     Density(#[from] crate::montecarlo::DensityError),
 }

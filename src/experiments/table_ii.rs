@@ -1,9 +1,11 @@
-//! Table II: the formation laws' own computing time over the paper's 100 s scenarios
+//! Table II: the formation laws' own computing time (RGC, [30] as slot tracking, and
+//! beyond the paper [30] as pairwise potentials) over the paper's 100 s scenarios
 //! (formation maneuvering, dynamic formation, both), n = 3, 5, 7 followers moved as
 //! single integrators.
 
 use super::{median, ExperimentError};
 use skyguide_controllers::apf::{Apf, ApfGains};
+use skyguide_controllers::apf_pairwise::{ApfPairwise, ApfPairwiseGains};
 use skyguide_controllers::graph::Formation;
 use skyguide_controllers::kinematic::Scenario;
 use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
@@ -75,6 +77,8 @@ pub struct TableIICell {
     pub n: usize,
     pub rgc_ms: f64,
     pub apf_ms: f64,
+    /// The pairwise-potential reading of [30] (not in the paper's table).
+    pub apf_pairwise_ms: f64,
     pub paper_rgc_ms: f64,
     pub paper_apf_ms: f64,
 }
@@ -87,11 +91,14 @@ pub fn table_ii(reps: usize) -> Result<Vec<TableIICell>, ExperimentError> {
             let f = Formation::regular_polygon(*n, 2.0)?;
             let mut rv = Vec::with_capacity(reps);
             let mut av = Vec::with_capacity(reps);
+            let mut pv = Vec::with_capacity(reps);
             for _ in 0..reps.max(1) {
                 let mut rgc = Rgc::new(f.clone(), RgcGains::default(), RgcForm::Pseudoinverse)?;
                 rv.push(table_ii_controller_ms(&mut rgc, &f, *sc)?);
                 let mut apf = Apf::new(f.clone(), ApfGains::default())?;
                 av.push(table_ii_controller_ms(&mut apf, &f, *sc)?);
+                let mut pairwise = ApfPairwise::new(f.clone(), ApfPairwiseGains::default())?;
+                pv.push(table_ii_controller_ms(&mut pairwise, &f, *sc)?);
             }
             let paper = |t: &[[f64; 3]; 3]| {
                 t.get(si)
@@ -104,6 +111,7 @@ pub fn table_ii(reps: usize) -> Result<Vec<TableIICell>, ExperimentError> {
                 n: *n,
                 rgc_ms: median(rv),
                 apf_ms: median(av),
+                apf_pairwise_ms: median(pv),
                 paper_rgc_ms: paper(&PAPER_TABLE_II_RGC),
                 paper_apf_ms: paper(&PAPER_TABLE_II_APF),
             });

@@ -216,7 +216,7 @@ fn draw_obstacles<'a, 'b: 'a>(
 }
 
 /// One labelled, coloured line of a time-series panel.
-type Line = (String, RGBColor, Vec<(f64, f64)>);
+pub(crate) type Line = (String, RGBColor, Vec<(f64, f64)>);
 
 /// Time-series panels sharing one x axis.
 fn panels(path: &Path, title: &str, series: &[(&str, Vec<Line>)]) -> Result<(), ReportError> {
@@ -259,7 +259,8 @@ fn panels(path: &Path, title: &str, series: &[(&str, Vec<Line>)]) -> Result<(), 
     Ok(())
 }
 
-fn fig8(path: &Path, samples: &[Sample], controller: &str) -> Result<(), ReportError> {
+/// Fig. 8's panels: each UAV's e_y and e_x after acquisition.
+pub(crate) fn fig8_series(samples: &[Sample]) -> Vec<(&'static str, Vec<Line>)> {
     let n = samples.first().map_or(0, |s| s.uavs.len());
     let after: Vec<&Sample> = samples.iter().filter(|s| s.after_acquisition).collect();
     let axis = |k: usize| -> Vec<Line> {
@@ -273,14 +274,19 @@ fn fig8(path: &Path, samples: &[Sample], controller: &str) -> Result<(), ReportE
             })
             .collect()
     };
+    vec![("(a) e_y (m)", axis(1)), ("(b) e_x (m)", axis(0))]
+}
+
+fn fig8(path: &Path, samples: &[Sample], controller: &str) -> Result<(), ReportError> {
     panels(
         path,
         &format!("Formation error of each UAV after acquisition ({controller}; cf. Fig. 8)"),
-        &[("(a) e_y (m)", axis(1)), ("(b) e_x (m)", axis(0))],
+        &fig8_series(samples),
     )
 }
 
-fn fig9(path: &Path, samples: &[Sample], controller: &str) -> Result<(), ReportError> {
+/// Fig. 9's panels: formation size, UGV clearance, UGV steering.
+pub(crate) fn fig9_series(samples: &[Sample]) -> Vec<(&'static str, Vec<Line>)> {
     let size = vec![
         (
             "ideal F_r(t)·mean slot radius (r_max on a polygon)".to_string(),
@@ -303,13 +309,17 @@ fn fig9(path: &Path, samples: &[Sample], controller: &str) -> Result<(), ReportE
         RGBColor(31, 119, 180),
         samples.iter().map(|s| (s.t, s.ugv_steering)).collect(),
     )];
+    vec![
+        ("(a) formation size (m)", size),
+        ("(b) UGV distance to the nearest obstacle (m)", clear),
+        ("(c) UGV steering angle (rad)", steer),
+    ]
+}
+
+fn fig9(path: &Path, samples: &[Sample], controller: &str) -> Result<(), ReportError> {
     panels(
         path,
         &format!("Formation size, UGV clearance and steering ({controller}; cf. Fig. 9)"),
-        &[
-            ("(a) formation size (m)", size),
-            ("(b) UGV distance to the nearest obstacle (m)", clear),
-            ("(c) UGV steering angle (rad)", steer),
-        ],
+        &fig9_series(samples),
     )
 }

@@ -2,7 +2,9 @@
 //! plotters) and the raw data behind them (`.npy`, CSV).
 
 pub mod density_plot;
+pub mod iv_b_claims;
 pub mod iv_b_report;
+pub mod laws_figure;
 pub mod mission_report;
 pub mod npy;
 pub mod oracle_report;

@@ -5,7 +5,7 @@
 use super::iv_b_report::{iv_b_json, iv_b_section};
 use super::{io_err, min_max, mission_report, plan_report, ReportError};
 use crate::experiments::iv_a::{iv_a, Claims as _, IvA};
-use crate::experiments::iv_b::iv_b;
+use crate::experiments::iv_b::{iv_b, iv_b_tuning, IvBTuning};
 use crate::experiments::oracle::{closed_loop_oracle, OracleOptions};
 use crate::experiments::table_i::{table_i_row, PAPER_TABLE_I, TABLE_I_MAPS, TABLE_I_SIZES};
 use crate::experiments::table_ii::{table_ii, TableIICell};
@@ -29,10 +29,15 @@ pub struct ReproduceOptions {
     pub out: PathBuf,
     /// Repetitions per timed cell (the median is reported).
     pub repeats: usize,
-    /// Paired seeds per law and IV-B setting (twice as many with wind).
+    /// Paired seeds per law in the IV-B protocol settings.
     pub iv_b_runs: usize,
+    /// Paired seeds per law in the further IV-B settings (paper-exact options, filter,
+    /// wind, forest.ron).
+    pub iv_b_further_runs: usize,
     /// Threads for the IV-B missions.
     pub jobs: usize,
+    /// How each law's gains are tuned before the IV-B protocol rows.
+    pub tuning: IvBTuning,
     pub progress: bool,
     /// The closed loop against the oracle (`None`: that section is left out).
     pub oracle: Option<OracleOptions>,
@@ -73,7 +78,8 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
             .iter()
             .map(|c| {
                 json!({ "scenario": c.scenario.name(), "n": c.n, "rgc_ms": c.rgc_ms,
-                        "apf_ms": c.apf_ms, "paper_rgc_ms": c.paper_rgc_ms,
+                        "apf_ms": c.apf_ms, "apf_pairwise_ms": c.apf_pairwise_ms,
+                        "paper_rgc_ms": c.paper_rgc_ms,
                         "paper_apf_ms": c.paper_apf_ms })
             })
             .collect(),
@@ -107,23 +113,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
          and trajectories, Fig. 6-style profiles, and the data behind them).\n"
     );
     doc["iv_a"] = Value::Array(iv_a_doc);
-    bar.set_message("Section IV-B: the paper's protocol, paired seeds");
-    let progress = |done: usize, total: usize| {
-        bar.set_message(format!("Section IV-B: mission {done}/{total}"));
-    };
-    let b = iv_b(opts.iv_b_runs, opts.jobs, &progress)?;
-    bar.inc(2);
-    for (law, setup, samples) in &b.figures {
-        mission_report::write_mission(
-            &dir.join(format!("iv_b_{law}")),
-            &setup.world,
-            setup.traj(),
-            samples,
-            law,
-        )?;
-    }
-    iv_b_section(&mut md, &b);
-    doc["iv_b"] = iv_b_json(&b);
+    doc["iv_b"] = iv_b_part(&mut md, opts, &cells, &bar)?;
     if let Some(o) = &opts.oracle {
         let odir = dir.join("oracle");
         let x = closed_loop_oracle(o, &odir, &|m: &str| bar.set_message(m.to_string()))?;
@@ -137,6 +127,49 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<String, ReproduceError> {
     let text = serde_json::to_string_pretty(&doc).unwrap_or_else(|_| "{}".to_string());
     std::fs::write(&p, text).map_err(io_err(&p))?;
     Ok(md)
+}
+
+/// Section IV-B: each law tuned, the paired missions, their figures and the section of
+/// the report; returns its `report.json` part.
+fn iv_b_part(
+    md: &mut String,
+    opts: &ReproduceOptions,
+    cells: &[TableIICell],
+    bar: &indicatif::ProgressBar,
+) -> Result<Value, ReproduceError> {
+    let dir = &opts.out;
+    bar.set_message("Section IV-B: tuning each law's gains");
+    let tuned = iv_b_tuning(&opts.tuning, opts.jobs, &|law, _| {
+        bar.set_message(format!("Section IV-B: tuning {law}"));
+    })?;
+    let progress = |done: usize, total: usize| {
+        bar.set_message(format!("Section IV-B: mission {done}/{total}"));
+    };
+    let b = iv_b(
+        [opts.iv_b_runs, opts.iv_b_further_runs],
+        opts.jobs,
+        tuned,
+        opts.tuning.clone(),
+        &progress,
+    )?;
+    bar.inc(2);
+    let side_by_side: Vec<(&str, &[crate::metrics::Sample])> = b
+        .figures
+        .iter()
+        .map(|(law, _, samples)| (law.as_str(), samples.as_slice()))
+        .collect();
+    super::laws_figure::write_laws_figures(dir, "iv_b_", &side_by_side)?;
+    for (law, setup, samples) in &b.figures {
+        mission_report::write_mission(
+            &dir.join(format!("iv_b_{law}")),
+            &setup.world,
+            setup.traj(),
+            samples,
+            law,
+        )?;
+    }
+    iv_b_section(md, &b, cells);
+    Ok(iv_b_json(&b))
 }
 
 fn table_i_section(
@@ -219,16 +252,17 @@ fn iv_a_json(a: &IvA) -> Vec<Value> {
 fn table_ii_section(md: &mut String, cells: &[TableIICell]) {
     let _ = writeln!(
         md,
-        "## Table II: controller time over a 100 s scenario (Δt = 0.02 s)\n\n| scenario | n | RGC (ms) | APF (ms) | paper RGC (ms) | paper [30] (ms) |\n|---|---|---|---|---|---|"
+        "## Table II: controller time over a 100 s scenario (Δt = 0.02 s)\n\n| scenario | n | RGC (ms) | APF (ms) | APF pairwise (ms) | paper RGC (ms) | paper [30] (ms) |\n|---|---|---|---|---|---|---|"
     );
     for c in cells {
         let _ = writeln!(
             md,
-            "| {} | {} | {:.3} | {:.3} | {:.0} | {:.0} |",
+            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.0} | {:.0} |",
             c.scenario.name(),
             c.n,
             c.rgc_ms,
             c.apf_ms,
+            c.apf_pairwise_ms,
             c.paper_rgc_ms,
             c.paper_apf_ms
         );

@@ -247,12 +247,20 @@ fn reproduce_writes_the_report_with_every_table_and_the_figures() {
         "1",
         "--iv-b-runs",
         "2",
+        "--iv-b-further-runs",
+        "2",
         "--oracle-runs",
         "2",
         "--oracle-densities",
         "100",
         "--density-runs",
         "1",
+        "--tune-seeds",
+        "100..101",
+        "--tune-time-limit",
+        "80",
+        "--tune-evaluations",
+        "2",
     ]);
     assert!(
         out.status.success(),
@@ -281,18 +289,64 @@ fn reproduce_writes_the_report_with_every_table_and_the_figures() {
     assert_eq!(rows("| 400×200 |") + rows("| 800×400 |"), 2);
     assert_eq!(rows("| FM |") + rows("| DF |") + rows("| DFM |"), 9);
     assert_eq!(rows("| forest |") + rows("| paper_random |"), 6);
-    // IV-B: five settings × two laws, every run of the protocol successful and acquired.
+    // IV-B: the protocol at the world's and at the tuned gains for four laws, four
+    // further settings for RGC and APF; every RGC and APF run of the protocol
+    // successful and acquired.
     for setting in [
         "paper protocol",
+        "paper protocol, tuned gains",
+        "paper-exact options",
         "with filter",
         "with wind",
         "ours: forest.ron",
     ] {
-        assert_eq!(rows(&format!("| {setting} | rgc |")), 1, "{setting}\n{md}");
-        assert_eq!(rows(&format!("| {setting} | apf |")), 1, "{setting}");
+        assert_eq!(rows(&format!("| {setting} | rgc | 2 |")), 1, "{setting}\n{md}");
+        assert_eq!(rows(&format!("| {setting} | apf | 2 |")), 1, "{setting}");
     }
-    assert!(md.contains("| paper protocol | rgc | 2 | 2 | 2 |"), "{md}");
-    assert!(md.contains("| paper protocol | apf | 2 | 2 | 2 |"), "{md}");
+    for law in ["rgc_distributed", "apf_pairwise"] {
+        assert_eq!(
+            rows(&format!("| paper protocol, tuned gains | {law} | 2 |")),
+            1,
+            "{law}"
+        );
+    }
+    for setting in ["paper protocol", "paper protocol, tuned gains"] {
+        for law in ["rgc", "apf"] {
+            assert!(
+                md.contains(&format!("| {setting} | {law} | 2 | 2 | 2 |")),
+                "{md}"
+            );
+        }
+    }
+    // Each law's tuning is a row; the claims tables hold a verdict for every claim and
+    // pair of laws.
+    for law in ["rgc", "rgc_distributed", "apf", "apf_pairwise"] {
+        assert_eq!(rows(&format!("| `{law}` | ")), 1, "tuning of {law}");
+    }
+    assert_eq!(rows("| GMAE x lower | "), 2, "{md}");
+    assert_eq!(rows("| controller cost lower (Table II) | "), 2, "{md}");
+    let verdicts = md
+        .lines()
+        .filter(|l| l.starts_with("| GMAE x lower | "))
+        .flat_map(|l| {
+            let cells: Vec<&str> = l.split(" | ").collect();
+            // claim, paper, the verdicts, the note
+            cells[2..cells.len() - 1]
+                .iter()
+                .map(|c| c.to_string())
+                .collect::<Vec<_>>()
+        })
+        .collect::<Vec<_>>();
+    // Four pairs at the tuned gains, rgc against apf at the world's.
+    assert_eq!(verdicts.len(), 5, "{verdicts:?}");
+    assert!(
+        verdicts
+            .iter()
+            .all(|v| ["holds", "**reversed**", "**not distinguishable**"]
+                .iter()
+                .any(|w| v.starts_with(w))),
+        "{verdicts:?}"
+    );
     assert!(!md.contains("NaN"), "{md}");
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
@@ -300,7 +354,7 @@ fn reproduce_writes_the_report_with_every_table_and_the_figures() {
     assert_eq!(doc["table_ii"].as_array().map(Vec::len), Some(9));
     assert_eq!(doc["iv_a"].as_array().map(Vec::len), Some(6));
     let iv_b = doc["iv_b"]["rows"].as_array().unwrap();
-    assert_eq!(iv_b.len(), 10);
+    assert_eq!(iv_b.len(), 14);
     for r in iv_b {
         for m in [
             "gmae_x",
@@ -319,10 +373,16 @@ fn reproduce_writes_the_report_with_every_table_and_the_figures() {
             assert_eq!(r[m]["ci95"].as_array().map(Vec::len), Some(2));
         }
     }
-    assert_eq!(
-        doc["iv_b"]["paired_rgc_minus_apf"].as_array().map(Vec::len),
-        Some(5)
-    );
+    // Four pairs at the tuned protocol, RGC − APF in the five others.
+    assert_eq!(doc["iv_b"]["paired"].as_array().map(Vec::len), Some(9));
+    let tuning = doc["iv_b"]["tuning"]["laws"].as_array().unwrap();
+    assert_eq!(tuning.len(), 4);
+    for t in tuning {
+        assert_eq!(t["candidates"].as_u64(), Some(2), "{t}");
+        assert!(t["world_file"]
+            .as_str()
+            .is_some_and(|s| s.starts_with("control: (")));
+    }
     // The oracle section: each law sensed against known over 2 forests, and 1 forest at
     // 100 trunks, every law both ways.
     for lead in ["| rgc | ", "| apf | ", "| 100, rgc | ", "| 100, apf | "] {
@@ -339,6 +399,9 @@ fn reproduce_writes_the_report_with_every_table_and_the_figures() {
         "iv_a_forest/plan.png",
         "iv_b_rgc/fig7_trajectories.png",
         "iv_b_apf/mission.csv",
+        "iv_b_apf_pairwise/fig8_errors.png",
+        "iv_b_fig8_laws.png",
+        "iv_b_fig9_laws.png",
         "oracle/runs.csv",
         "oracle/density.png",
         "oracle/density.csv",
@@ -442,4 +505,50 @@ fn merge_refuses_an_incomplete_sweep_and_summarises_a_complete_one() {
     assert_eq!(file, v);
     assert!(merged.join("boxplots.png").is_file() && merged.join("merged.csv").is_file());
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn tune_prints_its_search_and_refuses_bad_flags() {
+    let out = skyguide(&[
+        "tune",
+        "narrow_gap.ron",
+        "--law",
+        "apf",
+        "--seeds",
+        "0..1",
+        "--evaluations",
+        "3",
+        "--time-limit",
+        "30",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["law"], "apf");
+    assert_eq!(doc["trace"].as_array().map(Vec::len), Some(3));
+    assert_eq!(doc["time_limit_s"].as_f64(), Some(30.0));
+    let best = doc["best"]["objective"].as_f64().unwrap();
+    assert!(doc["trace"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|c| c["objective"].as_f64().is_none_or(|o| o >= best)));
+    for bad in [
+        &["--law", "pid"][..],
+        &["--law", "apf", "--seeds", "5..3"],
+        &["--law", "apf", "--seeds", "x"],
+        &["--law", "apf", "--time-limit", "-1"],
+    ] {
+        let mut args = vec!["tune", "narrow_gap.ron"];
+        args.extend_from_slice(bad);
+        let out = skyguide(&args);
+        assert_eq!(out.status.code(), Some(2), "{bad:?}");
+    }
+    let out = skyguide(&["reproduce", "--tune-seeds", "10..13"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("overlap"));
 }

@@ -17,6 +17,7 @@ mod sensing;
 mod shapes;
 mod sim;
 mod traj;
+mod tune;
 mod world;
 
 use std::path::PathBuf;
