@@ -1,8 +1,8 @@
 //! Fig. 8- and Fig. 9-style panels of one mission per law side by side: one column per
 //! law, one row per panel, each row on one y range so the laws read against each other.
 
-use super::mission_report::{fig8_series, fig9_series, Line};
-use super::plot::{draw_err, ensure_font, labelled_line};
+use super::mission_report::{fig8_series, fig9_series, padded_range, time_panel, Line};
+use super::plot::{draw_err, ensure_font};
 use super::ReportError;
 use crate::metrics::Sample;
 use plotters::prelude::*;
@@ -34,42 +34,31 @@ fn grid(path: &Path, title: &str, columns: &Columns<'_>) -> Result<(), ReportErr
         .fold(1.0, f64::max);
     let ranges: Vec<(f64, f64)> = (0..rows)
         .map(|r| {
-            let (lo, hi) = super::min_max(columns.iter().flat_map(|(_, p)| {
+            padded_range(columns.iter().flat_map(|(_, p)| {
                 p.get(r)
                     .into_iter()
                     .flat_map(|(_, l)| l.iter().flat_map(|x| x.2.iter().map(|q| q.1)))
-            }));
-            if lo.is_finite() && hi > lo {
-                (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo))
-            } else {
-                (-1.0, 1.0)
-            }
+            }))
         })
         .collect();
     let areas = rest.split_evenly((rows, columns.len()));
     for (k, area) in areas.iter().enumerate() {
         let (r, c) = (k / columns.len().max(1), k % columns.len().max(1));
-        let (Some((law, panels)), Some((lo, hi))) = (columns.get(c), ranges.get(r)) else {
+        let (Some((law, panels)), Some(range)) = (columns.get(c), ranges.get(r)) else {
             continue;
         };
         let Some((name, lines)) = panels.get(r) else {
             continue;
         };
-        let mut chart = ChartBuilder::on(area)
-            .caption(format!("{law}: {name}"), ("sans-serif", 16))
-            .margin(8)
-            .x_label_area_size(30)
-            .y_label_area_size(50)
-            .build_cartesian_2d(0.0..t_end, *lo..*hi)
-            .map_err(|x| e(x.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_desc("t (s)")
-            .draw()
-            .map_err(|x| e(x.to_string()))?;
-        for (label, color, pts) in lines {
-            labelled_line(&mut chart, pts.iter().copied(), *color, 1, label, &e)?;
-        }
+        time_panel(
+            area,
+            &format!("{law}: {name}"),
+            t_end,
+            *range,
+            lines,
+            false,
+            &e,
+        )?;
     }
     root.present().map_err(|x| e(x.to_string()))?;
     Ok(())

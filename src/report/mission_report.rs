@@ -218,6 +218,48 @@ fn draw_obstacles<'a, 'b: 'a>(
 /// One labelled, coloured line of a time-series panel.
 pub(crate) type Line = (String, RGBColor, Vec<(f64, f64)>);
 
+/// The y range of `values` with 5 % room either side ((−1, 1) when there is none).
+pub(crate) fn padded_range(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = super::min_max(values);
+    if lo.is_finite() && hi > lo {
+        (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo))
+    } else {
+        (-1.0, 1.0)
+    }
+}
+
+/// One time-series panel over [0, `t_end`] × `range` on `area`, with its lines and,
+/// when asked, their legend.
+pub(crate) fn time_panel(
+    area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    caption: &str,
+    t_end: f64,
+    (lo, hi): (f64, f64),
+    lines: &[Line],
+    with_legend: bool,
+    e: &dyn Fn(String) -> ReportError,
+) -> Result<(), ReportError> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 18))
+        .margin(8)
+        .x_label_area_size(30)
+        .y_label_area_size(55)
+        .build_cartesian_2d(0.0..t_end, lo..hi)
+        .map_err(|x| e(x.to_string()))?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .draw()
+        .map_err(|x| e(x.to_string()))?;
+    for (label, c, pts) in lines {
+        labelled_line(&mut chart, pts.iter().copied(), *c, 1, label, e)?;
+    }
+    if with_legend {
+        legend(&mut chart, SeriesLabelPosition::UpperRight, e)?;
+    }
+    Ok(())
+}
+
 /// Time-series panels sharing one x axis.
 fn panels(path: &Path, title: &str, series: &[(&str, Vec<Line>)]) -> Result<(), ReportError> {
     let e = draw_err(path);
@@ -232,28 +274,8 @@ fn panels(path: &Path, title: &str, series: &[(&str, Vec<Line>)]) -> Result<(), 
         .flat_map(|(_, s)| s.iter().flat_map(|(_, _, p)| p.iter().map(|q| q.0)))
         .fold(1.0, f64::max);
     for ((name, lines), area) in series.iter().zip(rest.split_evenly((series.len(), 1))) {
-        let (lo, hi) = super::min_max(lines.iter().flat_map(|(_, _, p)| p.iter().map(|q| q.1)));
-        let (lo, hi) = if lo.is_finite() && hi > lo {
-            (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo))
-        } else {
-            (-1.0, 1.0)
-        };
-        let mut chart = ChartBuilder::on(&area)
-            .caption(*name, ("sans-serif", 18))
-            .margin(8)
-            .x_label_area_size(30)
-            .y_label_area_size(55)
-            .build_cartesian_2d(0.0..t_end, lo..hi)
-            .map_err(|x| e(x.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_desc("t (s)")
-            .draw()
-            .map_err(|x| e(x.to_string()))?;
-        for (label, c, pts) in lines {
-            labelled_line(&mut chart, pts.iter().copied(), *c, 1, label, &e)?;
-        }
-        legend(&mut chart, SeriesLabelPosition::UpperRight, &e)?;
+        let range = padded_range(lines.iter().flat_map(|(_, _, p)| p.iter().map(|q| q.1)));
+        time_panel(&area, name, t_end, range, lines, true, &e)?;
     }
     root.present().map_err(|x| e(x.to_string()))?;
     Ok(())

@@ -300,7 +300,11 @@ fn reproduce_writes_the_report_with_every_table_and_the_figures() {
         "with wind",
         "ours: forest.ron",
     ] {
-        assert_eq!(rows(&format!("| {setting} | rgc | 2 |")), 1, "{setting}\n{md}");
+        assert_eq!(
+            rows(&format!("| {setting} | rgc | 2 |")),
+            1,
+            "{setting}\n{md}"
+        );
         assert_eq!(rows(&format!("| {setting} | apf | 2 |")), 1, "{setting}");
     }
     for law in ["rgc_distributed", "apf_pairwise"] {
