@@ -144,13 +144,11 @@ pub struct IvBSetting {
     pub laws: &'static [&'static str],
 }
 
-/// The settings: the paper's protocol at the `tuned` gains for every law and at the
-/// world's gains for RGC and APF; then for RGC and APF the same with the paper's F_r rule and eq. (19)'s ω_0 for
-/// the reference rotation; with the filter; with wind; and our
-/// forest.ron setting.
-///
-/// The protocol settings fly `runs` paired seeds, the further ones `further` (runs 0..
-/// of the same seed stream).
+/// The settings: the paper's protocol at the world's gains for RGC and APF and at the
+/// `tuned` gains for every law; then for RGC and APF the same with the paper's F_r rule
+/// and eq. (19)'s ω_0 for the reference rotation, with the filter, with wind, and our
+/// forest.ron setting. The protocol settings fly `runs` paired seeds, the further ones
+/// `further` (runs 0.. of the same seed stream).
 pub fn iv_b_settings(
     runs: usize,
     further: usize,
@@ -327,8 +325,7 @@ fn ok(r: &MissionResult) -> bool {
 
 /// Fly every setting for its laws on paired seeds (`runs` for the protocol, `further`
 /// for the further settings; `jobs` threads) at the gains `tuned` found, and the figure
-/// missions. `progress` is called after each mission with (done,
-/// total).
+/// missions. `progress` is called after each mission with (done, total).
 pub fn iv_b(
     [runs, further]: [usize; 2],
     jobs: usize,
@@ -399,8 +396,10 @@ pub fn iv_b(
             }
         }
     }
-    let tuned_setup = setups
-        .get(1)
+    let tuned_setup = settings
+        .iter()
+        .position(|s| s.name == PROTOCOL_TUNED)
+        .and_then(|k| setups.get(k))
         .ok_or_else(|| ExperimentError::Tune("no tuned setting".into()))?;
     let figures = pool.install(|| {
         IV_B_LAWS

@@ -7,6 +7,7 @@ use crate::experiments::iv_b::{IvB, IvBPaired, IvBRow, MeanCi, IV_B_BASELINES, I
 use crate::experiments::table_ii::TableIICell;
 use std::fmt::Write as _;
 
+/// Decimals of a metric in the tables.
 pub(super) fn digits(metric: &str) -> usize {
     match metric {
         "ugv_steering_effort" | "ugv_energy_j" => 0,
@@ -17,7 +18,7 @@ pub(super) fn digits(metric: &str) -> usize {
     }
 }
 
-pub(super) fn row_of<'a>(b: &'a IvB, setting: &str, law: &str) -> Option<&'a IvBRow> {
+fn row_of<'a>(b: &'a IvB, setting: &str, law: &str) -> Option<&'a IvBRow> {
     b.rows.iter().find(|r| r.setting == setting && r.law == law)
 }
 
@@ -45,25 +46,15 @@ pub(super) fn mean(b: &IvB, setting: &str, law: &str, metric: &str) -> f64 {
         .map_or(f64::NAN, |m| m.mean)
 }
 
-/// How a paired difference proposed − baseline with its interval reads.
-fn verdict(d: Option<&MeanCi>, rgc_should_be_lower: bool) -> &'static str {
-    match d {
-        Some(d) if d.ci95[1] < 0.0 => {
-            if rgc_should_be_lower {
-                "holds"
-            } else {
-                "**reversed**"
-            }
-        }
-        Some(d) if d.ci95[0] > 0.0 => {
-            if rgc_should_be_lower {
-                "**reversed**"
-            } else {
-                "holds"
-            }
-        }
-        Some(d) if d.mean.is_finite() => "**not distinguishable**",
-        _ => "not measured",
+/// How a paired difference proposed − baseline reads, for a claim that the proposed
+/// law's value is lower: by where its 95 % interval lies against 0.
+fn verdict(d: &MeanCi) -> &'static str {
+    if d.ci95[1] < 0.0 {
+        "holds"
+    } else if d.ci95[0] > 0.0 {
+        "**reversed**"
+    } else {
+        "**not distinguishable**"
     }
 }
 
@@ -178,7 +169,7 @@ fn verdict_cell(
     let k = digits(metric);
     format!(
         "{} {:+.*} [{:+.*}, {:+.*}] ({:+.0} %){note}",
-        verdict(Some(d), true),
+        verdict(d),
         k,
         d.mean,
         k,
