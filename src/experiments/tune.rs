@@ -94,7 +94,9 @@ pub struct TuneOptions {
     pub law: String,
     pub objective: Objective,
     /// Run indices of the world's seed stream (`run_seed(sim.seed, i)`, the stream
-    /// `montecarlo` and `reproduce` draw their runs from).
+    /// `montecarlo` and `reproduce` draw their runs from); each run is flown as
+    /// `montecarlo` flies it, with the world's `montecarlo` disturbances (wind, mass,
+    /// faults) drawn from its seed.
     pub runs: std::ops::Range<u64>,
     /// Stop each tuning mission at this simulated time (s) instead of the world's
     /// `sim.time_limit`: the objective is then the tracking window up to it.
@@ -246,7 +248,11 @@ impl Evaluator<'_> {
                         for (g, v) in self.gains.iter().zip(values) {
                             (g.set)(&mut setup.world.spec.control, *v);
                         }
-                        let opts = MissionOptions::new(&self.opts.law, seed);
+                        // As `montecarlo` flies the run: with the world's disturbances.
+                        let opts = MissionOptions {
+                            disturbed: setup.world.spec.montecarlo.is_some(),
+                            ..MissionOptions::new(&self.opts.law, seed)
+                        };
                         Ok((k, seed, Mission::new(&setup, &opts)?.run()))
                     })
                     .collect()

@@ -121,3 +121,37 @@ fn unknown_laws_empty_seeds_and_overlapping_report_runs_are_refused() {
         r.err()
     );
 }
+
+#[test]
+fn tuning_runs_fly_the_worlds_disturbances_as_montecarlo_does() {
+    // forest_windy's wind and mass perturbation live in its `montecarlo` section.
+    let w = World::load("forest_windy.ron").unwrap();
+    let opts = TuneOptions {
+        law: "rgc".to_string(),
+        objective: Objective::Gmae,
+        runs: 0..2,
+        time_limit_s: Some(20.0),
+        max_evaluations: 1,
+        max_acquisition_s: None,
+        jobs: 2,
+    };
+    let t = tune(&w, &opts, &|_| {}).unwrap();
+    let mut setup = MissionSetup::from_world(&w, &SetupOptions::default()).unwrap();
+    setup.world.spec.sim.time_limit = 20.0;
+    let fly = |disturbed: bool| {
+        t.seeds
+            .iter()
+            .map(|s| {
+                let o = MissionOptions {
+                    disturbed,
+                    ..MissionOptions::new("rgc", *s)
+                };
+                let n = Mission::new(&setup, &o).unwrap().run().numbers;
+                n.tracking_gmae_x + n.tracking_gmae_y
+            })
+            .sum::<f64>()
+            / t.seeds.len() as f64
+    };
+    assert_eq!(t.start.objective, fly(true));
+    assert_ne!(t.start.objective, fly(false));
+}
