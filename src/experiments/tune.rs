@@ -96,7 +96,8 @@ pub struct TuneOptions {
     /// Run indices of the world's seed stream (`run_seed(sim.seed, i)`, the stream
     /// `montecarlo` and `reproduce` draw their runs from); each run is flown as
     /// `montecarlo` flies it, with the world's `montecarlo` disturbances (wind, mass,
-    /// faults) drawn from its seed.
+    /// faults) drawn from its seed; a `regenerate_forest` is not redrawn: every run
+    /// flies the world's own forest and plan.
     pub runs: std::ops::Range<u64>,
     /// Stop each tuning mission at this simulated time (s) instead of the world's
     /// `sim.time_limit`: the objective is then the tracking window up to it.
