@@ -10,6 +10,7 @@ use skyguide::experiments::table_ii::{
     PAPER_TABLE_II_RGC as PAPER_RGC, TABLE_II_DT as DT, TABLE_II_STEPS as STEPS,
 };
 use skyguide_controllers::apf::{Apf, ApfGains};
+use skyguide_controllers::barrier::Barrier;
 use skyguide_controllers::graph::Formation;
 use skyguide_controllers::kinematic::{run, Scenario, Trace};
 use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
@@ -95,15 +96,31 @@ fn swarm_step_inputs(n: usize) -> (Formation, Vec<V2>, FormationRef) {
 
 const SWARM_SIZES: [usize; 3] = [5, 20, 50];
 
+/// RGC as a mission flies it: with the separation (1.5 safety distances) and the safety
+/// barrier (the world file's γ) after (15), for a 1 m safety distance, which the
+/// inputs' closest pair (1.44 m at 50 followers) keeps, as F_r does in a mission.
+fn mission_gains() -> RgcGains {
+    RgcGains {
+        separation: 1.5,
+        barrier: Barrier {
+            gamma: 1.0,
+            distance: 1.0,
+        },
+        ..RgcGains::default()
+    }
+}
+
 fn bench_swarm(c: &mut Criterion) {
     let mut g = c.benchmark_group("rgc_step");
     for n in SWARM_SIZES {
         let (f, p, r) = swarm_step_inputs(n);
-        let mut rgc = Rgc::new(f, RgcGains::default(), RgcForm::Pseudoinverse).expect("rgc");
-        let mut out = vec![[0.0; 2]; n];
-        g.bench_function(BenchmarkId::from_parameter(n), |b| {
-            b.iter(|| rgc.step(&p, &r, &mut out).expect("step"))
-        });
+        for (name, gains) in [("", RgcGains::default()), ("_barrier", mission_gains())] {
+            let mut rgc = Rgc::new(f.clone(), gains, RgcForm::Pseudoinverse).expect("rgc");
+            let mut out = vec![[0.0; 2]; n];
+            g.bench_function(BenchmarkId::from_parameter(format!("{n}{name}")), |b| {
+                b.iter(|| rgc.step(&p, &r, &mut out).expect("step"))
+            });
+        }
     }
     g.finish();
 }
@@ -115,18 +132,26 @@ One RGC step (eq. (15), pseudoinverse), median of 2001 steps (issue 27: <= 50 us
     );
     for n in SWARM_SIZES {
         let (f, p, r) = swarm_step_inputs(n);
-        let mut rgc = Rgc::new(f, RgcGains::default(), RgcForm::Pseudoinverse).expect("rgc");
-        let mut out = vec![[0.0; 2]; n];
-        let us = median(
-            (0..2001)
-                .map(|_| {
-                    let t = Instant::now();
-                    rgc.step(&p, &r, &mut out).expect("step");
-                    t.elapsed().as_secs_f64() * 1e6
-                })
-                .collect(),
+        let us: Vec<f64> = [RgcGains::default(), mission_gains()]
+            .into_iter()
+            .map(|gains| {
+                let mut rgc = Rgc::new(f.clone(), gains, RgcForm::Pseudoinverse).expect("rgc");
+                let mut out = vec![[0.0; 2]; n];
+                median(
+                    (0..2001)
+                        .map(|_| {
+                            let t = Instant::now();
+                            rgc.step(&p, &r, &mut out).expect("step");
+                            t.elapsed().as_secs_f64() * 1e6
+                        })
+                        .collect(),
+                )
+            })
+            .collect();
+        println!(
+            "  n = {n:>2}: {:8.2} us; with the separation and the safety barrier a mission flies: {:8.2} us",
+            us[0], us[1]
         );
-        println!("  n = {n:>2}: {us:8.2} us");
     }
 }
 

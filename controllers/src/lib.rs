@@ -7,6 +7,7 @@
 //! - [`rgc`]: the rigid-graph controller (15) with a virtual leader, and the per-agent
 //!   gradient form (20);
 //! - [`apf`]: the artificial-potential-field baseline;
+//! - [`barrier`]: safety barrier certificates between UAVs (RGC's collision avoidance);
 //! - [`flight`]: quadrotor flight control (velocity → attitude → rotor thrusts), eqs. (1)–(2);
 //! - [`ugv`]: UGV guidance from distances to the UAVs (least squares + PID);
 //! - [`convoy`]: the UGVs' slots under the formation and their spacing;
@@ -19,6 +20,7 @@
 
 pub mod apf;
 pub mod apf_pairwise;
+pub mod barrier;
 pub mod convoy;
 pub mod drive;
 pub mod flight;

@@ -35,8 +35,12 @@
 //! its slot a UAV blends over to flying to the slot (k_acq·sat(s_a − p_a) with the slot
 //! velocity; it picks the right basin and hands back to (15) on the way in), and FIRAS
 //! separation below `separation` (the UAVs' own collision avoidance, which (15) lacks).
+//! Last, a safety barrier certificate ([`Barrier`], zero in the formation) keeps every
+//! pair from closing below the safety distance: over 50 nodes R_F⁺ turns a start's
+//! jitter into saturated commands, two of them head-on (decision 074).
 
 use crate::apf::{with_priority, Repulsion};
+use crate::barrier::Barrier;
 use crate::graph::Formation;
 use crate::{
     clamp_norm, dot, rotate, rotate_sc, sub, ControlError, FormationLaw, FormationRef, V2,
@@ -72,6 +76,8 @@ pub struct RgcGains {
     /// Distance (m) below which two UAVs repel each other (Khatib's FIRAS with unit gain,
     /// as in APF); 0 = off.
     pub separation: f64,
+    /// Safety barrier certificate between the UAVs ([`Barrier`]); γ = 0 = off.
+    pub barrier: Barrier,
 }
 
 impl Default for RgcGains {
@@ -83,6 +89,10 @@ impl Default for RgcGains {
             k_acquire: 0.0,
             acquire_radius: 1.0,
             separation: 0.0,
+            barrier: Barrier {
+                gamma: 0.0,
+                distance: 0.0,
+            },
         }
     }
 }
@@ -115,6 +125,8 @@ pub struct Rgc {
     henneberg: Option<Vec<[(usize, usize, f64); 2]>>,
     /// Minimum-norm solution of R_F u = rhs in the sequential solve.
     u: Vec<V2>,
+    /// Scratch: the pairs the barrier checks.
+    pairs: Vec<(usize, usize)>,
 }
 
 impl Rgc {
@@ -129,6 +141,8 @@ impl Rgc {
                 ("k_acquire", gains.k_acquire),
                 ("acquire_radius", gains.acquire_radius),
                 ("separation", gains.separation),
+                ("barrier gamma", gains.barrier.gamma),
+                ("barrier distance", gains.barrier.distance),
             ],
         )?;
         if !(gains.k_heading.is_finite() && gains.k_heading >= 0.0) {
@@ -184,6 +198,7 @@ impl Rgc {
             coef,
             henneberg,
             u: vec![[0.0; 2]; n],
+            pairs: Vec::new(),
             d_star: formation.distances(),
             pbar: vec![[0.0; 2]; l],
             rhs: vec![0.0; l],
@@ -293,13 +308,23 @@ impl Rgc {
             }
         }
         self.acquire_and_separate(r, out);
+        self.bound(out);
+        if g.barrier.is_on() {
+            g.barrier
+                .certify(&self.pos[1..], out, g.u_max, &mut self.pairs);
+            self.bound(out);
+        }
+        Ok(())
+    }
+
+    /// Each command within u_max, a non-finite one replaced by zero.
+    fn bound(&self, out: &mut [V2]) {
         for o in out.iter_mut() {
-            *o = clamp_norm(*o, g.u_max);
+            *o = clamp_norm(*o, self.gains.u_max);
             if !(o[0].is_finite() && o[1].is_finite()) {
                 *o = [0.0, 0.0];
             }
         }
-        Ok(())
     }
 
     /// Acquisition: u_a ← (1 − w_a)·u_a + w_a·(ṡ_a + k_acq·sat(s_a − p_a, 5 m)),

@@ -96,6 +96,7 @@ fn rgc_converges_exponentially_at_the_proven_rate() {
         k_acquire: 0.0,
         acquire_radius: 1.0,
         separation: 0.0,
+        barrier: RgcGains::default().barrier,
     };
     let mut rgc = Rgc::new(f.clone(), gains, RgcForm::Pseudoinverse).unwrap();
     let init = perturbed_slots(&f, 1.0, 3);
@@ -183,6 +184,7 @@ fn rgc_solves_are_the_pseudoinverse_of_eq_15() {
                 k_acquire: 0.0,
                 acquire_radius: 1.0,
                 separation: 0.0,
+                barrier: RgcGains::default().barrier,
             };
             let mut rgc = Rgc::new(f.clone(), gains, RgcForm::Pseudoinverse).unwrap();
             if general {
@@ -227,6 +229,7 @@ fn distributed_form_converges_too() {
             k_acquire: 0.0,
             acquire_radius: 1.0,
             separation: 0.0,
+            barrier: RgcGains::default().barrier,
         },
         RgcForm::Distributed,
     )
@@ -611,6 +614,7 @@ fn rgc_matches_apf_to_first_order_and_raw_noise_pushes_it_outward() {
                 k_acquire: 0.0,
                 acquire_radius: 1.0,
                 separation: 0.0,
+                barrier: RgcGains::default().barrier,
             };
             Box::new(Rgc::new(f.clone(), gains, RgcForm::Pseudoinverse).unwrap())
         }

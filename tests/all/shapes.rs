@@ -154,3 +154,54 @@ fn fifty_uavs_guide_two_ugvs_across_swarm_open_and_the_one_behind_drives_straigh
     assert!(behind.steering_effort < 5.0, "{}", behind.steering_effort);
     assert!(r.numbers.ugv_ugv_min_distance_m >= 1.5);
 }
+
+/// The closest pair of UAVs (true positions) now.
+fn closest_uav_pair(m: &skyguide::sim::Mission) -> f64 {
+    let p: Vec<[f64; 2]> = m.state().uavs.values().map(|u| u.position()).collect();
+    let mut best = f64::INFINITY;
+    for (i, a) in p.iter().enumerate() {
+        for b in &p[i + 1..] {
+            best = best.min(norm([a[0] - b[0], a[1] - b[1]]));
+        }
+    }
+    best
+}
+
+/// The closest UAV pair over the first `seconds` of run `run` of swarm_open's sweep
+/// (its wind and mass perturbation) with RGC, or the failure.
+fn swarm_open_take_off(w: &World, run: u64, seconds: f64) -> Result<f64, String> {
+    let seed = skyguide::montecarlo::run_seed(w.spec.sim.seed, run);
+    let set = super::sim::setup(w);
+    let opts = skyguide::sim::MissionOptions {
+        disturbed: true,
+        ..skyguide::sim::MissionOptions::new("rgc", seed)
+    };
+    let mut m = skyguide::sim::Mission::new(&set, &opts).map_err(|e| e.to_string())?;
+    let mut closest = f64::INFINITY;
+    while m.time() < seconds {
+        m.step()
+            .map_err(|s| format!("run {run}: {s:?} at {:.2} s", m.time()))?;
+        closest = closest.min(closest_uav_pair(&m));
+    }
+    Ok(closest)
+}
+
+#[test]
+fn fifty_uavs_under_rgc_never_close_below_the_safety_distance_as_they_take_off() {
+    // Run 1 of `montecarlo swarm_open.ron` collided 0.99 s in before the barrier: R_F⁺
+    // of a 50-node minimally rigid graph turns the start's jitter and the sensor noise
+    // into saturated commands (6 m/s), two of them head-on ("UAV 28 hit UAV 29").
+    let w = World::load("swarm_open.ron").unwrap();
+    let d_s = w.spec.formation.safety_distance;
+    for run in 0..4 {
+        let closest = swarm_open_take_off(&w, run, 2.0).unwrap();
+        // The barrier holds the measured pairs at d_s or farther (2.31 m at the
+        // closest over these runs); the truth differs by the filtered sensor noise.
+        assert!(closest >= d_s, "run {run}: {closest:.3} m");
+    }
+    let mut off = w.spec.clone();
+    off.control.rgc.barrier = 0.0;
+    let off = World::from_spec(off, std::path::Path::new("swarm_open.ron"), "").unwrap();
+    let e = swarm_open_take_off(&off, 1, 2.0).unwrap_err();
+    assert!(e.contains("Collision(UavUav"), "without the barrier: {e}");
+}

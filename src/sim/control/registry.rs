@@ -6,6 +6,7 @@ use super::obstacles::{PotentialField, PotentialLaw};
 use crate::world::World;
 use skyguide_controllers::apf::{Apf, ApfGains};
 use skyguide_controllers::apf_pairwise::{ApfPairwise, ApfPairwiseGains};
+use skyguide_controllers::barrier::Barrier;
 use skyguide_controllers::graph::Formation;
 use skyguide_controllers::rgc::{Rgc, RgcForm, RgcGains};
 use skyguide_controllers::{ControlError, FormationLaw};
@@ -77,7 +78,7 @@ impl Default for LawRegistry {
             let g = &cx.world.spec.control.rgc;
             rgc(
                 cx,
-                [g.k_v, g.k_heading, g.k_acquire, g.acquire_radius],
+                [g.k_v, g.k_heading, g.k_acquire, g.acquire_radius, g.barrier],
                 RgcForm::Pseudoinverse,
             )
         });
@@ -85,7 +86,7 @@ impl Default for LawRegistry {
             let g = &cx.world.spec.control.rgc_distributed;
             rgc(
                 cx,
-                [g.k_v, g.k_heading, g.k_acquire, g.acquire_radius],
+                [g.k_v, g.k_heading, g.k_acquire, g.acquire_radius, g.barrier],
                 RgcForm::Distributed,
             )
         });
@@ -131,10 +132,11 @@ pub fn apf_gains(cx: &LawContext<'_>) -> ApfGains {
 /// RGC's separation range over the formation's safety distance.
 const SEPARATION_FACTOR: f64 = 1.5;
 
-/// RGC from its section's [k_v, k_heading, k_acquire, acquire_radius], separating UAVs
-/// below the formation's safety distance.
-fn rgc(cx: &LawContext<'_>, k: [f64; 4], form: RgcForm) -> Result<BoxedLaw, LawError> {
-    let [k_v, k_heading, k_acquire, acquire_radius] = k;
+/// RGC from its section's [k_v, k_heading, k_acquire, acquire_radius, barrier],
+/// separating UAVs below the formation's safety distance and certifying no pair closes
+/// below it.
+fn rgc(cx: &LawContext<'_>, k: [f64; 5], form: RgcForm) -> Result<BoxedLaw, LawError> {
+    let [k_v, k_heading, k_acquire, acquire_radius, gamma] = k;
     let gains = RgcGains {
         k_v,
         k_heading,
@@ -142,6 +144,10 @@ fn rgc(cx: &LawContext<'_>, k: [f64; 4], form: RgcForm) -> Result<BoxedLaw, LawE
         k_acquire,
         acquire_radius,
         separation: SEPARATION_FACTOR * cx.world.spec.formation.safety_distance,
+        barrier: Barrier {
+            gamma,
+            distance: cx.world.spec.formation.safety_distance,
+        },
     };
     let law = Rgc::new(cx.formation.clone(), gains, form).map_err(|e| cx.control_error(e))?;
     Ok(Box::new(law))

@@ -62,6 +62,10 @@ pub struct RgcSpec {
     pub k_acquire: f64,
     /// Slot distance (m) below which the acquisition term is off.
     pub acquire_radius: f64,
+    /// γ (1/s) of the safety barrier between UAVs (`controllers/src/barrier.rs`): no
+    /// pair closes below `formation.safety_distance`, nor on it faster than
+    /// γ(d² − d_s²)/(2d); zero in the formation (our departure); 0 = off.
+    pub barrier: f64,
 }
 
 impl Default for RgcSpec {
@@ -71,9 +75,13 @@ impl Default for RgcSpec {
             k_heading: 2.0,
             k_acquire: 0.5,
             acquire_radius: 1.0,
+            barrier: DEFAULT_BARRIER,
         }
     }
 }
+
+/// The barrier's default γ (1/s), for both forms of RGC.
+pub const DEFAULT_BARRIER: f64 = 1.0;
 
 /// Gains of RGC's per-agent form, eq. (20). Its k_v multiplies z_ab·p̄_ab, so it has
 /// units 1/(m²·s) and its effective gain grows with the square of the formation's size.
@@ -87,6 +95,8 @@ pub struct RgcDistributedSpec {
     /// Acquisition gain (1/s) and radius (m), as for `rgc`.
     pub k_acquire: f64,
     pub acquire_radius: f64,
+    /// γ (1/s) of the safety barrier between UAVs, as for `rgc`.
+    pub barrier: f64,
 }
 
 impl Default for RgcDistributedSpec {
@@ -96,6 +106,7 @@ impl Default for RgcDistributedSpec {
             k_heading: 2.0,
             k_acquire: 0.5,
             acquire_radius: 1.0,
+            barrier: DEFAULT_BARRIER,
         }
     }
 }

@@ -15,16 +15,18 @@ pub(super) fn check_control(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), Wo
         "control.rgc_distributed.k_heading",
         c.rgc_distributed.k_heading,
     )?;
-    for (law, k, r) in [
-        ("rgc", c.rgc.k_acquire, c.rgc.acquire_radius),
+    for (law, k, r, b) in [
+        ("rgc", c.rgc.k_acquire, c.rgc.acquire_radius, c.rgc.barrier),
         (
             "rgc_distributed",
             c.rgc_distributed.k_acquire,
             c.rgc_distributed.acquire_radius,
+            c.rgc_distributed.barrier,
         ),
     ] {
         ck.non_negative(&format!("control.{law}.k_acquire"), k)?;
         ck.positive(&format!("control.{law}.acquire_radius"), r)?;
+        ck.non_negative(&format!("control.{law}.barrier"), b)?;
     }
     let a = &c.apf;
     ck.positive("control.apf.k_att", a.k_att)?;
