@@ -183,3 +183,37 @@ fn a_scattered_start_climbing_to_altitude_is_not_taken_for_a_fall() {
         assert_eq!(m.state().formation.version, 0, "seed {seed}: a false loss");
     }
 }
+
+#[test]
+fn a_uav_falling_onto_a_ugv_is_predicted_where_it_lands_and_the_ugv_gets_clear() {
+    // Run 29 of `montecarlo forest_faults.ron --runs 1000 --controller rgc`: UAV 2's
+    // motors stop 1.5 m behind UGV 1, both moving at about 3.5 m/s. Its fall was counted
+    // from rest from where it was found (already falling at 5.7 m/s), which put the
+    // wreck 2 m ahead of where it landed: the UGV braked short of the wrong point and
+    // the UAV fell on it ("UAV 2 hit UGV 1" at 88.8 s).
+    let w = World::load("forest_faults.ron").unwrap();
+    let s = super::sim::setup(&w);
+    let seed = skyguide::montecarlo::run_seed(w.spec.sim.seed, 29);
+    let opts = MissionOptions {
+        disturbed: true,
+        ..MissionOptions::new("rgc", seed)
+    };
+    let mut m = Mission::new(&s, &opts).unwrap();
+    // The wreck as first predicted, when the fall is found.
+    let first = loop {
+        m.step().unwrap();
+        if let Some(&w) = m.state().wrecks.first() {
+            break w;
+        }
+    };
+    let r = m.run();
+    assert!(r.reached_goal && r.collisions == 0, "{:?}", r.failure);
+    let lost = m.state().uavs.get(UavId(2)).unwrap();
+    assert!(lost.failed);
+    let lies = lost.position();
+    let off = (first[0] - lies[0]).hypot(first[1] - lies[1]);
+    assert!(
+        off < 0.5,
+        "the wreck was predicted {off:.2} m from where it lies"
+    );
+}

@@ -248,17 +248,22 @@ impl FaultMonitor {
         }
     }
 
-    /// Where a lost UAV is expected to lie: it falls from the altitude it last
-    /// broadcast, carrying the horizontal velocity of its last two broadcasts (one that
-    /// still broadcasts is predicted again from each new broadcast).
+    /// Where a lost UAV is expected to lie: it falls ballistically from the altitude it
+    /// last broadcast, with the velocity of its last two broadcasts, horizontal and
+    /// vertical (one that still broadcasts is predicted again from each new broadcast):
+    /// it lands after t = (v_z + √(v_z² + 2g·z)) / g. A UAV whose motors stopped has
+    /// been falling since before it was found, so counting its fall from rest put the
+    /// wreck 2 m too far ahead of a UGV driving under it (forest_faults' run 29).
     fn wreck(&self, id: UavId) -> Option<V2> {
-        let [(t0, p0, _), (t1, p1, z1)] = self.heard.get(id.0 as usize)?.last;
-        let v = if t1 > t0 {
-            [(p1[0] - p0[0]) / (t1 - t0), (p1[1] - p0[1]) / (t1 - t0)]
+        let [(t0, p0, z0), (t1, p1, z1)] = self.heard.get(id.0 as usize)?.last;
+        let (v, vz) = if t1 > t0 {
+            let dt = t1 - t0;
+            ([(p1[0] - p0[0]) / dt, (p1[1] - p0[1]) / dt], (z1 - z0) / dt)
         } else {
-            [0.0; 2]
+            ([0.0; 2], 0.0)
         };
-        let fall = (2.0 * z1.clamp(0.0, self.altitude.max(0.0)) / GRAVITY).sqrt();
+        let z = z1.clamp(0.0, self.altitude.max(0.0));
+        let fall = (vz + (vz * vz + 2.0 * GRAVITY * z).sqrt()) / GRAVITY;
         Some([p1[0] + v[0] * fall, p1[1] + v[1] * fall])
     }
 
