@@ -136,6 +136,22 @@ pub fn gen_corridor(w_opt: &[usize], f_o: &DistanceField, d_min: f64, layers: us
     }
 }
 
+impl Corridor {
+    /// Raise F_u inside R_s to the clearance beyond d_min, F_o − d_min (within F_u's
+    /// clamp): the boundary cells genCorridor measures F_u from lie up to √2 cells inside
+    /// the d_min contour, so F_u undercounts the room by up to that much. A disc of
+    /// radius F_o − d_min about a cell keeps d_min from every obstacle, so a formation
+    /// of radius c·F_u (c ≤ 1) sized by the raised F_u still does.
+    pub fn widen_to_clearance(&mut self, f_o: &DistanceField, d_min: f64) {
+        let clamp = self.f_u.clamp;
+        for ((u, &inside), &o) in self.f_u.values.iter_mut().zip(&self.mask).zip(&f_o.values) {
+            if inside {
+                *u = u.max((o - d_min as f32).clamp(0.0, clamp));
+            }
+        }
+    }
+}
+
 /// B_0 = the cells of the W_opt polyline, then up to `layers` layers of eq. (6).
 fn grow_layers<'a>(
     w_opt: &[usize],

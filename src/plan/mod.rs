@@ -8,6 +8,7 @@ mod corridor_grid;
 mod grid_search;
 mod layers;
 mod lines;
+mod proposed;
 mod recon;
 mod stats;
 
@@ -15,6 +16,7 @@ pub use corridor::{gen_corridor, prune_in_corridor, Corridor};
 pub use corridor_grid::CorridorGrid;
 pub use grid_search::{widest_path, FieldHeuristic, SearchGrid, SearchResult};
 pub use lines::{bresenham, supercover};
+pub use proposed::{Proposed, ProposedPlan};
 pub use recon::{explored_ratio, opt_recon, turning_points, ReconParams};
 pub use stats::{path_stats, PathStats};
 
@@ -472,126 +474,4 @@ impl Planner for ThetaStar {
             detail: None,
         })
     }
-}
-
-/// The proposed method's plan with what only it has: its intermediate paths and the
-/// safe corridor (not an `Option`, unlike [`PlanOutput::detail`] of the common interface).
-#[derive(Debug, Clone)]
-pub struct ProposedPlan {
-    /// W_fin and the diagnostics every method has (`detail` is `None` here).
-    pub output: PlanOutput,
-    pub detail: ProposedDetail,
-}
-
-/// The proposed pipeline of Algorithm 1 (planning part).
-pub struct Proposed;
-
-impl Planner for Proposed {
-    fn method(&self) -> Method {
-        Method::Proposed
-    }
-
-    fn plan(&self, pb: &Problem) -> Result<PlanOutput, PlanError> {
-        let p = self.plan_proposed(pb)?;
-        Ok(PlanOutput {
-            detail: Some(p.detail),
-            ..p.output
-        })
-    }
-}
-
-impl Proposed {
-    /// genAStar → optRecon → genCorridor → W_fin, with the corridor and the
-    /// intermediate paths typed as always present.
-    pub fn plan_proposed(&self, pb: &Problem) -> Result<ProposedPlan, PlanError> {
-        let mut stages = Vec::with_capacity(8);
-        // First with the margin the corridor usually leaves, then, if W_fin finds no
-        // room inside that corridor, with the margin that guarantees it (see
-        // `Problem::route_clearance`).
-        match attempt(pb, pb.route_clearance_tight(), &mut stages) {
-            Err(Failed::Corridor(_)) => match attempt(pb, pb.route_clearance(), &mut stages) {
-                Ok(p) => Ok(p),
-                Err(Failed::Route(e) | Failed::Corridor(e)) => Err(e),
-            },
-            Err(Failed::Route(e)) => Err(e),
-            Ok(p) => Ok(p),
-        }
-    }
-}
-
-/// How an attempt of the proposed pipeline failed: before the corridor, or in it.
-enum Failed {
-    Route(PlanError),
-    Corridor(PlanError),
-}
-
-/// genAStar → optRecon → genCorridor → W_fin with genAStar and optRecon keeping `need`
-/// from obstacles; stage timings appended to `stages`.
-fn attempt(pb: &Problem, need: f64, stages: &mut Vec<Stage>) -> Result<ProposedPlan, Failed> {
-    let p = &pb.params;
-    let mut clock = Instant::now();
-    let mut lap = |name: &'static str, stages: &mut Vec<Stage>| {
-        let now = Instant::now();
-        stages.push(Stage {
-            name,
-            time: now - clock,
-        });
-        clock = now;
-    };
-    // genAStar: W_ini and the explored region M_k, on the cells that leave room for
-    // the smallest formation beyond d_min.
-    let s = pb
-        .endpoint(Method::Proposed, "start", pb.start, need)
-        .map_err(Failed::Route)?;
-    let g = pb
-        .endpoint(Method::Proposed, "goal", pb.goal, need)
-        .map_err(Failed::Route)?;
-    let passable = pb.passable(need);
-    let cost_field = pb.search_field.as_ref().unwrap_or(&pb.f_o);
-    let Some(first) = pb
-        .grid(&passable)
-        .astar(s, g, pb.heuristic(cost_field, p.r_f))
-    else {
-        return Err(Failed::Route(pb.too_narrow(s, g, need)));
-    };
-    let w_ini = turning_points(&first.path, pb.map.nx);
-    lap("gen_astar", stages);
-    // optRecon: LOS inside the explored region, as far from obstacles.
-    // As the paper writes it: lines of sight clear by d_min, the whole run scanned.
-    let recon = ReconParams {
-        d_min: if p.paper_opt_recon { p.d_min } else { need },
-        explored_ratio: p.explored_ratio,
-        window: p.window,
-        full_scan: p.paper_opt_recon,
-    };
-    let w_opt = opt_recon(&w_ini, &first.explored, &pb.f_o, recon);
-    lap("opt_recon", stages);
-    // genCorridor: layers of eq. (6), boundary and F_u.
-    let corridor = gen_corridor(&w_opt, &pb.f_o, p.d_min, p.corridor_layers);
-    lap("gen_corridor", stages);
-    // W_fin: A* inside R_s, where F_u leaves room for the formation, with F_u in the
-    // heuristic.
-    let Some(fin) = pb.search_in_corridor(&corridor, s, g) else {
-        return Err(Failed::Corridor(pb.too_narrow(s, g, need)));
-    };
-    let sparse = prune_in_corridor(&fin, &corridor);
-    let cells = densify(pb.map.nx, &sparse);
-    lap("w_fin", stages);
-    Ok(ProposedPlan {
-        output: PlanOutput {
-            method: Method::Proposed,
-            waypoints: pb.to_points(&sparse),
-            cells,
-            explored: first.explored,
-            explored_count: first.explored_count,
-            stages: std::mem::take(stages),
-            detail: None,
-        },
-        detail: ProposedDetail {
-            w_ini,
-            w_opt,
-            w_fin_raw: fin,
-            corridor,
-        },
-    })
 }

@@ -616,3 +616,54 @@ proptest! {
         }
     }
 }
+
+/// forest_unknown.ron's forest redrawn with 330 trunks (seed 780), with the map known.
+fn forest_330_known() -> World {
+    let src = std::fs::read_to_string(super::world_path("forest_unknown.ron"))
+        .unwrap()
+        .replace("seed: 42,", "seed: 780,")
+        .replace("count: 260,", "count: 330,");
+    let mut w = World::from_str(&src, Path::new("forest_330.ron")).unwrap();
+    w.spec.sensing = None;
+    World::from_spec(w.spec, Path::new("forest_330.ron"), &src).unwrap()
+}
+
+#[test]
+fn a_route_the_smallest_formation_fits_is_not_refused_for_the_grids_margins() {
+    // Its widest route leaves 3.00 m beyond d_min for a formation 1.42 m wide, but the
+    // corridor's F_u, measured to boundary cells up to √2 cells inside the d_min contour,
+    // read 1.41 m there: W_fin found no room in the first corridor and the second
+    // attempt's clearance (width + 2.1 cells) refused it, though the sensed mission on
+    // the same forest flew it to the goal.
+    let w = forest_330_known();
+    let pb = Problem::from_world(&w);
+    let out = Method::Proposed.planner().plan(&pb).expect("a route");
+    assert_eq!(check_path(&pb, &out), Ok(()));
+    let c = &out.detail.as_ref().unwrap().corridor;
+    // F_u is the distance to the boundary cells raised to the clearance beyond d_min
+    // (a formation of radius c·F_u about the cell keeps d_min), and none outside R_s.
+    let mut seed: Vec<bool> = c.mask.iter().map(|&m| !m).collect();
+    for &b in &c.boundary {
+        seed[b] = true;
+    }
+    let cells =
+        DistanceField::from_seeds(pb.map.nx, pb.map.ny, pb.map.cell, c.f_u.clamp as f64, &seed);
+    let mut raised = 0;
+    for (i, (&u, &o)) in c.f_u.values.iter().zip(&pb.f_o.values).enumerate() {
+        if !c.mask[i] {
+            assert_eq!(u, 0.0);
+            continue;
+        }
+        let (b, room) = (cells.values[i], o - pb.params.d_min as f32);
+        assert!(u >= b - 1e-4, "F_u {u} below the boundary distance {b}");
+        assert!(
+            u <= b.max(room) + 1e-4,
+            "F_u {u} at {:?} beyond both {b} and F_o - d_min {room}",
+            pb.map.cell_at(i)
+        );
+        raised += usize::from(u > b + 1e-4);
+    }
+    assert!(raised > 0, "the corridor's room was counted exactly");
+    let r = super::sim::fly_world(&w, "rgc", 1);
+    assert!(r.reached_goal && r.collisions == 0, "{:?}", r.failure);
+}
