@@ -107,6 +107,12 @@ pub struct Problem {
     /// unknown cells at the clearance the known free cells have on average, so that
     /// unseen ground is not cheaper than seen ground of the same forest).
     pub search_field: Option<DistanceField>,
+    /// Where the grid's margins leave W_fin no room, make a last attempt that counts the
+    /// corridor's room as F_o − d_min (see `proposed.rs`, decision 075). On for a map
+    /// known in advance; the replanner turns it off on the sensed map, where its route
+    /// check already reads F_o and a last squeeze let a 20-UAV apf formation collide
+    /// (swarm_forest with forest_unknown's lidars).
+    pub exact_room_fallback: bool,
 }
 
 /// Margins (in cells) that keep each stage of the proposed method consistent with the
@@ -155,7 +161,10 @@ impl Problem {
         let f_o =
             DistanceField::from_seeds(map.nx, map.ny, cell, world.spec.planner.r_f, &map.occupied);
         let m = &world.spec.mission;
-        Self::on_map(world, map, f_o, [m.start.0, m.start.1])
+        Self {
+            exact_room_fallback: false,
+            ..Self::on_map(world, map, f_o, [m.start.0, m.start.1])
+        }
     }
 
     /// The world's planning problem on a given map and F_o (a sensed map), from `start`
@@ -174,6 +183,7 @@ impl Problem {
             r_max: f.r_max,
             formation_width: smallest_scale * f.r_max / world.spec.planner.c,
             search_field: None,
+            exact_room_fallback: true,
         }
     }
 

@@ -51,9 +51,10 @@ impl Proposed {
                 match attempt(pb, pb.route_clearance(), Room::Cells, &mut stages) {
                     Ok(p) => Ok(p),
                     // The second attempt's error says what its clearance needed.
-                    Err(Failed::Route(e) | Failed::Corridor(e)) => {
+                    Err(Failed::Route(e) | Failed::Corridor(e)) if pb.exact_room_fallback => {
                         attempt(pb, tight, Room::Exact, &mut stages).map_err(|_| e)
                     }
+                    Err(Failed::Route(e) | Failed::Corridor(e)) => Err(e),
                 }
             }
             Err(Failed::Route(e)) => Err(e),

@@ -101,6 +101,7 @@ impl Replanner {
     /// does not read it).
     fn problem(&self, map: &SensedMap, start: [f64; 2], search: bool) -> Problem {
         let mut pb = Problem::on_map(&self.world, map.grid.clone(), map.f_o.clone(), start);
+        pb.exact_room_fallback = false;
         let typical = self
             .world
             .spec
