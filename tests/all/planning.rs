@@ -344,6 +344,16 @@ proptest! {
     }
 }
 
+/// The exact distance of every cell to the corridor's boundary cells (and to every cell
+/// outside R_s), clamped as F_u is.
+fn boundary_distance_of(pb: &Problem, c: &skyguide::plan::Corridor) -> DistanceField {
+    let mut seed: Vec<bool> = c.mask.iter().map(|&m| !m).collect();
+    for &b in &c.boundary {
+        seed[b] = true;
+    }
+    DistanceField::from_seeds(pb.map.nx, pb.map.ny, pb.map.cell, c.f_u.clamp as f64, &seed)
+}
+
 #[test]
 fn corridor_f_u_is_the_exact_distance_to_the_boundary() {
     for name in ["forest.ron", "narrow_gap.ron"] {
@@ -351,12 +361,7 @@ fn corridor_f_u_is_the_exact_distance_to_the_boundary() {
         let pb = Problem::from_world(&w);
         let out = Method::Proposed.planner().plan(&pb).unwrap();
         let c = &out.detail.as_ref().unwrap().corridor;
-        let mut seed: Vec<bool> = c.mask.iter().map(|&m| !m).collect();
-        for &b in &c.boundary {
-            seed[b] = true;
-        }
-        let exact =
-            DistanceField::from_seeds(pb.map.nx, pb.map.ny, pb.map.cell, c.f_u.clamp as f64, &seed);
+        let exact = boundary_distance_of(&pb, c);
         for (i, (&a, &b)) in c.f_u.values.iter().zip(&exact.values).enumerate() {
             assert!(
                 (a - b).abs() < 1e-4,
@@ -642,12 +647,7 @@ fn a_route_the_smallest_formation_fits_is_not_refused_for_the_grids_margins() {
     let c = &out.detail.as_ref().unwrap().corridor;
     // F_u is the distance to the boundary cells raised to the clearance beyond d_min
     // (a formation of radius c·F_u about the cell keeps d_min), and none outside R_s.
-    let mut seed: Vec<bool> = c.mask.iter().map(|&m| !m).collect();
-    for &b in &c.boundary {
-        seed[b] = true;
-    }
-    let cells =
-        DistanceField::from_seeds(pb.map.nx, pb.map.ny, pb.map.cell, c.f_u.clamp as f64, &seed);
+    let cells = boundary_distance_of(&pb, c);
     let mut raised = 0;
     for (i, (&u, &o)) in c.f_u.values.iter().zip(&pb.f_o.values).enumerate() {
         if !c.mask[i] {
