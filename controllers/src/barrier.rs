@@ -12,7 +12,7 @@
 //! the certificate is zero in the formation; it only binds when two UAVs close on each
 //! other faster than γ(d² − d_s²)/(2d), which goes to zero at d = d_s.
 
-use crate::V2;
+use crate::{dot, sub, V2};
 
 /// Sweeps over the pairs per step: the projections of one sweep may undo each other
 /// where three UAVs close on one point; a few sweeps settle them.
@@ -51,8 +51,8 @@ impl Barrier {
         let range2 = self.range(u_max).powi(2);
         for a in 0..pos.len() {
             for b in a + 1..pos.len() {
-                let d = [pos[a][0] - pos[b][0], pos[a][1] - pos[b][1]];
-                if d[0] * d[0] + d[1] * d[1] < range2 {
+                let d = sub(pos[a], pos[b]);
+                if dot(d, d) < range2 {
                     pairs.push((a, b));
                 }
             }
@@ -61,13 +61,12 @@ impl Barrier {
         for _ in 0..SWEEPS {
             let mut moved = false;
             for &(a, b) in pairs.iter() {
-                let d = [pos[a][0] - pos[b][0], pos[a][1] - pos[b][1]];
-                let dd = d[0] * d[0] + d[1] * d[1];
+                let d = sub(pos[a], pos[b]);
+                let dd = dot(d, d);
                 if dd < 1e-12 {
                     continue;
                 }
-                let rel = [u[a][0] - u[b][0], u[a][1] - u[b][1]];
-                let g = 2.0 * (d[0] * rel[0] + d[1] * rel[1]) + self.gamma * (dd - ds2);
+                let g = 2.0 * dot(d, sub(u[a], u[b])) + self.gamma * (dd - ds2);
                 if g < 0.0 {
                     // Least-norm change of (u_a, u_b) onto g = 0: the gradient is
                     // (2d, −2d), of squared norm 8|d|².
@@ -91,10 +90,8 @@ mod tests {
     use super::*;
 
     fn g(b: &Barrier, pos: &[V2], u: &[V2], i: usize, j: usize) -> f64 {
-        let d = [pos[i][0] - pos[j][0], pos[i][1] - pos[j][1]];
-        let rel = [u[i][0] - u[j][0], u[i][1] - u[j][1]];
-        2.0 * (d[0] * rel[0] + d[1] * rel[1])
-            + b.gamma * (d[0] * d[0] + d[1] * d[1] - b.distance * b.distance)
+        let d = sub(pos[i], pos[j]);
+        2.0 * dot(d, sub(u[i], u[j])) + b.gamma * (dot(d, d) - b.distance * b.distance)
     }
 
     #[test]
