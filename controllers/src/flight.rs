@@ -8,6 +8,7 @@
 //! f_i along body z and a reaction torque s_i·k_d·f_i about body z.
 
 use nalgebra::{Matrix3, Matrix4, UnitQuaternion, Vector3, Vector4};
+use std::f64::consts::FRAC_PI_2;
 
 pub const GRAVITY: f64 = 9.81;
 
@@ -129,6 +130,18 @@ impl Mixer {
 /// Largest attitude error (vee of the SO(3) error) the attitude law acts on.
 pub const E_R_MAX: f64 = 0.3;
 
+/// `|(x, y)|` when it exceeds `limit`, else `None`: the exact `hypot` is taken only
+/// where the squared norm is within a relative 1e-9 of `limit²` or beyond, since below
+/// that the norm is surely under the limit. The answer is the one `x.hypot(y) > limit`
+/// gives, at a fraction of its cost on the flight loop's 500 Hz path.
+fn norm_over(x: f64, y: f64, limit: f64) -> Option<f64> {
+    if limit > 0.0 && x * x + y * y < limit * limit * (1.0 - 1e-9) {
+        return None;
+    }
+    let n = x.hypot(y);
+    (n > limit).then_some(n)
+}
+
 /// Gains of the cascade.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlightGains {
@@ -197,11 +210,9 @@ impl DisturbanceObserver {
                     self.estimate[0] + k * (d[0] - self.estimate[0]),
                     self.estimate[1] + k * (d[1] - self.estimate[1]),
                 ];
-                let n = e[0].hypot(e[1]);
-                let c = if n > g.dob_max && n > 0.0 {
-                    g.dob_max / n
-                } else {
-                    1.0
+                let c = match norm_over(e[0], e[1], g.dob_max) {
+                    Some(n) if n > 0.0 => g.dob_max / n,
+                    _ => 1.0,
                 };
                 self.estimate = [e[0] * c, e[1] * c];
             }
@@ -291,11 +302,16 @@ impl FlightController {
         ];
         let a_z = g.k_pz * (c.altitude - s.position.z) - g.k_vz * s.velocity.z;
         let a_z = a_z.clamp(-0.6 * GRAVITY, 0.8 * GRAVITY);
-        // Tilt limit: |a_xy| ≤ (g + a_z)·tan(tilt_max).
-        let lim = (GRAVITY + a_z) * g.tilt_max.tan();
-        let n = a_xy[0].hypot(a_xy[1]);
-        if n > lim && n > 0.0 {
-            a_xy = [a_xy[0] * lim / n, a_xy[1] * lim / n];
+        // Tilt limit: |a_xy| ≤ (g + a_z)·tan(tilt_max). Since tan x ≥ x on [0, π/2), a
+        // command under (g + a_z)·tilt_max is within it without taking the tangent.
+        let low = (GRAVITY + a_z) * g.tilt_max;
+        let surely_within =
+            (0.0..FRAC_PI_2).contains(&g.tilt_max) && norm_over(a_xy[0], a_xy[1], low).is_none();
+        if !surely_within {
+            let lim = (GRAVITY + a_z) * g.tilt_max.tan();
+            if let Some(n) = norm_over(a_xy[0], a_xy[1], lim).filter(|&n| n > 0.0) {
+                a_xy = [a_xy[0] * lim / n, a_xy[1] * lim / n];
+            }
         }
         let f_des = Vector3::new(a_xy[0], a_xy[1], a_z + GRAVITY) * p.mass;
         let rot = s.attitude.to_rotation_matrix().into_inner();
@@ -314,8 +330,7 @@ impl FlightController {
         // Bound the attitude error the loop acts on (≈ 17°), tilt and yaw separately so a
         // yaw error never starves the tilt correction: large errors are corrected at a
         // bounded rate instead of with saturating torques.
-        let tilt = e_r.x.hypot(e_r.y);
-        if tilt > E_R_MAX {
+        if let Some(tilt) = norm_over(e_r.x, e_r.y, E_R_MAX) {
             e_r.x *= E_R_MAX / tilt;
             e_r.y *= E_R_MAX / tilt;
         }

@@ -11,7 +11,7 @@ mod numbers;
 pub use guidance::{inside, GuidanceMetrics, GuidanceTick, UgvGuidance, UgvTick, ACQUIRED_ERROR_M};
 pub use numbers::MissionNumbers;
 
-use crate::world::Obstacle;
+use crate::world::KnownObstacles;
 use serde::Serialize;
 use skyguide_controllers::{rotate, FormationRef, V2};
 
@@ -39,6 +39,9 @@ pub struct Derived {
     pub ugv_spacing: f64,
     /// The formation centre: the members' mean true position.
     pub centre: V2,
+    /// [`full_size`] of the last offsets and r_max it was computed for (offsets change
+    /// only when the formation reconfigures).
+    full_size_of: (Vec<V2>, f64, f64),
 }
 
 /// What [`Derived::update`] reads: one tick of the formation and the UGVs.
@@ -54,7 +57,7 @@ pub struct Snapshot<'a> {
     pub offsets: &'a [V2],
     /// True UGV positions.
     pub ugvs: &'a [V2],
-    pub obstacles: &'a [Obstacle],
+    pub obstacles: &'a KnownObstacles,
 }
 
 /// The members' mean distance from the leader at full size: exactly `r_max` when every
@@ -79,7 +82,14 @@ impl Derived {
             self.slots.push(q);
             self.errors.push([p[0] - q[0], p[1] - q[1]]);
         }
-        self.ideal_size = r.scale * full_size(s.offsets, s.r_max);
+        let (offsets, r_max, size) = &mut self.full_size_of;
+        if offsets.as_slice() != s.offsets || *r_max != s.r_max || offsets.is_empty() {
+            offsets.clear();
+            offsets.extend_from_slice(s.offsets);
+            *r_max = s.r_max;
+            *size = full_size(s.offsets, s.r_max);
+        }
+        self.ideal_size = r.scale * *size;
         let n = s.positions.len().max(1) as f64;
         self.centre = s
             .positions
@@ -93,7 +103,7 @@ impl Derived {
             / s.positions.len().max(1) as f64;
         self.ugv_clearances.clear();
         self.ugv_clearances
-            .extend(s.ugvs.iter().map(|&g| clearance(g, s.obstacles)));
+            .extend(s.ugvs.iter().map(|&g| s.obstacles.clearance(g)));
         self.ugv_clearance = self
             .ugv_clearances
             .iter()
@@ -114,14 +124,6 @@ impl Derived {
         }
         self.rotation = sn.atan2(cs);
     }
-}
-
-/// Distance from `p` to the nearest obstacle surface (negative inside one).
-pub fn clearance(p: V2, obstacles: &[Obstacle]) -> f64 {
-    obstacles
-        .iter()
-        .map(|o| o.signed_distance(p))
-        .fold(f64::INFINITY, f64::min)
 }
 
 /// One metrics sample.

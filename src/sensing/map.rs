@@ -44,14 +44,22 @@ pub struct SensedMap {
     model: OccupancyModel,
     /// Log-odds of each cell's occupancy (`LogOdds` model).
     log_odds: Vec<f32>,
-    /// The scan that last hit or crossed each cell (a scan updates a cell once, a hit
-    /// outranking a miss).
-    hit_in: Vec<u32>,
-    missed_in: Vec<u32>,
-    /// The scan that last hit a cell within one cell of each cell (no miss of that scan
-    /// counts there).
-    guarded_in: Vec<u32>,
+    /// Per cell, which scans last touched it (side by side: a ray's step reads all three).
+    marks: Vec<Marks>,
     scans: u32,
+}
+
+/// The scans that last touched a cell: a scan updates a cell once, a hit outranking a
+/// miss.
+#[derive(Debug, Clone, Copy, Default)]
+struct Marks {
+    /// The scan that last hit the cell.
+    hit: u32,
+    /// The scan that last crossed it.
+    missed: u32,
+    /// The scan that last hit a cell within one cell of it (no miss of that scan counts
+    /// there).
+    guarded: u32,
 }
 
 impl SensedMap {
@@ -75,9 +83,7 @@ impl SensedMap {
             known: 0,
             model,
             log_odds: vec![0.0; n],
-            hit_in: vec![0; n],
-            missed_in: vec![0; n],
-            guarded_in: vec![0; n],
+            marks: vec![Marks::default(); n],
             scans: 0,
         }
     }
@@ -206,19 +212,19 @@ impl SensedMap {
         let ny = self.grid.ny;
         for &(to, hit) in ends.iter().flatten() {
             let i = to.1 * nx + to.0;
-            if hit && self.hit_in.get(i).is_some_and(|&h| h != id) {
+            if hit && self.marks.get(i).is_some_and(|m| m.hit != id) {
                 // A ray of this scan that grazes a cell beside a return does not count
                 // as seeing it free: a thin trunk's cells are crossed beside it by the
                 // very rays that pass it.
                 for y in to.1.saturating_sub(1)..=(to.1 + 1).min(ny - 1) {
                     for x in to.0.saturating_sub(1)..=(to.0 + 1).min(nx - 1) {
-                        if let Some(g) = self.guarded_in.get_mut(y * nx + x) {
-                            *g = id;
+                        if let Some(m) = self.marks.get_mut(y * nx + x) {
+                            m.guarded = id;
                         }
                     }
                 }
-                if let Some(h) = self.hit_in.get_mut(i) {
-                    *h = id;
+                if let Some(m) = self.marks.get_mut(i) {
+                    m.hit = id;
                 }
                 if self.observe(i, true) {
                     changed += 1;
@@ -226,19 +232,17 @@ impl SensedMap {
                 }
             }
         }
+        let guards = matches!(self.model, OccupancyModel::LogOdds { .. });
         for &(to, hit) in ends.iter().flatten() {
             // Free up to the end cell (and the end cell itself without a return).
             bresenham(from, to, |c| {
                 let i = c.1 * nx + c.0;
-                let guarded = matches!(self.model, OccupancyModel::LogOdds { .. })
-                    && self.guarded_in.get(i) == Some(&id);
-                let fresh = self.hit_in.get(i).is_some_and(|&h| h != id)
-                    && self.missed_in.get(i).is_some_and(|&m| m != id)
-                    && !guarded;
+                let Some(m) = self.marks.get_mut(i) else {
+                    return true;
+                };
+                let fresh = m.hit != id && m.missed != id && !(guards && m.guarded == id);
                 if (c != to || !hit) && fresh {
-                    if let Some(m) = self.missed_in.get_mut(i) {
-                        *m = id;
-                    }
+                    m.missed = id;
                     if self.observe(i, false) {
                         changed += 1;
                         self.touch(c);

@@ -6,11 +6,13 @@
 //! the field.
 
 mod forest;
+mod index;
 mod obstacle;
 mod spec;
 mod validate;
 
 pub use forest::random_forest;
+pub use index::KnownObstacles;
 pub use obstacle::Obstacle;
 pub use spec::*;
 pub use validate::{MAX_CONTROL_STEPS, MAX_PHYSICS_STEPS, MAX_PLAN_S, MAX_RAYS};

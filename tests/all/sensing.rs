@@ -433,6 +433,101 @@ fn the_known_obstacle_index_finds_what_a_scan_of_every_obstacle_finds() {
 }
 
 #[test]
+fn the_known_obstacle_index_gives_the_clearance_a_scan_of_every_obstacle_gives() {
+    use skyguide::sim::control::KnownObstacles;
+    // forest.ron's trunks, and a box world (late_wall's wall and trunks).
+    for name in ["forest.ron", "late_wall.ron"] {
+        let w = World::load(name).unwrap();
+        let index = KnownObstacles::new(w.obstacles.clone());
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let (nx, ny) = w.spec.map.size;
+        let (mut inside, mut far) = (0, 0);
+        for _ in 0..4000 {
+            // Points on the map, beyond its edges, inside trunks and far from all.
+            let p = [
+                rng.random_range(-60.0..nx + 60.0),
+                rng.random_range(-60.0..ny + 60.0),
+            ];
+            let all = w
+                .obstacles
+                .iter()
+                .map(|o| o.signed_distance(p))
+                .fold(f64::INFINITY, f64::min);
+            let got = index.clearance(p);
+            assert_eq!(
+                got.to_bits(),
+                all.to_bits(),
+                "{name} at {p:?}: {got} vs {all}"
+            );
+            inside += usize::from(all < 0.0);
+            far += usize::from(all > 16.0);
+        }
+        assert!(far > 50, "{name}: {far} points far from every obstacle");
+        if name == "forest.ron" {
+            assert!(inside > 0, "{name}: no point inside a trunk");
+        }
+    }
+    let none = KnownObstacles::new(Vec::new());
+    assert_eq!(none.clearance([3.0, 4.0]), f64::INFINITY);
+}
+
+#[test]
+fn the_obstacle_tree_meets_a_ray_where_a_scan_of_every_obstacle_does() {
+    use rapier3d::prelude::Ray;
+    let w = World::load("late_wall.ron").unwrap();
+    let (pw, _) =
+        skyguide::sim::physics::build(&w, &[[10.0, 60.0, 6.0]], &[], &[([5.0, 60.0], 0.0)], 0.002);
+    let tree = range::ObstacleTree::new(&pw);
+    let forest = World::load("forest.ron").unwrap();
+    let (pf, _) = skyguide::sim::physics::build(
+        &forest,
+        &[[10.0, 50.0, 6.0]],
+        &[],
+        &[([5.0, 50.0], 0.0)],
+        0.002,
+    );
+    let trees = range::ObstacleTree::new(&pf);
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let mut hits = 0;
+    for (pw, tree, w) in [(&pw, &tree, &w), (&pf, &trees, &forest)] {
+        for _ in 0..3000 {
+            let (sx, sy) = w.spec.map.size;
+            let o = Vec3::new(
+                rng.random_range(0.0..sx as f32),
+                rng.random_range(0.0..sy as f32),
+                rng.random_range(1.0..8.0f32),
+            );
+            let a = rng.random_range(0.0..std::f32::consts::TAU);
+            let d = Vec3::new(a.cos(), a.sin(), rng.random_range(-0.1..0.1f32)).normalize();
+            let ray = Ray::new(o, d);
+            let got = tree.cast(&pw.colliders, &ray, 40.0).filter(|t| *t <= 40.0);
+            // Every obstacle collider, each by the same closed form or parry cast.
+            let mut want: Option<f32> = None;
+            for (_, c) in pw.colliders.iter() {
+                if c.collision_groups().memberships
+                    != skyguide::sim::physics::groups::GROUP_OBSTACLE
+                {
+                    continue; // the ground slab and the bodies
+                }
+                let t = match c.shape().as_cylinder() {
+                    Some(cy) => {
+                        let l = ray.inverse_transform_by(c.position());
+                        range::cylinder_toi(l.origin, l.dir, cy.radius, cy.half_height)
+                    }
+                    None => c.shape().cast_ray(c.position(), &ray, 40.0, true),
+                };
+                if let Some(t) = t.filter(|t| *t <= 40.0) {
+                    want = Some(want.map_or(t, |b: f32| b.min(t)));
+                }
+            }
+            assert_eq!(got, want, "ray {ray:?}");
+            hits += usize::from(got.is_some());
+        }
+    }
+    assert!(hits > 500, "{hits} rays met an obstacle");
+}
+
+#[test]
 fn on_a_sensing_world_the_potential_field_senses_only_what_the_map_holds() {
     use skyguide::sim::control::obstacles::sensed_obstacle;
     // Nothing sensed: nothing felt, even beside a trunk.

@@ -5,7 +5,8 @@
 pub mod obstacles;
 pub mod registry;
 
-pub use obstacles::{KnownObstacles, ObstacleSource};
+pub use crate::world::KnownObstacles;
+pub use obstacles::ObstacleSource;
 pub use registry::{apf_gains, BoxedLaw, LawContext, LawError, LawRegistry};
 
 use crate::sensing::SensedMap;

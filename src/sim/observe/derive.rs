@@ -6,13 +6,13 @@ use crate::metrics::{GuidanceTick, Sample, Snapshot, UgvTick};
 use crate::sim::core::State;
 use crate::sim::core::Stop;
 use crate::sim::core::{Component, Rate};
-use crate::world::Obstacle;
+use crate::world::{KnownObstacles, Obstacle};
 use skyguide_controllers::V2;
 
 /// Fills `State::derived` from the true state and the reference.
 pub struct Derive {
     rate: Rate,
-    obstacles: Vec<Obstacle>,
+    obstacles: KnownObstacles,
     positions: Vec<V2>,
     offsets: Vec<V2>,
     ugvs: Vec<V2>,
@@ -23,7 +23,7 @@ impl Derive {
     pub fn new(rate: Rate, obstacles: Vec<Obstacle>) -> Self {
         Self {
             rate,
-            obstacles,
+            obstacles: KnownObstacles::new(obstacles),
             positions: Vec::new(),
             offsets: Vec::new(),
             ugvs: Vec::new(),

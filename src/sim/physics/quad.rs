@@ -19,6 +19,8 @@ pub struct QuadActuator {
     pub rotor_inertia: f64,
     /// Current rotor thrusts after the motor lag (N).
     pub thrust: [f64; 4],
+    /// The motor lag's step factor 1 − exp(−dt/τ) for the last step length and τ.
+    lag: Option<(f64, f64, f64)>,
 }
 
 impl QuadActuator {
@@ -35,13 +37,21 @@ impl QuadActuator {
             thrust_max,
             rotor_inertia,
             thrust: [hover; 4],
+            lag: None,
         }
     }
 
     /// Advance the motors by dt towards `cmd` and write this step's wrench on the body
     /// (forces are reset first: rapier keeps them until reset).
     pub fn apply(&mut self, body: &mut RigidBody, cmd: [f64; 4], dt: f64) {
-        let alpha = 1.0 - (-dt / self.motor_tau).exp();
+        let alpha = match self.lag {
+            Some((d, tau, a)) if d == dt && tau == self.motor_tau => a,
+            _ => {
+                let a = 1.0 - (-dt / self.motor_tau).exp();
+                self.lag = Some((dt, self.motor_tau, a));
+                a
+            }
+        };
         for (f, c) in self.thrust.iter_mut().zip(cmd) {
             let c = if c.is_finite() {
                 c.clamp(0.0, self.thrust_max)

@@ -1,57 +1,77 @@
 //! The range sensors' adapter to rapier: each ray of a [`Lidar`] scan is cast against the
-//! obstacles' colliders (the ground, the UAVs and the UGV are filtered out by their
-//! collision groups), from the UAV's body position, through rapier's query pipeline.
-//! Its BVH finds the colliders a ray may meet; a cylinder (a trunk) is then met by the
-//! closed-form ray–cylinder intersection in the query filter's predicate (parry casts
-//! against a cylinder by GJK, which took most of a sensing mission's time), any other
-//! shape by parry's own cast.
+//! obstacles' colliders (the ground, the UAVs and the UGVs are not in their tree), from
+//! the UAV's body position, through a parry3d bounding-volume tree of the obstacles
+//! alone; a cylinder (a trunk) is met by the closed-form ray–cylinder intersection, any
+//! other shape by parry's own cast.
 
-use super::groups::{GROUP_OBSTACLE, GROUP_UAV};
+use super::groups::GROUP_OBSTACLE;
 use crate::sensing::{Lidar, Scan};
 use crate::sim::core::Rate;
+use parry3d::partitioning::{Bvh, BvhBuildStrategy};
 use rapier3d::prelude::*;
-use std::cell::Cell;
 
-/// The filter of the rays: obstacles only.
-fn obstacles_only<'a>() -> QueryFilter<'a> {
-    QueryFilter::default().groups(InteractionGroups::new(
-        GROUP_UAV,
-        GROUP_OBSTACLE,
-        InteractionTestMode::And,
-    ))
+/// The obstacles' colliders in a bounding-volume tree of their own, built once (they
+/// never move): a ray descends it alone, not the broad phase's tree of every body too,
+/// and stops descending where a nearer return is already found.
+pub struct ObstacleTree {
+    bvh: Bvh,
+    /// The collider of each leaf, by leaf index, in insertion order.
+    leaves: Vec<ColliderHandle>,
 }
 
-/// One scan of `lidar` from `origin` (m) against the obstacles of `pw`.
-pub fn cast_scan(pw: &PhysicsWorld, lidar: &mut Lidar, uav: u32, origin: [f64; 3]) -> Scan {
-    let dispatcher = pw.narrow_phase.query_dispatcher();
+impl ObstacleTree {
+    /// Every collider of `pw` in the obstacle group, each bounded by its box loosened by
+    /// 1 cm (so that no rounding of a grazing ray's box test loses a return the exact
+    /// shape test would give).
+    pub fn new(pw: &PhysicsWorld) -> Self {
+        let (leaves, boxes): (Vec<_>, Vec<_>) = pw
+            .colliders
+            .iter()
+            .filter(|(_, c)| c.collision_groups().memberships == GROUP_OBSTACLE)
+            .map(|(h, c)| (h, c.compute_aabb().loosened(0.01)))
+            .unzip();
+        Self {
+            bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &boxes),
+            leaves,
+        }
+    }
+
+    /// The nearest time of impact within `max` of `ray` with an obstacle: a cylinder (a
+    /// trunk) by the closed-form ray–cylinder intersection (parry casts against a
+    /// cylinder by GJK, which took most of a sensing mission's time), any other shape by
+    /// parry's own cast.
+    pub fn cast(&self, colliders: &ColliderSet, ray: &Ray, max: f32) -> Option<f32> {
+        let leaf = |i: u32, best: f32| {
+            let co = colliders.get(*self.leaves.get(i as usize)?)?;
+            match co.shape().as_cylinder() {
+                Some(c) => {
+                    let local = ray.inverse_transform_by(co.position());
+                    cylinder_toi(local.origin, local.dir, c.radius, c.half_height)
+                }
+                None => co.shape().cast_ray(co.position(), ray, best, true),
+            }
+        };
+        self.bvh.cast_ray(ray, max, leaf).map(|(_, t)| t)
+    }
+}
+
+/// One scan of `lidar` from `origin` (m) against the obstacles of `pw` (in `tree`).
+pub fn cast_scan(
+    pw: &PhysicsWorld,
+    tree: &ObstacleTree,
+    lidar: &mut Lidar,
+    uav: u32,
+    origin: [f64; 3],
+) -> Scan {
     lidar.scan(uav, origin, |o, d, max| {
         let ray = Ray::new(
             Vector::new(o[0] as f32, o[1] as f32, o[2] as f32),
             Vector::new(d[0] as f32, d[1] as f32, d[2] as f32),
         );
         let max = max as f32;
-        let nearest = Cell::new(f32::INFINITY);
-        let cylinders = |_: ColliderHandle, co: &Collider| match co.shape().as_cylinder() {
-            Some(c) => {
-                let local = ray.inverse_transform_by(co.position());
-                if let Some(t) = cylinder_toi(local.origin, local.dir, c.radius, c.half_height) {
-                    nearest.set(nearest.get().min(t));
-                }
-                false
-            }
-            None => true,
-        };
-        let q = pw.broad_phase.as_query_pipeline(
-            dispatcher,
-            &pw.bodies,
-            &pw.colliders,
-            obstacles_only().predicate(&cylinders),
-        );
-        let other = q
-            .cast_ray(&ray, max, true)
-            .map_or(f32::INFINITY, |(_, t)| t);
-        let t = other.min(nearest.get());
-        (t <= max).then_some(f64::from(t))
+        tree.cast(&pw.colliders, &ray, max)
+            .filter(|&t| t <= max)
+            .map(f64::from)
     })
 }
 

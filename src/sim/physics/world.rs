@@ -5,10 +5,12 @@
 use super::disturbance::Wind;
 use super::groups::{GROUP_GROUND, GROUP_OBSTACLE, GROUP_UAV, GROUP_UGV};
 use super::quad::{quad_state, QuadActuator};
-use super::range::{cast_scan, RangeSensors};
+use super::range::{cast_scan, ObstacleTree, RangeSensors};
 use crate::sim::core::{Collision, Component, Event, Pose, Rate, State, Stop, UavId, UgvId};
 use crate::world::{Obstacle, UgvSpec, World};
+use parry3d::partitioning::{Bvh, BvhBuildStrategy};
 use rapier3d::control::{DynamicRayCastVehicleController, WheelTuning};
+use rapier3d::pipeline::QueryPipelineMut;
 use rapier3d::prelude::*;
 use skyguide_controllers::flight::{QuadState, GRAVITY};
 use std::sync::mpsc::{channel, Receiver};
@@ -23,6 +25,8 @@ pub struct Bodies {
     pub uav_colliders: Vec<ColliderHandle>,
     /// The UGVs by id.
     pub ugvs: Vec<UgvBody>,
+    /// The ground slab: the only surface the UGVs' wheels rest on.
+    pub ground: ColliderHandle,
 }
 
 /// One UGV: its chassis and the ray-cast vehicle controller of its wheels.
@@ -49,7 +53,8 @@ pub fn build(
     let mut pw = PhysicsWorld::new();
     pw.gravity = Vector::new(0.0, 0.0, -GRAVITY as f32);
     pw.integration_parameters.dt = dt as f32;
-    insert_scene(&mut pw, world);
+    pw.integration_parameters.max_ccd_substeps = 0;
+    let ground = insert_scene(&mut pw, world);
     let (uavs, uav_colliders) = insert_uavs(&mut pw, world, uav_start, mass_factor);
     let ugvs = world
         .spec
@@ -65,13 +70,14 @@ pub fn build(
             uavs,
             uav_colliders,
             ugvs,
+            ground,
         },
     )
 }
 
 /// The ground (a slab under the map with 100 m of margin, top face at z = 0) and the
-/// obstacles, in file order.
-fn insert_scene(pw: &mut PhysicsWorld, world: &World) {
+/// obstacles, in file order; returns the ground's handle.
+fn insert_scene(pw: &mut PhysicsWorld, world: &World) -> ColliderHandle {
     let (w, h) = world.spec.map.size;
     let ground = ColliderBuilder::cuboid(w as f32 / 2.0 + 100.0, h as f32 / 2.0 + 100.0, 0.5)
         .translation(Vector::new(w as f32 / 2.0, h as f32 / 2.0, -0.5))
@@ -81,7 +87,7 @@ fn insert_scene(pw: &mut PhysicsWorld, world: &World) {
             Group::ALL,
             InteractionTestMode::And,
         ));
-    pw.insert_collider(ground, None);
+    let ground = pw.insert_collider(ground, None);
     let obstacle_groups = InteractionGroups::new(
         GROUP_OBSTACLE,
         GROUP_UAV | GROUP_UGV,
@@ -118,6 +124,7 @@ fn insert_scene(pw: &mut PhysicsWorld, world: &World) {
         };
         pw.insert_collider(c.collision_groups(obstacle_groups), None);
     }
+    ground
 }
 
 /// The quadrotor bodies at their start positions; `mass_factor[i]` scales UAV i's mass and
@@ -231,8 +238,15 @@ pub struct Physics {
     events: Receiver<CollisionEvent>,
     collector: ChannelEventCollector,
     dt: f64,
-    /// Range sensors, scanned after the step at their rate (`None`: none carried).
-    range: Option<RangeSensors>,
+    /// Range sensors, scanned after the step at their rate, with the obstacles' tree
+    /// their rays are cast in (`None`: none carried).
+    range: Option<(RangeSensors, ObstacleTree)>,
+    /// A bounding-volume tree of the ground alone, for the wheels' ray casts. A wheel
+    /// rests on the ground or on nothing (a wheel over a trunk or a box means the chassis
+    /// has met it, a collision), so its rays need not descend the broad phase's tree of
+    /// every trunk and body. Empty until rapier's first step, as the broad phase is
+    /// then: on the first tick the wheels find no ground, as they always have.
+    wheel_ground: Bvh,
 }
 
 impl Physics {
@@ -256,13 +270,15 @@ impl Physics {
             collector: ChannelEventCollector::new(tx, force_tx, contact_tx),
             dt,
             range: None,
+            wheel_ground: Bvh::new(),
         }
     }
 
     /// Carry these range sensors: after each step at their rate, every UAV's sensor scans
     /// from the body's new position and the scans go to `State::scans`.
     pub fn with_range_sensors(mut self, sensors: RangeSensors) -> Self {
-        self.range = Some(sensors);
+        let tree = ObstacleTree::new(&self.pw);
+        self.range = Some((sensors, tree));
         self
     }
 
@@ -273,7 +289,7 @@ impl Physics {
 
     /// Every UAV's scan from where its body is now, in id order.
     fn scan(&mut self, state: &mut State) {
-        let Some(r) = self.range.as_mut() else {
+        let Some((r, tree)) = self.range.as_mut() else {
             return;
         };
         for ((id, _), (&h, lidar)) in state
@@ -286,7 +302,9 @@ impl Physics {
             };
             let p = b.translation();
             let origin = [p.x as f64, p.y as f64, p.z as f64];
-            state.scans.push(cast_scan(&self.pw, lidar, id.0, origin));
+            state
+                .scans
+                .push(cast_scan(&self.pw, tree, lidar, id.0, origin));
         }
     }
 
@@ -400,17 +418,30 @@ impl Component for Physics {
                 w.steering = if i < 2 { d.steering as f32 } else { 0.0 };
                 w.brake = d.brake as f32;
             }
-            let q = self.pw.broad_phase.as_query_pipeline_mut(
-                self.pw.narrow_phase.query_dispatcher(),
-                &mut self.pw.bodies,
-                &mut self.pw.colliders,
-                QueryFilter::exclude_dynamic().exclude_rigid_body(u.body),
-            );
+            let q = QueryPipelineMut {
+                dispatcher: self.pw.narrow_phase.query_dispatcher(),
+                bvh: &self.wheel_ground,
+                bodies: &mut self.pw.bodies,
+                colliders: &mut self.pw.colliders,
+                filter: QueryFilter::default(),
+            };
             u.vehicle.update_vehicle(self.dt as f32, q);
         }
         self.pw.step_with_events(&(), &self.collector);
+        if self.wheel_ground.is_empty() {
+            let ground = self.bodies.ground;
+            let leaf = self.pw.colliders.get(ground).map(|c| {
+                let (index, _) = ground.into_raw_parts();
+                (index as usize, c.compute_aabb())
+            });
+            self.wheel_ground = Bvh::from_iter(BvhBuildStrategy::Binned, leaf);
+        }
         self.copy_back(state);
-        if self.range.as_ref().is_some_and(|r| r.rate.due(state.tick)) {
+        if self
+            .range
+            .as_ref()
+            .is_some_and(|(r, _)| r.rate.due(state.tick))
+        {
             self.scan(state);
         }
         while let Ok(ev) = self.events.try_recv() {
