@@ -183,22 +183,28 @@ fn swarm_forest(sensed: bool) -> MissionSetup {
 }
 
 fn swarm_table() {
-    println!("\nswarm: one mission step among forest.ron's trees, followers on a lattice 3 m apart (apf, 500 Hz, 20000 steps into the flight)");
+    println!("\nswarm: one mission step among forest.ron's trees, followers on a lattice 3 m apart (apf, 500 Hz; the median of five stretches of 4000 steps, from 12 s into the flight)");
     let mut rows = Vec::new();
     for n in [5usize, 10, 20, 50] {
         let s = lattice_forest(n);
         // apf: rgc draws two of fifty together within the first seconds (issue 27).
         let mut m = Mission::new(&s, &MissionOptions::new("apf", 1)).expect("mission");
         into_flight(&mut m);
-        let steps = 20_000;
-        let t = Instant::now();
+        // Five stretches of 4000 steps each; the median stretch's step.
         let mut stopped = None;
-        for _ in 0..steps {
-            if let Err(stop) = m.step() {
-                stopped = Some(stop);
-            }
-        }
-        let step = t.elapsed().as_secs_f64() / steps as f64;
+        let mut stretches: Vec<f64> = (0..5)
+            .map(|_| {
+                let t = Instant::now();
+                for _ in 0..4_000 {
+                    if let Err(stop) = m.step() {
+                        stopped = Some(stop);
+                    }
+                }
+                t.elapsed().as_secs_f64() / 4_000.0
+            })
+            .collect();
+        stretches.sort_by(f64::total_cmp);
+        let step = stretches[2];
         let rtf = m.state().dt / step;
         if let Some(stop) = stopped {
             println!("  n = {n:>2}: the mission stopped ({stop:?}): no row");
@@ -225,11 +231,18 @@ fn swarm_table() {
     for sensed in [false, true] {
         let s = swarm_forest(sensed);
         for law in ["rgc", "apf"] {
-            let r = Mission::new(&s, &MissionOptions::new(law, 1))
-                .expect("mission")
-                .run();
+            // The median of three flights (the same mission each time).
+            let mut flights: Vec<_> = (0..3)
+                .map(|_| {
+                    Mission::new(&s, &MissionOptions::new(law, 1))
+                        .expect("mission")
+                        .run()
+                })
+                .collect();
+            flights.sort_by(|a, b| a.real_time_factor.total_cmp(&b.real_time_factor));
+            let r = &flights[1];
             println!(
-                "  swarm_forest{} {law}: {:.0}x real time over {:.1} s (reached goal: {}, collisions: {})",
+                "  swarm_forest{} {law}: {:.0}x real time over {:.1} s, median of 3 (reached goal: {}, collisions: {})",
                 if sensed { " with forest_unknown's lidars" } else { "" },
                 r.real_time_factor,
                 r.numbers.mission_time_s,
