@@ -150,7 +150,26 @@ impl Replanner {
     /// Search the route again from `from` to the goal on `map` (genAStar → optRecon →
     /// genCorridor → W_fin, unknown cells free) and fit its first horizon.
     pub fn reroute(&self, map: &SensedMap, from: &StartState) -> Result<NewPlan, ReplanError> {
-        let pb = self.problem(map, from.position, true);
+        self.reroute_with(self.problem(map, from.position, true), from)
+    }
+
+    /// [`Replanner::reroute`] under the known-map planner's rule for room
+    /// (decision 075): where the grid's margins leave no room, a last attempt in a corridor
+    /// whose F_u counts the true clearance beyond d_min, and the horizon fitted in a
+    /// corridor widened the same way. Only for a formation at rest that the usual rule
+    /// has refused (decision 077): in flight it let a 20-UAV APF formation squeeze into a
+    /// collision, while at rest it decides whether the mission goes on or ends with no plan.
+    pub fn reroute_exact(
+        &self,
+        map: &SensedMap,
+        from: &StartState,
+    ) -> Result<NewPlan, ReplanError> {
+        let mut pb = self.problem(map, from.position, true);
+        pb.exact_room_fallback = true;
+        self.reroute_with(pb, from)
+    }
+
+    fn reroute_with(&self, pb: Problem, from: &StartState) -> Result<NewPlan, ReplanError> {
         let (plan, escape) = match Proposed.plan_proposed(&pb) {
             Err(PlanError::TooClose { what: "start", .. }) => {
                 // The formation stopped (or flew) where the route searches' clearance is
@@ -287,6 +306,9 @@ impl Replanner {
         cells.dedup();
         let p = &pb.params;
         let mut corridor = gen_corridor(&cells, &pb.f_o, p.d_min, p.corridor_layers);
+        if pb.exact_room_fallback {
+            corridor.widen_to_clearance(&pb.f_o, p.d_min);
+        }
         self.grant_start(pb, &mut corridor, from.position);
         let (fit, formation) =
             fit_plan_along(pb, &self.world, &ahead, &corridor, &self.join(from))?;

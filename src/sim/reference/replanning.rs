@@ -189,6 +189,13 @@ impl Replanning {
             None => self.replanner.reroute(map, &from),
         };
         self.reroute_next = refit.is_some() && result.is_err();
+        // At rest and refused for the last time before the mission would end, the search
+        // is made once more under the known-map planner's rule for room (decision 077).
+        let last = at_rest && self.failures_at_rest + 1 >= AT_REST_ATTEMPTS;
+        let result = match result {
+            Err(_) if last => self.replanner.reroute_exact(map, &from),
+            other => other,
+        };
         let ms = clock.elapsed().as_secs_f64() * 1e3;
         let m = &mut state.metrics.replanning;
         m.latencies_ms.push(ms);
