@@ -53,6 +53,8 @@ pub fn build(
     let mut pw = PhysicsWorld::new();
     pw.gravity = Vector::new(0.0, 0.0, -GRAVITY as f32);
     pw.integration_parameters.dt = dt as f32;
+    // CCD off: rapier applies it only to a body moving half its thinnest extent in one
+    // step (62 m/s for a UAV at 500 Hz); a falling UAV reaches about 11 m/s (decision 076).
     pw.integration_parameters.max_ccd_substeps = 0;
     let ground = insert_scene(&mut pw, world);
     let (uavs, uav_colliders) = insert_uavs(&mut pw, world, uav_start, mass_factor);
