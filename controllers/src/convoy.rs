@@ -1,9 +1,10 @@
 //! The UGV convoy under the formation: each UGV's slot in the formation frame (a small
 //! regular polygon scaled with F_r and floored so that the UGVs keep their safety
-//! distance), its footprint, and the spacing push and priority rule that keep two UGVs
-//! apart when their tracking errors bring them close.
+//! distance), its footprint, and the spacing push, priority rule and arc guard that keep
+//! two UGVs apart when their tracking errors bring them close.
 
-use crate::{norm, rotate, FormationRef, V2};
+use crate::ugv::UgvCommand;
+use crate::{norm, rotate, sub, FormationRef, V2};
 
 /// The convoy never shrinks below this multiple of the UGVs' safety distance between
 /// neighbours: a margin for their tracking errors.
@@ -293,4 +294,92 @@ impl Convoy {
         }
         dir * v
     }
+
+    /// Whether a UGV at `now`, driven by `command` (asked at each predicted state,
+    /// every [`GUARD_STEP_S`]) over the next `model.horizon` s, keeps `keep` (m) from
+    /// every one of `others` (at their broadcast velocities) that lies ahead of its
+    /// motion, or, closer than that already, comes no closer: its speed loop takes the
+    /// wheel speed towards the commanded speed, and the kinematic bicycle
+    /// ẋ = v·(cos θ, sin θ), θ̇ = v·tan δ / L moves it. Only what lies ahead of its
+    /// motion counts: one closing from behind, or beside it, is that one's to keep
+    /// clear of.
+    pub fn arc_clear(
+        &self,
+        now: &Predicted,
+        model: &GuardModel,
+        keep: f64,
+        others: &[Neighbour],
+        command: &mut dyn FnMut(&Predicted) -> UgvCommand,
+    ) -> bool {
+        let gap_ahead = |s: &Predicted, v: f64| {
+            let dir = [v.signum() * s.heading.cos(), v.signum() * s.heading.sin()];
+            others
+                .iter()
+                .map(|o| sub(o.at(s.t), s.position))
+                .filter(|q| q[0] * dir[0] + q[1] * dir[1] > 0.0)
+                .map(norm)
+                .fold(f64::INFINITY, f64::min)
+        };
+        let dt = GUARD_STEP_S;
+        let dv_max = model.accel_max * dt;
+        let mut s = *now;
+        let steps = (model.horizon / dt).ceil().max(0.0) as usize;
+        let mut need = None;
+        for _ in 0..steps {
+            let c = command(&s);
+            let v = s.speed + (model.speed_gain * dt * (c.speed - s.speed)).clamp(-dv_max, dv_max);
+            let need =
+                *need.get_or_insert_with(|| keep.min(gap_ahead(&s, c.speed) - GUARD_SLACK_M));
+            if model.wheelbase > 0.0 {
+                s.heading += v * c.steer.tan() / model.wheelbase * dt;
+            }
+            s.position = [
+                s.position[0] + v * s.heading.cos() * dt,
+                s.position[1] + v * s.heading.sin() * dt,
+            ];
+            s.speed = v;
+            s.t += dt;
+            if gap_ahead(&s, v) < need {
+                return false;
+            }
+        }
+        true
+    }
 }
+
+/// Inside the distance it keeps, the arc guard lets an arc end this much (m) closer than
+/// the UGV is: the estimates it predicts from are noisy.
+pub const GUARD_SLACK_M: f64 = 0.02;
+
+impl Neighbour {
+    /// Where it will be in `t` s at its broadcast velocity.
+    pub fn at(&self, t: f64) -> V2 {
+        [
+            self.position[0] + self.velocity[0] * t,
+            self.position[1] + self.velocity[1] * t,
+        ]
+    }
+}
+
+/// A UGV's chassis as the arc guard predicts it ([`Convoy::arc_clear`]): its speed
+/// loop (gain `speed_gain` 1/s, limit `accel_max` m/s²), its wheelbase (m) and how far
+/// ahead it is predicted (s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GuardModel {
+    pub speed_gain: f64,
+    pub accel_max: f64,
+    pub wheelbase: f64,
+    pub horizon: f64,
+}
+
+/// A UGV's predicted state `t` s ahead: position, heading and wheel speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Predicted {
+    pub position: V2,
+    pub heading: f64,
+    pub speed: f64,
+    pub t: f64,
+}
+
+/// The sampling step (s) of [`Convoy::arc_clear`].
+pub const GUARD_STEP_S: f64 = 0.1;

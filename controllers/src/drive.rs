@@ -6,8 +6,8 @@
 //! wants into an engine force by a speed loop with the drive's acceleration limit. The
 //! simulator's adapter gathers the inputs and applies the output to the wheels.
 
-use crate::convoy::{Convoy, Neighbour};
-use crate::ugv::{trilaterate, Avoid, UgvGuidance};
+use crate::convoy::{Convoy, GuardModel, Neighbour, Predicted, GUARD_STEP_S, MAX_UGVS};
+use crate::ugv::{trilaterate, Avoid, UgvCommand, UgvGuidance, CREEP_SPEED};
 use crate::{norm, sub, FormationRef, V2};
 
 /// The driver's gains and distances (defaults: today's tuning; world file
@@ -40,6 +40,14 @@ pub struct DriveGains {
     /// leader 30° off its followers' heading.
     pub in_line_deg: f64,
     pub in_line_closing: f64,
+    /// The arc guard (`UgvDrive::guard`, decision 078): how far ahead (s) it predicts
+    /// the UGV's arc and the others' motion (0: no guard), and how long (s) a UGV that
+    /// had to back out of a turn towards another (or steer round it) keeps doing so.
+    pub guard_horizon_s: f64,
+    pub guard_back_s: f64,
+    /// The arc guard keeps the UGV this far (m) beyond the convoy's safety distance of
+    /// the others' broadcast estimates: room for the errors of its own and theirs.
+    pub guard_margin_m: f64,
 }
 
 impl Default for DriveGains {
@@ -55,6 +63,9 @@ impl Default for DriveGains {
             spacing_push: 2.0,
             in_line_deg: 20.0,
             in_line_closing: 0.3,
+            guard_horizon_s: 1.5,
+            guard_back_s: 1.0,
+            guard_margin_m: 0.4,
         }
     }
 }
@@ -100,19 +111,30 @@ pub struct UgvDrive {
     period: f64,
     /// Centre distance (m) at which two UGV chassis may touch.
     contact: f64,
+    /// Its wheelbase (m), for the arc guard's bicycle model.
+    wheelbase: f64,
+    /// How long (s) the arc guard keeps backing (see [`DriveGains::guard_back_s`]).
+    backing_s: f64,
+    /// How long (s) the UGV keeps steering round the others by the distance the guard
+    /// keeps, once it has had to (also `guard_back_s`).
+    rounding_s: f64,
     others: Vec<V2>,
     avoid: Vec<Avoid>,
+    /// The velocity of each point of `avoid` (a wreck's is zero), for the arc guard.
+    avoid_vel: Vec<V2>,
 }
 
 impl UgvDrive {
     /// A driver starting from the estimate `start`, stepped every `period` s, among other
-    /// UGVs whose chassis touch at centre distance `contact` (m).
+    /// UGVs whose chassis touch at centre distance `contact` (m), on a chassis of
+    /// wheelbase `wheelbase` (m).
     pub fn new(
         guidance: UgvGuidance,
         gains: DriveGains,
         start: V2,
         period: f64,
         contact: f64,
+        wheelbase: f64,
     ) -> Self {
         Self {
             guidance,
@@ -120,8 +142,12 @@ impl UgvDrive {
             estimate: start,
             period,
             contact,
+            wheelbase,
+            backing_s: 0.0,
+            rounding_s: 0.0,
             others: Vec::new(),
             avoid: Vec::new(),
+            avoid_vel: Vec::new(),
         }
     }
 
@@ -156,21 +182,64 @@ impl UgvDrive {
         // (towards where the layout does not keep the others away) by their safety
         // distance.
         let swerving = target != kept;
+        // The arc guard acts except while the UGV swerves for a wreck: a UAV falling on
+        // it is the nearer danger.
+        let guarded = self.gains.guard_horizon_s > 0.0 && !swerving;
+        let rounding = guarded && self.rounding_s > 0.0;
         let clear = if swerving {
             self.contact.max(x.convoy.safety_distance)
+        } else if rounding {
+            self.contact
+                .max(x.convoy.safety_distance + self.gains.guard_margin_m)
         } else {
             self.contact
         };
+        self.gather_avoid(x, target, clear);
+        let target_vel = x.convoy.slot_velocity(x.slot, r);
+        let before = self.guidance;
+        let cmd = self.guidance.step_avoiding(
+            self.estimate,
+            x.heading,
+            target,
+            target_vel,
+            self.period,
+            &self.avoid,
+        );
+        // The priority rule: it does not close on another UGV inside their safety
+        // distance (the steering above keeps only the chassis apart).
+        let yielded = UgvCommand {
+            speed: x
+                .convoy
+                .yield_speed(cmd.speed, x.heading, self.estimate, x.neighbours),
+            steer: cmd.steer,
+        };
+        let cmd = if guarded {
+            self.guard(x, yielded, (target, target_vel), before)
+        } else {
+            self.backing_s = 0.0;
+            self.rounding_s = 0.0;
+            yielded
+        };
+        let (force, brake) = speed_loop(&self.gains, x.mass, cmd.speed, x.speed);
+        DriveOutput {
+            engine_force: force / 4.0,
+            steering: cmd.steer,
+            brake,
+        }
+    }
+
+    /// What the UGV steers past (`avoid`, with `avoid_vel`): the wrecks, and the other
+    /// UGVs at `clear` (m) but one it follows in line (straight ahead, beyond its own
+    /// `target`, and not closing), which the priority rule keeps apart instead: steering
+    /// round it swung the UGV behind from side to side under a formation flying
+    /// straight.
+    fn gather_avoid(&mut self, x: &DriveInput<'_>, target: V2, clear: f64) {
         self.avoid.clear();
         let wreck_avoid = self.gains.wreck_avoid_m;
         self.avoid.extend(x.wrecks.iter().map(|&point| Avoid {
             point,
             radius: wreck_avoid,
         }));
-        // Another UGV it follows in line (straight ahead, beyond its own target, and
-        // not closing) is kept apart by the priority rule below, not by steering round
-        // it, which swung the UGV behind from side to side under a formation flying
-        // straight; any other is steered round.
         let reach = norm(sub(target, self.estimate));
         let from = self.estimate;
         let dir = [x.heading.cos(), x.heading.sin()];
@@ -190,34 +259,167 @@ impl UgvDrive {
             let ahead = (q[0] * dir[0] + q[1] * dir[1]) / d;
             closing <= in_line_closing && ahead >= cone
         };
-        self.avoid.extend(
-            x.neighbours
-                .iter()
-                .filter(|o| !followed_in_line(o))
-                .map(|o| Avoid {
-                    point: o.position,
-                    radius: clear,
-                }),
-        );
-        let cmd = self.guidance.step_avoiding(
+        self.avoid_vel.clear();
+        self.avoid_vel.resize(self.avoid.len(), [0.0, 0.0]);
+        for o in x.neighbours.iter().filter(|o| !followed_in_line(o)) {
+            self.avoid.push(Avoid {
+                point: o.position,
+                radius: clear,
+            });
+            self.avoid_vel.push(o.velocity);
+        }
+    }
+
+    /// The arc guard, last before the wheels: the command's arc over the next
+    /// `guard_horizon_s` ([`Convoy::arc_clear`]) may not bring the UGV within
+    /// `guard_margin_m` of the convoy's safety distance of another UGV ahead of its
+    /// motion (nor, already that close, any closer). When it would, the UGV drives the
+    /// other way with the wheels turned the other way (the same turn, as in a
+    /// three-point turn: backing out of a U-turn towards a neighbour), and keeps doing
+    /// so for `guard_back_s` while that arc is clear; else it stops, the wheels where
+    /// they were. The priority rule slows a UGV closing on another along its heading;
+    /// turning round at full lock, two UGVs beside each other can share one turning
+    /// circle, which that rule does not see (run 12 of the 3-UGV forest_unknown sweep:
+    /// UGV 1 hit UGV 2 at 36.2 s).
+    fn guard(
+        &mut self,
+        x: &DriveInput<'_>,
+        cmd: UgvCommand,
+        (target, target_vel): (V2, V2),
+        before: UgvGuidance,
+    ) -> UgvCommand {
+        self.rounding_s = (self.rounding_s - self.period).max(0.0);
+        let g = &self.gains;
+        if g.guard_horizon_s <= 0.0 || x.neighbours.is_empty() || cmd.speed == 0.0 {
+            return cmd;
+        }
+        let c = x.convoy;
+        let keep = c.safety_distance + g.guard_margin_m;
+        let model = GuardModel {
+            speed_gain: g.speed_gain,
+            accel_max: g.accel_max,
+            wheelbase: self.wheelbase,
+            horizon: g.guard_horizon_s,
+        };
+        let now = Predicted {
+            position: self.estimate,
+            heading: x.heading,
+            speed: x.speed,
+            t: 0.0,
+        };
+        let gains = self.guidance.gains;
+        let other_way = UgvCommand {
+            speed: -cmd.speed.signum()
+                * cmd
+                    .speed
+                    .abs()
+                    .clamp(CREEP_SPEED, gains.max_reverse.max(CREEP_SPEED)),
+            steer: -cmd.steer,
+        };
+        // The other way: that speed held, the wheels turned for what is left of the
+        // heading error (the other way while backing: the same turn).
+        let err = self.guidance.heading_error();
+        let other_way_clear = || {
+            let mut drive = |s: &Predicted| UgvCommand {
+                speed: other_way.speed,
+                steer: other_way.speed.signum()
+                    * (gains.k_steer * (err - (s.heading - x.heading)))
+                        .clamp(-gains.max_steer, gains.max_steer),
+            };
+            c.arc_clear(&now, &model, keep, x.neighbours, &mut drive)
+        };
+        if self.backing_s > 0.0 {
+            self.backing_s -= self.period;
+            if other_way_clear() {
+                return other_way;
+            }
+        }
+        let slot = (target, target_vel);
+        if self.nominal_clear(x, cmd, slot, self.guidance, (&now, &model)) {
+            return cmd;
+        }
+        // Steering round the others by the distance the guard keeps (the guidance's own
+        // course passes them by the chassis' contact distance): overtaking a neighbour
+        // for a slot beyond it, or turning round beside one.
+        let keep = x.convoy.safety_distance + g.guard_margin_m;
+        for a in self.avoid.iter_mut().skip(x.wrecks.len()) {
+            a.radius = a.radius.max(keep);
+        }
+        let mut wide = before;
+        let k = wide.step_avoiding(
             self.estimate,
             x.heading,
             target,
-            x.convoy.slot_velocity(x.slot, r),
+            target_vel,
             self.period,
             &self.avoid,
         );
-        // The priority rule: it does not close on another UGV inside their safety
-        // distance (the steering above keeps only the chassis apart).
-        let speed_cmd = x
-            .convoy
-            .yield_speed(cmd.speed, x.heading, self.estimate, x.neighbours);
-        let (force, brake) = speed_loop(&self.gains, x.mass, speed_cmd, x.speed);
-        DriveOutput {
-            engine_force: force / 4.0,
-            steering: cmd.steer,
-            brake,
+        let round = UgvCommand {
+            speed: c.yield_speed(k.speed, x.heading, self.estimate, x.neighbours),
+            steer: k.steer,
+        };
+        if round.speed != 0.0 && self.nominal_clear(x, round, slot, wide, (&now, &model)) {
+            self.guidance = wide;
+            self.rounding_s = g.guard_back_s;
+            return round;
         }
+        if other_way_clear() {
+            self.backing_s = g.guard_back_s;
+            return other_way;
+        }
+        UgvCommand {
+            speed: 0.0,
+            steer: cmd.steer,
+        }
+    }
+
+    /// Whether the arc guard lets command `cmd` be: this command now, then `guidance`'s
+    /// (a copy, steering for the slot `target` as it moves on at `target_vel`, past
+    /// what it avoids as that moves on) with the priority rule on the others' course.
+    fn nominal_clear(
+        &self,
+        x: &DriveInput<'_>,
+        cmd: UgvCommand,
+        (target, target_vel): (V2, V2),
+        mut guidance: UgvGuidance,
+        (now, model): (&Predicted, &GuardModel),
+    ) -> bool {
+        let c = x.convoy;
+        let mut moved = [Neighbour::default(); MAX_UGVS];
+        let n = x.neighbours.len().min(MAX_UGVS);
+        let mut avoid = self.avoid.clone();
+        let mut drive = |s: &Predicted| {
+            if s.t == 0.0 {
+                return cmd;
+            }
+            let aim = [
+                target[0] + target_vel[0] * s.t,
+                target[1] + target_vel[1] * s.t,
+            ];
+            for ((a, o), v) in avoid.iter_mut().zip(&self.avoid).zip(&self.avoid_vel) {
+                a.point = [o.point[0] + v[0] * s.t, o.point[1] + v[1] * s.t];
+            }
+            let k = guidance.step_avoiding(
+                s.position,
+                s.heading,
+                aim,
+                target_vel,
+                GUARD_STEP_S,
+                &avoid,
+            );
+            for (m, o) in moved.iter_mut().zip(x.neighbours) {
+                *m = Neighbour {
+                    position: o.at(s.t),
+                    velocity: o.velocity,
+                };
+            }
+            UgvCommand {
+                speed: c.yield_speed(k.speed, s.heading, s.position, &moved[..n]),
+                steer: k.steer,
+            }
+        };
+        let keep = c.safety_distance + self.gains.guard_margin_m;
+        c.arc_clear(now, model, keep, x.neighbours, &mut drive)
     }
 }
 

@@ -112,6 +112,8 @@ pub struct UgvGuidance {
     reversing: bool,
     /// Parked beside a target at rest (see [`UgvGains::park_enter_m`]).
     parked: bool,
+    /// The heading error (rad) of the last step's aim; 0 when it gave no command.
+    heading_error: f64,
 }
 
 /// The default look-ahead time (s) and largest distance (m) of the steering's aim point
@@ -136,7 +138,14 @@ impl UgvGuidance {
             prev_error: None,
             reversing: false,
             parked: false,
+            heading_error: 0.0,
         }
+    }
+
+    /// The heading error (rad, positive to the left) of the direction the last step
+    /// steered for; 0 when it gave no command.
+    pub fn heading_error(&self) -> f64 {
+        self.heading_error
     }
 
     /// The two-stage low-pass of the error and its rate ((f₁ − f₂)/τ); `None` on the
@@ -188,6 +197,7 @@ impl UgvGuidance {
         avoid: &[Avoid],
     ) -> UgvCommand {
         let g = self.gains;
+        self.heading_error = 0.0;
         let raw = sub(target, estimate);
         if !(raw[0].is_finite() && raw[1].is_finite() && heading.is_finite() && dt > 0.0) {
             return UgvCommand::default();
@@ -238,6 +248,7 @@ impl UgvGuidance {
         let aim = [e[0] + ahead * target_vel[0], e[1] + ahead * target_vel[1]];
         let aim = deflect(aim, estimate, avoid);
         let err = wrap_angle(aim[1].atan2(aim[0]) - heading);
+        self.heading_error = err;
         self.reversing = at_rest
             && if self.reversing {
                 err.abs() > REVERSE_EXIT

@@ -4,6 +4,7 @@
 use skyguide::sim::{Mission, MissionOptions, MissionResult};
 use skyguide::world::{World, WorldError};
 use skyguide_controllers::convoy::{Convoy, Neighbour, SPACING_MARGIN};
+use skyguide_controllers::drive::DriveGains;
 use skyguide_controllers::FormationRef;
 use std::path::Path;
 
@@ -263,6 +264,10 @@ fn a_convoy_that_cannot_fly_names_its_field() {
             "vehicles.ugvs[0].drive.in_line_closing",
         ),
         (
+            "ugvs: [(), (drive: (guard_margin_m: -0.1))]",
+            "vehicles.ugvs[1].drive.guard_margin_m",
+        ),
+        (
             "ugvs: [(), ()], convoy: (reassign_gain: 1.5)",
             "vehicles.convoy.reassign_gain",
         ),
@@ -370,8 +375,8 @@ fn the_ugv_steers_past_a_point_on_its_course_on_the_side_it_already_passes() {
 fn three_ugvs_do_not_collide_while_the_formation_replans_in_an_unknown_forest() {
     // forest_unknown.ron with three UGVs: the formation senses the forest and replans in
     // flight, turning sharply. Before the priority rule UGV 1 drove into UGV 2 at 86 s
-    // (both laws). Side by side at a small angle the rule cannot part them, so here they
-    // still come to about 1.1 m, under their 1.5 m safety distance but clear of contact.
+    // (both laws); with the rule alone, side by side at a small angle, they still came to
+    // about 1.1 m. The arc guard keeps them at their safety distance.
     let src = std::fs::read_to_string(super::world_path("forest_unknown.ron")).unwrap();
     let src = src.replace(
         "    formation: (",
@@ -382,6 +387,131 @@ fn three_ugvs_do_not_collide_while_the_formation_replans_in_an_unknown_forest() 
     for (law, r) in fly_both_laws_to_the_goal(&w) {
         assert!(r.numbers.replans > 0.0, "{law}: it never replanned");
         let closest = r.numbers.ugv_ugv_min_distance_m;
-        assert!(closest > 1.0, "{law}: {closest}");
+        let safety = w.spec.vehicles.convoy.safety_distance;
+        assert!(closest >= safety, "{law}: {closest} m, under {safety} m");
     }
+}
+
+/// Three UGVs in their triangle, heading east under a formation that stops and flies
+/// back west (run 12 of `montecarlo` on forest_unknown with three UGVs): each driven by
+/// its driver law on a kinematic bicycle (wheelbase 0.8 m, the drive's speed loop),
+/// the convoy's layout following the travel, for 45 s. Returns the closest the UGVs
+/// came and how far from its slot the farthest ended.
+fn turn_round(guard_horizon_s: f64) -> (f64, f64) {
+    use skyguide_controllers::drive::{DriveGains, DriveInput, UgvDrive};
+    use skyguide_controllers::ugv::{UgvGains, UgvGuidance};
+    let mut convoy = Convoy::new(3, 3.0, 1.5);
+    let gains = DriveGains {
+        guard_horizon_s,
+        ..DriveGains::default()
+    };
+    let (dt, mass, wheelbase) = (0.05, 20.0, 0.8);
+    let reference = |t: f64| {
+        // East at 3 m/s, braking to rest at t = 3 s, at rest for 1 s, then west at
+        // 0.5 m/s² up to 2 m/s; the formation at three quarters of its size.
+        let (x, v) = if t < 3.0 {
+            (3.0 * t - 0.5 * t * t, 3.0 - t)
+        } else {
+            let s = (t - 4.0).clamp(0.0, 4.0);
+            (4.5 - 0.25 * s * s - 2.0 * (t - 8.0).max(0.0), -0.5 * s)
+        };
+        FormationRef {
+            leader: [x, 0.0],
+            velocity: [v, 0.0],
+            heading: 0.0,
+            scale: 0.75,
+            ..FormationRef::default()
+        }
+    };
+    let r0 = reference(0.0);
+    convoy.follow_travel(&r0);
+    let mut pose: Vec<([f64; 2], f64, f64)> = (0..3)
+        .map(|j| (convoy.slot(j, r0.leader, &r0), 0.0, 3.0))
+        .collect();
+    let mut drivers: Vec<UgvDrive> = pose
+        .iter()
+        .map(|p| {
+            UgvDrive::new(
+                UgvGuidance::new(UgvGains::default()),
+                gains,
+                p.0,
+                dt,
+                1.17,
+                wheelbase,
+            )
+        })
+        .collect();
+    let mut closest = f64::INFINITY;
+    let mut t = 0.0;
+    while t < 45.0 {
+        let r = reference(t);
+        let anchors: Vec<[f64; 2]> = (0..5)
+            .map(|i| {
+                let a = i as f64 * 1.2566;
+                [r.leader[0] + 4.0 * a.cos(), r.leader[1] + 4.0 * a.sin()]
+            })
+            .collect();
+        convoy.follow_travel(&r);
+        let here: Vec<[f64; 2]> = pose.iter().map(|p| p.0).collect();
+        convoy.reassign(&here, r.leader, &r);
+        let mut next = pose.clone();
+        for (j, d) in drivers.iter_mut().enumerate() {
+            let (p, heading, speed) = pose[j];
+            let ranges: Vec<f64> = anchors
+                .iter()
+                .map(|q| (q[0] - p[0]).hypot(q[1] - p[1]))
+                .collect();
+            let neighbours: Vec<Neighbour> = (0..3)
+                .filter(|&k| k != j)
+                .map(|k| Neighbour {
+                    position: pose[k].0,
+                    velocity: [pose[k].2 * pose[k].1.cos(), pose[k].2 * pose[k].1.sin()],
+                })
+                .collect();
+            let out = d.step(&DriveInput {
+                anchors: &anchors,
+                ranges: &ranges,
+                heading,
+                speed,
+                mass,
+                slot: j,
+                convoy: &convoy,
+                reference: &r,
+                neighbours: &neighbours,
+                wrecks: &[],
+            });
+            let v = speed + 4.0 * out.engine_force / mass * dt;
+            let h = heading + v * out.steering.tan() / wheelbase * dt;
+            next[j] = ([p[0] + v * h.cos() * dt, p[1] + v * h.sin() * dt], h, v);
+        }
+        pose = next;
+        for i in 0..3 {
+            for k in i + 1..3 {
+                let (a, b) = (pose[i].0, pose[k].0);
+                closest = closest.min((a[0] - b[0]).hypot(a[1] - b[1]));
+            }
+        }
+        t += dt;
+    }
+    let r = reference(t);
+    let farthest = (0..3)
+        .map(|j| {
+            let q = convoy.slot(j, r.leader, &r);
+            (q[0] - pose[j].0[0]).hypot(q[1] - pose[j].0[1])
+        })
+        .fold(0.0, f64::max);
+    (closest, farthest)
+}
+
+#[test]
+fn the_arc_guard_keeps_ugvs_turning_round_together_apart() {
+    // With the guard: never under the safety distance (1.5 m), each back in its slot
+    // once the formation flies on (within the error a 2 m/s reference leaves).
+    let (closest, farthest) = turn_round(DriveGains::default().guard_horizon_s);
+    assert!(closest >= 1.5, "closest {closest}");
+    assert!(farthest < 1.0, "a UGV ended {farthest} m from its slot");
+    // Without it (guard_horizon_s 0) two UGVs turning round share a turning circle, and
+    // their chassis (1.17 m) would touch.
+    let (unguarded, _) = turn_round(0.0);
+    assert!(unguarded < 1.17, "unguarded {unguarded}");
 }

@@ -335,6 +335,9 @@ fn driver(setup: &MissionSetup, j: usize, g: &UgvSpec, start: V2, rate: Rate) ->
         spacing_push: d.spacing_push,
         in_line_deg: d.in_line_deg,
         in_line_closing: d.in_line_closing,
+        guard_horizon_s: d.guard_horizon_s,
+        guard_back_s: d.guard_back_s,
+        guard_margin_m: d.guard_margin_m,
     };
     // Two chassis may touch when their centres are two half-diagonals apart.
     let contact = 2.0
@@ -344,7 +347,7 @@ fn driver(setup: &MissionSetup, j: usize, g: &UgvSpec, start: V2, rate: Rate) ->
             .map(|g| g.body_radius())
             .fold(0.0, f64::max);
     let period = rate.ticks() as f64 * (1.0 / s.sim.physics_hz as f64);
-    let law = UgvDrive::new(guidance, gains, start, period, contact);
+    let law = UgvDrive::new(guidance, gains, start, period, contact, g.wheelbase());
     UgvDriver::new(UgvId(j as u32), law, rate)
 }
 

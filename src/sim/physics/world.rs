@@ -206,12 +206,8 @@ fn insert_ugv(
     vehicle.index_forward_axis = 0;
     let rest = wh.rest_length as f32;
     let radius = wh.radius as f32;
-    for (x, y) in [
-        (hx * 0.8, hy),
-        (hx * 0.8, -hy),
-        (-hx * 0.8, hy),
-        (-hx * 0.8, -hy),
-    ] {
+    let ax = hx * UgvSpec::AXLE_FRACTION as f32;
+    for (x, y) in [(ax, hy), (ax, -hy), (-ax, hy), (-ax, -hy)] {
         vehicle.add_wheel(
             Vector::new(x, y, -hz),
             -Vector::Z,

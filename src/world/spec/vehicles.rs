@@ -114,6 +114,14 @@ pub struct UgvSpec {
 }
 
 impl UgvSpec {
+    /// The axles sit this fraction of the half-length ahead of and behind the centre.
+    pub const AXLE_FRACTION: f64 = 0.8;
+
+    /// Distance between the axles (m).
+    pub fn wheelbase(&self) -> f64 {
+        Self::AXLE_FRACTION * self.length
+    }
+
     /// Half the chassis diagonal: the radius of ground it covers (m).
     pub fn body_radius(&self) -> f64 {
         0.5 * self.length.hypot(self.width)
@@ -178,6 +186,13 @@ pub struct UgvDriveSpec {
     /// closing at most in_line_closing m/s, is followed in line, not steered round.
     pub in_line_deg: f64,
     pub in_line_closing: f64,
+    /// The arc guard: a command whose arc over the next guard_horizon_s would bring the
+    /// UGV under the convoy's safety distance of another is turned into driving the other
+    /// way (the same turn), held guard_back_s, or a stop (s; guard_horizon_s 0: no guard);
+    /// it keeps guard_margin_m beyond the safety distance, for the estimates' errors (m).
+    pub guard_horizon_s: f64,
+    pub guard_back_s: f64,
+    pub guard_margin_m: f64,
 }
 
 impl Default for UgvDriveSpec {
@@ -206,6 +221,9 @@ impl Default for UgvDriveSpec {
             spacing_push: d.spacing_push,
             in_line_deg: d.in_line_deg,
             in_line_closing: d.in_line_closing,
+            guard_horizon_s: d.guard_horizon_s,
+            guard_back_s: d.guard_back_s,
+            guard_margin_m: d.guard_margin_m,
         }
     }
 }

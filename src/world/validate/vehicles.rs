@@ -278,6 +278,9 @@ fn check_drive(
         ("drive.wreck_avoid_m", d.wreck_avoid_m),
         ("drive.spacing_push", d.spacing_push),
         ("drive.in_line_closing", d.in_line_closing),
+        ("drive.guard_horizon_s", d.guard_horizon_s),
+        ("drive.guard_back_s", d.guard_back_s),
+        ("drive.guard_margin_m", d.guard_margin_m),
         ("wheels.suspension_damping", g.wheels.suspension_damping),
     ] {
         ck.non_negative(&f(name), v)?;
