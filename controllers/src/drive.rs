@@ -197,22 +197,9 @@ impl UgvDrive {
         self.gather_avoid(x, target, clear);
         let target_vel = x.convoy.slot_velocity(x.slot, r);
         let before = self.guidance;
-        let cmd = self.guidance.step_avoiding(
-            self.estimate,
-            x.heading,
-            target,
-            target_vel,
-            self.period,
-            &self.avoid,
-        );
-        // The priority rule: it does not close on another UGV inside their safety
-        // distance (the steering above keeps only the chassis apart).
-        let yielded = UgvCommand {
-            speed: x
-                .convoy
-                .yield_speed(cmd.speed, x.heading, self.estimate, x.neighbours),
-            steer: cmd.steer,
-        };
+        let mut guidance = self.guidance;
+        let yielded = self.steer_and_yield(&mut guidance, x, (target, target_vel));
+        self.guidance = guidance;
         let cmd = if guarded {
             self.guard(x, yielded, (target, target_vel), before)
         } else {
@@ -225,6 +212,31 @@ impl UgvDrive {
             engine_force: force / 4.0,
             steering: cmd.steer,
             brake,
+        }
+    }
+
+    /// One step of `guidance` towards `target` (moving at `target_vel`) past what the
+    /// UGV avoids, its speed held by the priority rule: it does not close on another UGV
+    /// inside their safety distance (the steering keeps only the chassis apart).
+    fn steer_and_yield(
+        &self,
+        guidance: &mut UgvGuidance,
+        x: &DriveInput<'_>,
+        (target, target_vel): (V2, V2),
+    ) -> UgvCommand {
+        let k = guidance.step_avoiding(
+            self.estimate,
+            x.heading,
+            target,
+            target_vel,
+            self.period,
+            &self.avoid,
+        );
+        UgvCommand {
+            speed: x
+                .convoy
+                .yield_speed(k.speed, x.heading, self.estimate, x.neighbours),
+            steer: k.steer,
         }
     }
 
@@ -346,18 +358,7 @@ impl UgvDrive {
             a.radius = a.radius.max(keep);
         }
         let mut wide = before;
-        let k = wide.step_avoiding(
-            self.estimate,
-            x.heading,
-            target,
-            target_vel,
-            self.period,
-            &self.avoid,
-        );
-        let round = UgvCommand {
-            speed: c.yield_speed(k.speed, x.heading, self.estimate, x.neighbours),
-            steer: k.steer,
-        };
+        let round = self.steer_and_yield(&mut wide, x, slot);
         if round.speed != 0.0 && self.nominal_clear(x, round, slot, wide, (&now, &model)) {
             self.guidance = wide;
             self.rounding_s = g.guard_back_s;
