@@ -60,12 +60,12 @@ fn mid_mission() -> (MissionSetup, SensedMap, Arc<PlanReference>, f64) {
 
 fn bench(c: &mut Criterion) {
     let (pw, mut lidars, starts) = scan_scene();
-    let tree = range::ObstacleTree::new(&pw);
+    let mut tree = range::ObstacleTree::new(&pw);
     let hits: usize = lidars
         .iter_mut()
         .zip(&starts)
         .map(|(l, o)| {
-            range::cast_scan(&pw, &tree, l, 0, *o)
+            range::cast_scan(&pw, &mut tree, l, 0, *o)
                 .rays
                 .iter()
                 .filter(|r| r.hit)
@@ -77,7 +77,7 @@ fn bench(c: &mut Criterion) {
     c.bench_function("sensing/scan_5x360_forest", |b| {
         b.iter(|| {
             for (i, (l, o)) in lidars.iter_mut().zip(&starts).enumerate() {
-                black_box(range::cast_scan(&pw, &tree, l, i as u32, *o));
+                black_box(range::cast_scan(&pw, &mut tree, l, i as u32, *o));
             }
         })
     });

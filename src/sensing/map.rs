@@ -46,6 +46,10 @@ pub struct SensedMap {
     log_odds: Vec<f32>,
     /// Per cell, which scans last touched it (side by side: a ray's step reads all three).
     marks: Vec<Marks>,
+    /// Per cell, whether a miss would leave it as it is ([`SensedMap::observe`]): under
+    /// `Sticky` a cell seen, under `LogOdds` a free cell at the floor `min`. Most cells a
+    /// ray crosses are; their marks need not be read.
+    inert: Vec<bool>,
     scans: u32,
 }
 
@@ -84,6 +88,7 @@ impl SensedMap {
             model,
             log_odds: vec![0.0; n],
             marks: vec![Marks::default(); n],
+            inert: vec![false; n],
             scans: 0,
         }
     }
@@ -180,6 +185,21 @@ impl SensedMap {
         self.set(i, k)
     }
 
+    /// Whether a miss would leave cell `i` as it is ([`SensedMap::observe`]): under
+    /// `Sticky` once seen, under `LogOdds` when free at the floor `min` (miss < 0 and
+    /// min < 0, as validated).
+    fn miss_is_inert(&self, i: usize) -> bool {
+        let seen = self.knowledge.get(i).copied();
+        match self.model {
+            OccupancyModel::Sticky => seen.is_some_and(|k| k != Knowledge::Unknown),
+            OccupancyModel::LogOdds { miss, min, .. } => {
+                miss <= 0.0
+                    && seen == Some(Knowledge::Free)
+                    && self.log_odds.get(i) == Some(&(min as f32))
+            }
+        }
+    }
+
     /// Widen the window of cells whose occupancy changed since the field's last update.
     fn touch(&mut self, c: (usize, usize)) {
         self.pending = Some(match self.pending {
@@ -230,13 +250,28 @@ impl SensedMap {
                     changed += 1;
                     self.touch(to);
                 }
+                let flag = self.miss_is_inert(i);
+                if let Some(f) = self.inert.get_mut(i) {
+                    *f = flag;
+                }
             }
         }
         let guards = matches!(self.model, OccupancyModel::LogOdds { .. });
+        // Held apart while the rays are walked, so that the walk's test of it stays in
+        // registers across the updates of the other cells.
+        let mut inert = std::mem::take(&mut self.inert);
         for &(to, hit) in ends.iter().flatten() {
             // Free up to the end cell (and the end cell itself without a return).
             bresenham(from, to, |c| {
                 let i = c.1 * nx + c.0;
+                let Some(flag) = inert.get_mut(i) else {
+                    return true;
+                };
+                if *flag {
+                    // Most cells a ray crosses are free at the floor already; a miss
+                    // leaves them as they are, so their marks need not be read.
+                    return true;
+                }
                 let Some(m) = self.marks.get_mut(i) else {
                     return true;
                 };
@@ -247,10 +282,12 @@ impl SensedMap {
                         changed += 1;
                         self.touch(c);
                     }
+                    *flag = self.miss_is_inert(i);
                 }
                 true
             });
         }
+        self.inert = inert;
         if changed > 0 {
             self.version += 1;
         }

@@ -583,6 +583,54 @@ fn segment_touches(a: (i64, i64), b: (i64, i64), c: (i64, i64)) -> bool {
     enter.0 * exit.1 <= exit.0 * enter.1
 }
 
+/// The textbook all-octant Bresenham loop (branch on each axis), the reference the
+/// branch-free [`bresenham`] must follow cell for cell.
+fn bresenham_textbook(a: (usize, usize), b: (usize, usize)) -> Vec<(usize, usize)> {
+    let (mut x, mut y) = (a.0 as isize, a.1 as isize);
+    let (x1, y1) = (b.0 as isize, b.1 as isize);
+    let (dx, dy) = ((x1 - x).abs(), -(y1 - y).abs());
+    let (sx, sy) = ((x1 - x).signum(), (y1 - y).signum());
+    let mut err = dx + dy;
+    let mut cells = vec![(x as usize, y as usize)];
+    while (x, y) != (x1, y1) {
+        let e2 = 2 * err;
+        if e2 >= dy {
+            err += dy;
+            x += sx;
+        }
+        if e2 <= dx {
+            err += dx;
+            y += sy;
+        }
+        cells.push((x as usize, y as usize));
+    }
+    cells
+}
+
+#[test]
+fn bresenham_visits_the_textbook_cells_and_stops_when_told() {
+    let n = 14usize;
+    for a in (0..n * n).map(|i| (i % n, i / n)) {
+        for b in (0..n * n).map(|i| (i % n, i / n)) {
+            let want = bresenham_textbook(a, b);
+            let mut got = Vec::new();
+            assert!(bresenham(a, b, |c| {
+                got.push(c);
+                true
+            }));
+            assert_eq!(got, want, "{a:?} -> {b:?}");
+            // Told to stop at the k-th cell, it visits the first k and says so.
+            let k = want.len().div_ceil(2);
+            let mut seen = 0;
+            assert!(!bresenham(a, b, |_| {
+                seen += 1;
+                seen < k
+            }));
+            assert_eq!(seen, k, "{a:?} -> {b:?}");
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(crate::seeded_cases(256))]
     /// The supercover visits exactly the cells whose closed square the segment between

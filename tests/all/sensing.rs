@@ -525,6 +525,42 @@ fn the_obstacle_tree_meets_a_ray_where_a_scan_of_every_obstacle_does() {
         }
     }
     assert!(hits > 500, "{hits} rays met an obstacle");
+
+    // A whole scan finds its rays' obstacles among those binned by azimuth about its
+    // origin: ray for ray what the tree gives, with three rings (one tilted 30° down,
+    // to the ground), from random origins among forest.ron's trunks and about the wall.
+    let spec = skyguide::world::SensingSpec {
+        rays: 360,
+        elevations_deg: vec![-30.0, 0.0, 12.0],
+        ..skyguide::world::SensingSpec::default()
+    };
+    let mut lidar = skyguide::sensing::Lidar::new(&spec, 3);
+    let (mut tree, mut trees) = (tree, trees);
+    let mut returns = 0;
+    for (pw, tree, w) in [(&pw, &mut tree, &w), (&pf, &mut trees, &forest)] {
+        for _ in 0..60 {
+            let (sx, sy) = w.spec.map.size;
+            let origin = [
+                rng.random_range(0.0..sx),
+                rng.random_range(0.0..sy),
+                rng.random_range(1.0..8.0),
+            ];
+            let mut by_tree = lidar.clone();
+            let want = by_tree.scan(0, origin, |o, d, max| {
+                let ray = Ray::new(
+                    Vec3::new(o[0] as f32, o[1] as f32, o[2] as f32),
+                    Vec3::new(d[0] as f32, d[1] as f32, d[2] as f32),
+                );
+                tree.cast(&pw.colliders, &ray, max as f32)
+                    .filter(|&t| t <= max as f32)
+                    .map(f64::from)
+            });
+            let got = range::cast_scan(pw, tree, &mut lidar, 0, origin);
+            assert_eq!(got, want, "scan from {origin:?}");
+            returns += got.rays.iter().filter(|r| r.hit).count();
+        }
+    }
+    assert!(returns > 2000, "{returns} returns");
 }
 
 #[test]

@@ -302,7 +302,7 @@ impl Physics {
             let origin = [p.x as f64, p.y as f64, p.z as f64];
             state
                 .scans
-                .push(cast_scan(&self.pw, tree, lidar, id.0, origin));
+                .push(cast_scan(&self.pw, &mut *tree, lidar, id.0, origin));
         }
     }
 
