@@ -43,8 +43,9 @@ impl DistanceField {
         }
         let u = (p[0] / self.cell - 0.5).clamp(0.0, (self.nx - 1) as f64);
         let v = (p[1] / self.cell - 0.5).clamp(0.0, (self.ny - 1) as f64);
-        let x0 = u.floor() as usize;
-        let y0 = v.floor() as usize;
+        // u, v ≥ 0: truncation is the floor (and needs no libm call).
+        let x0 = u as usize;
+        let y0 = v as usize;
         let x1 = (x0 + 1).min(self.nx - 1);
         let y1 = (y0 + 1).min(self.ny - 1);
         let fx = u - x0 as f64;

@@ -86,8 +86,10 @@ impl GridMap {
         if !(p[0].is_finite() && p[1].is_finite()) || p[0] < 0.0 || p[1] < 0.0 {
             return None;
         }
-        let x = (p[0] / self.cell).floor() as usize;
-        let y = (p[1] / self.cell).floor() as usize;
+        // `as usize` truncates and saturates, so it floors every non-negative value and
+        // takes the rest to 0 as floor() would: the same cell, without a libm call.
+        let x = (p[0] / self.cell) as usize;
+        let y = (p[1] / self.cell) as usize;
         let x = if x == self.nx && p[0] <= self.nx as f64 * self.cell {
             self.nx - 1
         } else {

@@ -50,6 +50,8 @@ pub struct SensedMap {
     /// `Sticky` a cell seen, under `LogOdds` a free cell at the floor `min`. Most cells a
     /// ray crosses are; their marks need not be read.
     inert: Vec<bool>,
+    /// The cells one scan's misses may change, in walk order (kept to reuse its space).
+    walk: Vec<(usize, (usize, usize))>,
     scans: u32,
 }
 
@@ -89,6 +91,7 @@ impl SensedMap {
             log_odds: vec![0.0; n],
             marks: vec![Marks::default(); n],
             inert: vec![false; n],
+            walk: Vec::new(),
             scans: 0,
         }
     }
@@ -103,14 +106,20 @@ impl SensedMap {
 
     /// What the map knows of the cell containing `p` (outside the map: occupied).
     pub fn knowledge_at(&self, p: [f64; 2]) -> Knowledge {
-        match self.grid.cell_of(p) {
-            Some(c) => self
-                .knowledge
-                .get(self.grid.index(c))
-                .copied()
-                .unwrap_or(Knowledge::Occupied),
-            None => Knowledge::Occupied,
+        self.grid
+            .cell_of(p)
+            .map_or(Knowledge::Occupied, |c| self.knowledge_of(c))
+    }
+
+    /// What the map knows of cell `c` (outside the map: occupied).
+    pub fn knowledge_of(&self, c: (usize, usize)) -> Knowledge {
+        if c.0 >= self.grid.nx {
+            return Knowledge::Occupied;
         }
+        self.knowledge
+            .get(self.grid.index(c))
+            .copied()
+            .unwrap_or(Knowledge::Occupied)
     }
 
     /// Knowledge of every cell, row-major.
@@ -257,37 +266,41 @@ impl SensedMap {
             }
         }
         let guards = matches!(self.model, OccupancyModel::LogOdds { .. });
-        // Held apart while the rays are walked, so that the walk's test of it stays in
-        // registers across the updates of the other cells.
-        let mut inert = std::mem::take(&mut self.inert);
+        // First the walk: along every ray, the cells a miss may still change (most a
+        // ray crosses are free at the floor already, and a miss leaves them as they
+        // are). A tight loop on one byte per cell; the updates follow, in the same order.
+        // (A cell a miss leaves inert is met again only by later rays of this scan,
+        // which its mark turns away, so the walk may precede the updates.)
+        let mut walk = std::mem::take(&mut self.walk);
+        walk.clear();
         for &(to, hit) in ends.iter().flatten() {
             // Free up to the end cell (and the end cell itself without a return).
+            let inert = &self.inert;
             bresenham(from, to, |c| {
                 let i = c.1 * nx + c.0;
-                let Some(flag) = inert.get_mut(i) else {
-                    return true;
-                };
-                if *flag {
-                    // Most cells a ray crosses are free at the floor already; a miss
-                    // leaves them as they are, so their marks need not be read.
-                    return true;
-                }
-                let Some(m) = self.marks.get_mut(i) else {
-                    return true;
-                };
-                let fresh = m.hit != id && m.missed != id && !(guards && m.guarded == id);
-                if (c != to || !hit) && fresh {
-                    m.missed = id;
-                    if self.observe(i, false) {
-                        changed += 1;
-                        self.touch(c);
-                    }
-                    *flag = self.miss_is_inert(i);
+                if inert.get(i) == Some(&false) && (c != to || !hit) {
+                    walk.push((i, c));
                 }
                 true
             });
         }
-        self.inert = inert;
+        for &(i, c) in &walk {
+            let Some(m) = self.marks.get_mut(i) else {
+                continue;
+            };
+            if m.hit != id && m.missed != id && !(guards && m.guarded == id) {
+                m.missed = id;
+                if self.observe(i, false) {
+                    changed += 1;
+                    self.touch(c);
+                }
+                let flag = self.miss_is_inert(i);
+                if let Some(f) = self.inert.get_mut(i) {
+                    *f = flag;
+                }
+            }
+        }
+        self.walk = walk;
         if changed > 0 {
             self.version += 1;
         }

@@ -12,7 +12,7 @@ use crate::sim::core::Stop;
 use crate::sim::core::{Component, Rate};
 use crate::sim::core::{PlanKind, PlanRequest, State};
 use crate::traj::{stop_length, stop_time_bound, stopping_distance, Limits};
-use skyguide_controllers::FormationRef;
+use skyguide_controllers::{rotate_sc, FormationRef};
 
 /// Time step of the check along the plan (s).
 const CHECK_DT: f64 = 0.05;
@@ -59,7 +59,11 @@ impl SafetyMonitor {
         let meets = |p: [f64; 2], need: f64| {
             if map.f_o.sample(p) < need {
                 Some(Meets::Obstacle)
-            } else if map.grid.cell_of(p).is_some() && map.knowledge_at(p) != Knowledge::Free {
+            } else if map
+                .grid
+                .cell_of(p)
+                .is_some_and(|c| map.knowledge_of(c) != Knowledge::Free)
+            {
                 // Outside the map nothing is sensed and nothing stands (obstacles reaching
                 // over the edge count through F_o).
                 Some(Meets::Unknown)
@@ -68,11 +72,15 @@ impl SafetyMonitor {
             }
         };
         let mut worst = meets(r.leader, self.params.centre_clearance);
+        // r.slot(c), with the heading's sine and cosine taken once for every slot.
+        let turn = r.heading.sin_cos();
         for c in slots {
             if worst == Some(Meets::Obstacle) {
                 break;
             }
-            worst = worst.max(meets(r.slot(*c), self.params.slot_clearance));
+            let d = rotate_sc(*c, turn);
+            let p = [r.leader[0] + r.scale * d[0], r.leader[1] + r.scale * d[1]];
+            worst = worst.max(meets(p, self.params.slot_clearance));
         }
         worst
     }

@@ -47,7 +47,8 @@ impl FormationPlan {
             return (1.0, 0.0);
         }
         let u = (t.max(0.0) / PLAN_DT).min((v.len() - 1) as f64);
-        let i = (u.floor() as usize).min(v.len().saturating_sub(2));
+        // `as usize` floors (it truncates, and takes a negative to 0).
+        let i = (u as usize).min(v.len().saturating_sub(2));
         let j = (i + 1).min(v.len() - 1);
         let f = (u - i as f64).clamp(0.0, 1.0);
         (

@@ -140,7 +140,8 @@ impl PlanReference {
         // The heading rests with the leader after T_r ends.
         let last = self.headings.len().saturating_sub(1);
         let u = (tr.min(self.traj.duration()) / HEADING_DT).min(last as f64);
-        let i = (u.floor() as usize).min(self.headings.len().saturating_sub(2));
+        // `as usize` floors (it truncates, and takes a negative to 0).
+        let i = (u as usize).min(self.headings.len().saturating_sub(2));
         let j = (i + 1).min(last);
         let (hi, hj) = (
             self.headings.get(i).copied().unwrap_or(0.0),
