@@ -347,19 +347,18 @@ impl UgvDrive {
             }
         }
         let slot = (target, target_vel);
-        if self.nominal_clear(x, cmd, slot, self.guidance, (&now, &model)) {
+        if self.nominal_clear(x, cmd, slot, self.guidance, (&now, &model, keep)) {
             return cmd;
         }
         // Steering round the others by the distance the guard keeps (the guidance's own
         // course passes them by the chassis' contact distance): overtaking a neighbour
         // for a slot beyond it, or turning round beside one.
-        let keep = x.convoy.safety_distance + g.guard_margin_m;
         for a in self.avoid.iter_mut().skip(x.wrecks.len()) {
             a.radius = a.radius.max(keep);
         }
         let mut wide = before;
         let round = self.steer_and_yield(&mut wide, x, slot);
-        if round.speed != 0.0 && self.nominal_clear(x, round, slot, wide, (&now, &model)) {
+        if round.speed != 0.0 && self.nominal_clear(x, round, slot, wide, (&now, &model, keep)) {
             self.guidance = wide;
             self.rounding_s = g.guard_back_s;
             return round;
@@ -376,14 +375,15 @@ impl UgvDrive {
 
     /// Whether the arc guard lets command `cmd` be: this command now, then `guidance`'s
     /// (a copy, steering for the slot `target` as it moves on at `target_vel`, past
-    /// what it avoids as that moves on) with the priority rule on the others' course.
+    /// what it avoids as that moves on) with the priority rule on the others' course,
+    /// keeping `keep` (m) from the UGVs ahead ([`Convoy::arc_clear`]).
     fn nominal_clear(
         &self,
         x: &DriveInput<'_>,
         cmd: UgvCommand,
         (target, target_vel): (V2, V2),
         mut guidance: UgvGuidance,
-        (now, model): (&Predicted, &GuardModel),
+        (now, model, keep): (&Predicted, &GuardModel, f64),
     ) -> bool {
         let c = x.convoy;
         let mut moved = [Neighbour::default(); MAX_UGVS];
@@ -419,7 +419,6 @@ impl UgvDrive {
                 steer: k.steer,
             }
         };
-        let keep = c.safety_distance + self.gains.guard_margin_m;
         c.arc_clear(now, model, keep, x.neighbours, &mut drive)
     }
 }
