@@ -156,8 +156,18 @@ impl SensedMap {
 
     /// One scan's evidence on cell `i`: a return in it (`hit`) or a ray through it; the
     /// caller gives each cell at most one of each per scan and the hits first. Returns
-    /// whether the cell's occupancy changed.
+    /// whether the cell's occupancy changed; the cell's inert flag follows its new state.
     fn observe(&mut self, i: usize, hit: bool) -> bool {
+        let changed = self.weigh(i, hit);
+        let flag = self.miss_is_inert(i);
+        if let Some(f) = self.inert.get_mut(i) {
+            *f = flag;
+        }
+        changed
+    }
+
+    /// The belief update of [`SensedMap::observe`].
+    fn weigh(&mut self, i: usize, hit: bool) -> bool {
         let OccupancyModel::LogOdds {
             hit: l_hit,
             miss: l_miss,
@@ -259,10 +269,6 @@ impl SensedMap {
                     changed += 1;
                     self.touch(to);
                 }
-                let flag = self.miss_is_inert(i);
-                if let Some(f) = self.inert.get_mut(i) {
-                    *f = flag;
-                }
             }
         }
         let guards = matches!(self.model, OccupancyModel::LogOdds { .. });
@@ -293,10 +299,6 @@ impl SensedMap {
                 if self.observe(i, false) {
                     changed += 1;
                     self.touch(c);
-                }
-                let flag = self.miss_is_inert(i);
-                if let Some(f) = self.inert.get_mut(i) {
-                    *f = flag;
                 }
             }
         }
