@@ -14,10 +14,10 @@ pub fn bresenham(
     let sx = if x < x1 { 1 } else { -1 };
     let sy = if y < y1 { 1 } else { -1 };
     let mut err = dx + dy;
-    // The steps are taken by selects, not branches: which axes a step moves along
-    // follows the slope's digits, so a branch on it is often mispredicted (a sensed
-    // map's rays, the main user, were integrated about a third faster this way).
-    // (An exclusive range: an inclusive one's end flag costs the loop a fifth.)
+    // The steps are taken by selects, not branches, and the loop counts its
+    // max(|dx|, |dy|) + 1 cells on an exclusive range (an inclusive range keeps an end
+    // flag in the loop). Together these cut the sensed map's ray walk, the main user,
+    // from 17 % to 14 % of a sensed swarm mission's profile (decision 079).
     for _ in 0..dx.max(-dy) + 1 {
         if !visit((x as usize, y as usize)) {
             return false;

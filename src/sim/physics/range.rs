@@ -168,7 +168,8 @@ impl ObstacleTree {
 
 /// One scan of `lidar` from `origin` (m) against the obstacles of `pw` (in `tree`):
 /// each ray meets what [`ObstacleTree::cast`] would, found among the obstacles within the
-/// scan's range binned once by azimuth (a fifth of the rays' cost through the tree).
+/// scan's range binned once by azimuth (the lidar's share of a sensed swarm mission's
+/// profile fell from 16 % to 8 % against the rays' descent of the tree; decision 079).
 pub fn cast_scan(
     pw: &PhysicsWorld,
     tree: &mut ObstacleTree,
