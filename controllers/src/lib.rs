@@ -85,7 +85,14 @@ pub struct FormationRef {
 impl FormationRef {
     /// Desired position of node `i` with template offset `slot`: T_r + F_r·Rot(ψ)·c_i.
     pub fn slot(&self, slot: V2) -> V2 {
-        let r = rotate(slot, self.heading);
+        self.slot_turned(slot, self.heading.sin_cos())
+    }
+
+    /// [`FormationRef::slot`] with the heading's (sin ψ, cos ψ) given, for many slots of
+    /// one reference.
+    #[inline]
+    pub fn slot_turned(&self, slot: V2, turn: (f64, f64)) -> V2 {
+        let r = rotate_sc(slot, turn);
         [
             self.leader[0] + self.scale * r[0],
             self.leader[1] + self.scale * r[1],

@@ -12,7 +12,7 @@ use crate::sim::core::Stop;
 use crate::sim::core::{Component, Rate};
 use crate::sim::core::{PlanKind, PlanRequest, State};
 use crate::traj::{stop_length, stop_time_bound, stopping_distance, Limits};
-use skyguide_controllers::{rotate_sc, FormationRef};
+use skyguide_controllers::FormationRef;
 
 /// Time step of the check along the plan (s).
 const CHECK_DT: f64 = 0.05;
@@ -72,15 +72,12 @@ impl SafetyMonitor {
             }
         };
         let mut worst = meets(r.leader, self.params.centre_clearance);
-        // r.slot(c), with the heading's sine and cosine taken once for every slot.
         let turn = r.heading.sin_cos();
         for c in slots {
             if worst == Some(Meets::Obstacle) {
                 break;
             }
-            let d = rotate_sc(*c, turn);
-            let p = [r.leader[0] + r.scale * d[0], r.leader[1] + r.scale * d[1]];
-            worst = worst.max(meets(p, self.params.slot_clearance));
+            worst = worst.max(meets(r.slot_turned(*c, turn), self.params.slot_clearance));
         }
         worst
     }

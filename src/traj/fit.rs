@@ -29,16 +29,20 @@ const REFINE_SAMPLES: usize = 16;
 /// `hypot` everywhere.
 pub fn piece_peaks(p: &Piece) -> [f64; 4] {
     let polys = DerivativePolys::of(p);
+    let coarse: [f64; PEAK_SAMPLES + 1] = std::array::from_fn(|k| k as f64 / PEAK_SAMPLES as f64);
+    let mut xy = Samples::default();
     let mut out = [0.0f64; 4];
     for (d, o) in out.iter_mut().enumerate() {
-        let coarse = |k: usize| k as f64 / PEAK_SAMPLES as f64;
-        let Some((at, peak)) = largest(PEAK_SAMPLES, |k| polys.at(coarse(k), d)) else {
+        polys.at_each(d, &coarse, &mut xy);
+        let Some((at, peak)) = largest(&xy, coarse.len()) else {
             return piece_peaks_plain(p);
         };
         let lo = at.saturating_sub(1) as f64 / PEAK_SAMPLES as f64;
         let hi = (at + 1).min(PEAK_SAMPLES) as f64 / PEAK_SAMPLES as f64;
-        let fine = |k: usize| lo + (hi - lo) * k as f64 / REFINE_SAMPLES as f64;
-        let Some((_, refined)) = largest(REFINE_SAMPLES, |k| polys.at(fine(k), d)) else {
+        let fine: [f64; REFINE_SAMPLES + 1] =
+            std::array::from_fn(|k| lo + (hi - lo) * k as f64 / REFINE_SAMPLES as f64);
+        polys.at_each(d, &fine, &mut xy);
+        let Some((_, refined)) = largest(&xy, fine.len()) else {
             return piece_peaks_plain(p);
         };
         *o = peak.max(refined);
@@ -46,26 +50,46 @@ pub fn piece_peaks(p: &Piece) -> [f64; 4] {
     out
 }
 
-/// The first sample k of 0..=n with the largest `hypot` of `xy(k)` (0 and 0.0 when all
-/// are zero), computing `hypot` only on samples whose squared magnitude is within 1e-9
-/// of the largest; `None` when a square is not finite (the caller then takes `hypot`
-/// everywhere).
-fn largest(n: usize, xy: impl Fn(usize) -> [f64; 2]) -> Option<(usize, f64)> {
-    let mut v = [[0.0f64; 2]; PEAK_SAMPLES + 1];
-    let mut top = 0.0f64;
-    for (k, slot) in v.iter_mut().enumerate().take(n + 1) {
-        *slot = xy(k);
-        let sq = slot[0] * slot[0] + slot[1] * slot[1];
-        if !sq.is_finite() {
-            return None;
+/// Both axes of one derivative at up to [`PEAK_SAMPLES`] + 1 values of τ.
+struct Samples {
+    x: [f64; PEAK_SAMPLES + 1],
+    y: [f64; PEAK_SAMPLES + 1],
+}
+
+impl Default for Samples {
+    fn default() -> Self {
+        Self {
+            x: [0.0; PEAK_SAMPLES + 1],
+            y: [0.0; PEAK_SAMPLES + 1],
         }
-        top = top.max(sq);
     }
-    let screen = top * (1.0 - 1e-9);
+}
+
+/// The first sample k of the first `n` with the largest `hypot` (0 and 0.0 when all are
+/// zero), computing `hypot` only on samples whose squared magnitude is within 1e-9 of
+/// the largest; `None` when a square is not finite (the caller then takes `hypot`
+/// everywhere).
+fn largest(v: &Samples, n: usize) -> Option<(usize, f64)> {
+    let n = n.min(v.x.len());
+    let (xs, ys) = (v.x.get(..n)?, v.y.get(..n)?);
+    // The largest square, over two interleaved lanes (max is exact in any order).
+    let mut top = [0.0f64; 2];
+    let mut finite = true;
+    for (x, y) in xs.chunks(2).zip(ys.chunks(2)) {
+        for ((x, y), t) in x.iter().zip(y).zip(top.iter_mut()) {
+            let sq = x * x + y * y;
+            finite &= sq.is_finite();
+            *t = t.max(sq);
+        }
+    }
+    if !finite {
+        return None;
+    }
+    let screen = top[0].max(top[1]) * (1.0 - 1e-9);
     let (mut at, mut best) = (0usize, 0.0f64);
-    for (k, q) in v.iter().enumerate().take(n + 1) {
-        if q[0] * q[0] + q[1] * q[1] >= screen {
-            let h = q[0].hypot(q[1]);
+    for (k, (x, y)) in xs.iter().zip(ys).enumerate() {
+        if x * x + y * y >= screen {
+            let h = x.hypot(*y);
             if h > best {
                 (at, best) = (k, h);
             }
@@ -97,17 +121,32 @@ impl DerivativePolys {
         Self { coef, scale }
     }
 
-    /// The (d+1)-th derivative of both axes at τ.
-    #[inline]
-    fn at(&self, tau: f64, d: usize) -> [f64; 2] {
-        let eval = |row: &[f64; N_COEF]| {
-            let mut acc = 0.0;
-            for c in row.iter().skip(d + 1).rev() {
-                acc = acc * tau + c;
-            }
-            acc / self.scale[d]
+    /// The (d+1)-th derivative of both axes at each τ of `taus` (at most
+    /// [`PEAK_SAMPLES`] + 1), into `out`: per sample the Horner steps and the division of
+    /// [`Piece::derivative`], run across the samples so that they proceed side by side.
+    fn at_each(&self, d: usize, taus: &[f64], out: &mut Samples) {
+        let (Some(cx), Some(cy), Some(scale)) = (
+            self.coef.get(d).map(|c| &c[0]),
+            self.coef.get(d).map(|c| &c[1]),
+            self.scale.get(d),
+        ) else {
+            return;
         };
-        [eval(&self.coef[d][0]), eval(&self.coef[d][1])]
+        let n = taus.len().min(out.x.len());
+        out.x
+            .iter_mut()
+            .chain(out.y.iter_mut())
+            .for_each(|v| *v = 0.0);
+        for (a, b) in cx.iter().zip(cy).skip(d + 1).rev() {
+            for ((x, y), t) in out.x.iter_mut().zip(out.y.iter_mut()).zip(taus).take(n) {
+                *x = *x * t + a;
+                *y = *y * t + b;
+            }
+        }
+        for (x, y) in out.x.iter_mut().zip(out.y.iter_mut()).take(n) {
+            *x /= scale;
+            *y /= scale;
+        }
     }
 }
 

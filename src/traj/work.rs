@@ -3,7 +3,7 @@
 //! loop (`fit`) and the corridor remedies (`guard`) both act on it.
 
 use super::minsnap::NodeDerivs;
-use super::polynomial::Trajectory;
+use super::polynomial::{Piece, Trajectory};
 use crate::plan::Corridor;
 
 /// The corridor, the F_u floor the trajectory keeps, and the path the nodes were
@@ -22,6 +22,35 @@ impl CorridorFit<'_> {
         cell_in_corridor(self.corridor, p) && self.corridor.f_u.sample(p) >= self.floor
     }
 
+    /// Every point of `p` at τ = k/n, k = 0..=n, is admitted: the points, in order, are
+    /// [`Piece::derivative`]'s positions, evaluated a batch at a time with the same
+    /// Horner steps side by side, and the first one refused ends the check.
+    fn admits_along(&self, p: &Piece, n: usize) -> bool {
+        const BATCH: usize = 32;
+        let [cx, cy] = &p.coef;
+        let mut from = 0usize;
+        while from <= n {
+            let m = (n + 1 - from).min(BATCH);
+            let tau: [f64; BATCH] = std::array::from_fn(|k| (from + k) as f64 / n as f64);
+            let (mut x, mut y) = ([0.0f64; BATCH], [0.0f64; BATCH]);
+            for (a, b) in cx.iter().zip(cy).rev() {
+                for ((x, y), t) in x.iter_mut().zip(y.iter_mut()).zip(&tau) {
+                    *x = *x * t + a;
+                    *y = *y * t + b;
+                }
+            }
+            if x.iter()
+                .zip(&y)
+                .take(m)
+                .any(|(x, y)| !self.admits([*x, *y]))
+            {
+                return false;
+            }
+            from += m;
+        }
+        true
+    }
+
     /// Pieces with a checked point the corridor does not admit (points at most a
     /// quarter cell apart along each piece, and at least 48 per piece).
     pub fn violations(&self, traj: &Trajectory) -> Vec<usize> {
@@ -34,10 +63,7 @@ impl CorridorFit<'_> {
                     .hypot(p.derivative(1, 1.0, 0) - p.derivative(1, 0.0, 0));
                 // Chord plus a bound on the bulge, over the step (capped).
                 let n = ((2.0 * chord / step).ceil() as usize).clamp(48, 20_000);
-                (0..=n).any(|k| {
-                    let tau = k as f64 / n as f64;
-                    !self.admits([p.derivative(0, tau, 0), p.derivative(1, tau, 0)])
-                })
+                !self.admits_along(p, n)
             })
             .map(|(i, _)| i)
             .collect()

@@ -516,3 +516,77 @@ proptest::proptest! {
         proptest::prop_assert_eq!(ours, peaks_by_hypot_everywhere(&p).map(f64::to_bits));
     }
 }
+
+/// The pieces of `traj` with a point the corridor does not admit, by the definition:
+/// `Piece::derivative`'s position at τ = k/n for every k, n as `CorridorFit::violations`
+/// chooses it.
+fn violations_by_definition(cf: &skyguide::traj::CorridorFit<'_>, traj: &Trajectory) -> Vec<usize> {
+    let step = 0.25 * cf.corridor.f_u.cell;
+    let mut bad = Vec::new();
+    for (i, p) in traj.pieces.iter().enumerate() {
+        let chord = (p.derivative(0, 1.0, 0) - p.derivative(0, 0.0, 0))
+            .hypot(p.derivative(1, 1.0, 0) - p.derivative(1, 0.0, 0));
+        let n = ((2.0 * chord / step).ceil() as usize).clamp(48, 20_000);
+        if (0..=n).any(|k| {
+            let tau = k as f64 / n as f64;
+            !cf.admits([p.derivative(0, tau, 0), p.derivative(1, tau, 0)])
+        }) {
+            bad.push(i);
+        }
+    }
+    bad
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+    /// The corridor check, which evaluates a piece's points a batch at a time, finds the
+    /// pieces the point-by-point definition finds: random pieces over forest.ron's
+    /// corridor, some within it, some leaving it, some not finite.
+    #[test]
+    fn corridor_violations_are_those_of_every_point(
+        ends in proptest::collection::vec((5.0f64..235.0, 5.0f64..115.0), 2..7),
+        bulge in proptest::collection::vec(-8.0f64..8.0, 6),
+        nan in proptest::bool::weighted(0.05),
+        along in proptest::bool::ANY,
+        first in 0usize..64,
+    ) {
+        use std::sync::OnceLock;
+        type Plan = (skyguide::plan::Problem, skyguide::plan::Corridor, Vec<[f64; 2]>);
+        static PLAN: OnceLock<Plan> = OnceLock::new();
+        let (pb, corridor, route) = PLAN.get_or_init(|| {
+            let w = skyguide::world::World::load("forest.ron").unwrap();
+            let pb = skyguide::plan::Problem::from_world(&w);
+            let p = skyguide::plan::Method::Proposed.planner().plan(&pb).unwrap();
+            let waypoints = p.waypoints.clone();
+            (pb, p.detail.unwrap().corridor, waypoints)
+        });
+        // Half the cases follow the planned route (inside the corridor, or nearly).
+        let path: Vec<[f64; 2]> = match along {
+            true => route.iter().skip(first % route.len().max(1)).take(ends.len()).copied().collect(),
+            false => ends.iter().map(|e| [e.0, e.1]).collect(),
+        };
+        proptest::prop_assume!(path.len() >= 2);
+        let bulge: Vec<f64> = bulge.iter().map(|b| if along { 0.05 * b } else { *b }).collect();
+        let s: Vec<f64> = (0..path.len()).map(|i| i as f64).collect();
+        let cf = skyguide::traj::CorridorFit { corridor, floor: pb.fit_floor(), path: &path, node_s: &s };
+        let pieces = path
+            .windows(2)
+            .enumerate()
+            .map(|(i, w)| {
+                let b = bulge[i % bulge.len()];
+                let mut coef = [[0.0; 8]; 2];
+                for axis in 0..2 {
+                    coef[axis][0] = w[0][axis];
+                    coef[axis][1] = w[1][axis] - w[0][axis] - b;
+                    coef[axis][2] = b;
+                }
+                if nan && i == 0 {
+                    coef[0][3] = f64::NAN;
+                }
+                skyguide::traj::Piece { t0: i as f64, duration: 1.0, coef }
+            })
+            .collect();
+        let traj = Trajectory { pieces, rest_heading: 0.0, end_heading: 0.0, heading_speed: 0.3 };
+        proptest::prop_assert_eq!(cf.violations(&traj), violations_by_definition(&cf, &traj));
+    }
+}
