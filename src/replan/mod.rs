@@ -119,6 +119,9 @@ impl Replanner {
             start: from.moving().then_some(from.derivs),
             scale: Some(from.scale),
             rounds: Some(REPLAN_ROUNDS),
+            stretch_rounds: from
+                .moving()
+                .then_some(self.world.spec.planner.replan_stretch_rounds),
             free_m: from
                 .moving()
                 .then(|| FREE_S * from.speed() + self.world.spec.map.cell),

@@ -195,6 +195,9 @@ pub struct FitOptions<'a> {
     pub corridor: Option<CorridorFit<'a>>,
     /// Corridor rounds (splits and slab constraints) before giving up.
     pub max_rounds: usize,
+    /// Stretch rounds before the uniform scale takes over, or, from a moving start,
+    /// before the fit's best state is taken as it is (refused if over the limits).
+    pub stretch_rounds: usize,
 }
 
 /// The fitted trajectory and how it was obtained.
@@ -218,8 +221,9 @@ pub struct Fit {
     pub profile: Vec<f64>,
 }
 
-/// Local stretching rounds before the uniform scale takes over.
-const MAX_STRETCH_ROUNDS: usize = 24;
+/// Local stretching rounds before the uniform scale takes over (from rest), or before a
+/// fit from a moving start is refused: the default of `planner.replan_stretch_rounds`.
+pub const MAX_STRETCH_ROUNDS: usize = 24;
 /// Margin of every local stretch (the neighbours' response takes some of it back).
 const STRETCH_MARGIN: f64 = 1.01;
 /// Most pieces the corridor remedies may grow a fit to.
@@ -318,7 +322,7 @@ impl Work {
 /// solve; remedy each piece with a point the corridor does not admit (split it with a
 /// node on the path, then constrain it to a slab around its chord, tighten the slab
 /// twice, split again); stretch each piece that exceeds a limit (and its neighbours). If
-/// local stretching has not met the limits after [`MAX_STRETCH_ROUNDS`], all times are
+/// local stretching has not met the limits after `opts.stretch_rounds`, all times are
 /// scaled by the largest remaining excess (from rest the path is then the same, so the
 /// corridor still holds).
 pub fn fit(input_nodes: &[[f64; 2]], opts: &FitOptions<'_>) -> Result<Fit, TrajError> {
@@ -468,7 +472,7 @@ fn solve_loop(w: &mut Work, opts: &FitOptions<'_>) -> Result<Solved, TrajError> 
         if best.as_ref().is_none_or(|b| feasible < b.0) {
             best = Some((feasible, w.clone(), traj.clone(), all));
         }
-        if excess <= 1.0 || stretch_rounds >= MAX_STRETCH_ROUNDS || !w.stretch(&each, lim) {
+        if excess <= 1.0 || stretch_rounds >= opts.stretch_rounds || !w.stretch(&each, lim) {
             break;
         }
         stretch_rounds += 1;

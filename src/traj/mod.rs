@@ -15,7 +15,7 @@ mod stop;
 mod work;
 
 pub use corners::{round_corners, simplify, Rounded};
-pub use fit::{fit, peaks, piece_peaks, Fit, FitOptions, MAX_DURATION_S};
+pub use fit::{fit, peaks, piece_peaks, Fit, FitOptions, MAX_DURATION_S, MAX_STRETCH_ROUNDS};
 pub use formation::{
     corridor_size, gen_formation, gen_formation_along, turn_rate_max, FormationParams,
     FormationPlan, PLAN_DT, TURN_RATE_MAX,
@@ -162,6 +162,9 @@ pub struct Join {
     /// Corridor rounds the fit may take ([`FIT_ROUNDS`] when `None`): a replan in flight
     /// has a smaller budget, and keeps its old plan when that runs out.
     pub rounds: Option<usize>,
+    /// Stretch rounds the fit may take ([`MAX_STRETCH_ROUNDS`] when `None`): a replan in
+    /// flight takes `planner.replan_stretch_rounds`.
+    pub stretch_rounds: Option<usize>,
     /// No node is pinned within this arclength of the start (a moving start's first
     /// piece bends from its velocity onto the route).
     pub free_m: Option<f64>,
@@ -315,6 +318,7 @@ pub fn fit_plan_along(
             node_s: &nodes.s,
         }),
         max_rounds: join.rounds.unwrap_or(FIT_ROUNDS),
+        stretch_rounds: join.stretch_rounds.unwrap_or(MAX_STRETCH_ROUNDS),
     };
     // From a moving start a fit over the limits is refused ([`TrajError::OverLimits`]):
     // the replanner keeps the committed plan, so none exceeds the world's limits.
@@ -394,6 +398,7 @@ pub fn fit_method(
                 start: None,
                 corridor: None,
                 max_rounds: 0,
+                stretch_rounds: MAX_STRETCH_ROUNDS,
             };
             let fit = fit(&out.waypoints, &opts)?;
             let corridor = gen_corridor(&out.cells, &problem.f_o, p.d_min, p.corridor_layers);

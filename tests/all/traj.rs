@@ -17,6 +17,7 @@ fn free_fit(nodes: &[[f64; 2]]) -> skyguide::traj::Fit {
             start: None,
             corridor: None,
             max_rounds: 0,
+            stretch_rounds: skyguide::traj::MAX_STRETCH_ROUNDS,
         },
     )
     .unwrap()
@@ -353,6 +354,7 @@ fn node_outside_the_corridor_is_a_typed_error() {
             node_s: &s,
         }),
         max_rounds: 4,
+        stretch_rounds: skyguide::traj::MAX_STRETCH_ROUNDS,
     };
     assert!(matches!(
         fit(&nodes, &opts),
@@ -371,6 +373,7 @@ fn joins_a_moving_formation_from_a_given_state() {
             start: Some(start),
             corridor: None,
             max_rounds: 0,
+            stretch_rounds: skyguide::traj::MAX_STRETCH_ROUNDS,
         },
     )
     .unwrap();
@@ -589,4 +592,45 @@ proptest::proptest! {
         let traj = Trajectory { pieces, rest_heading: 0.0, end_heading: 0.0, heading_speed: 0.3 };
         proptest::prop_assert_eq!(cf.violations(&traj), violations_by_definition(&cf, &traj));
     }
+}
+
+/// A fit from a moving start takes at most `stretch_rounds` rounds of stretching: within
+/// that budget it meets the limits, or it is refused as over them; the budget binds (this
+/// join needs 12 rounds with the default budget of 24), and a fit it returns holds every
+/// limit on the dense sampling.
+#[test]
+fn a_moving_start_stretches_within_its_budget() {
+    let nodes = [[0.0, 0.0], [6.0, 4.0], [12.0, -2.0], [30.0, 0.0]];
+    let start = [[1.5, 0.5, 0.0], [1.5, 0.0, 0.0]];
+    let run = |stretch_rounds: usize| {
+        fit(
+            &nodes,
+            &FitOptions {
+                limits: LIM,
+                start: Some(start),
+                corridor: None,
+                max_rounds: 0,
+                stretch_rounds,
+            },
+        )
+    };
+    let full = run(skyguide::traj::MAX_STRETCH_ROUNDS).unwrap();
+    assert_eq!(full.stretch_rounds, 12);
+    for cap in 1..=16 {
+        match run(cap) {
+            Ok(f) => {
+                assert!(
+                    f.stretch_rounds <= cap,
+                    "{cap}: {} rounds",
+                    f.stretch_rounds
+                );
+                assert!(LIM.excess(skyguide::traj::peaks(&f.traj)) <= 1.0, "{cap}");
+            }
+            Err(TrajError::OverLimits { excess }) => {
+                assert!(cap < 12 && excess > 1.0, "{cap}: refused at {excess}")
+            }
+            Err(e) => panic!("{cap}: {e}"),
+        }
+    }
+    assert!(run(4).is_err(), "4 rounds do not meet the limits");
 }

@@ -134,6 +134,11 @@ fn invalid_values_name_field_and_line() {
             "mission.goal",
         ),
         ("c: 0.9", "c: 1.5", "planner.c"),
+        (
+            "sampling_s: 0.08,",
+            "sampling_s: 0.08, replan_stretch_rounds: 0,",
+            "planner.replan_stretch_rounds",
+        ),
         ("followers: 5", "followers: 1", "formation.followers"),
         ("r_max: 8.0", "r_max: 0.0", "formation.r_max"),
         ("beta: 0.6", "beta: 1.5", "sensors.beta"),

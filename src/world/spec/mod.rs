@@ -197,6 +197,13 @@ pub struct PlannerSpec {
     /// once when the committed trajectory meets a newly seen obstacle.
     #[serde(default = "one")]
     pub replan_hz: f64,
+    /// Rounds of local stretching a fit from a moving start (a replan in flight) may take
+    /// to meet the limits before it is refused and the committed plan kept (1..=256;
+    /// default [`crate::traj::MAX_STRETCH_ROUNDS`], as a fit from rest). Each round is one
+    /// min-snap solve, through clarabel when corridor constraints are active, so the
+    /// slowest replans are those that use many (decision 080).
+    #[serde(default = "default_replan_stretch_rounds")]
+    pub replan_stretch_rounds: usize,
 }
 
 /// The UAV formation: followers around a virtual leader, on a regular polygon unless
@@ -251,6 +258,9 @@ pub(super) fn default_wind_drag() -> f64 {
     0.3
 }
 
+fn default_replan_stretch_rounds() -> usize {
+    crate::traj::MAX_STRETCH_ROUNDS
+}
 pub(super) fn one() -> f64 {
     1.0
 }

@@ -75,6 +75,12 @@ pub(super) fn check_planner(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), Wo
     ck.positive("planner.sampling_s", p.sampling_s)?;
     ck.positive("planner.formation_rate", p.formation_rate)?;
     ck.within("planner.replan_hz", p.replan_hz, 0.01, 100.0)?;
+    if !(1..=256).contains(&p.replan_stretch_rounds) {
+        return Err(ck.fail(
+            "planner.replan_stretch_rounds",
+            format!("expected 1..=256, got {}", p.replan_stretch_rounds),
+        ));
+    }
     // Bounded work: the straight line from start to goal at the limits (each term a
     // lower bound on a phase of any trajectory) must fit the planned horizon.
     let mi = &spec.mission;
