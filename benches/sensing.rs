@@ -89,6 +89,7 @@ fn bench(c: &mut Criterion) {
         position: now.leader,
         derivs: plan.derivatives(t),
         scale: now.scale,
+        urgent: false,
     };
     c.bench_function("replan/reroute_forest_unknown_t120", |b| {
         b.iter(|| black_box(replanner.reroute(&map, &from).is_ok()))

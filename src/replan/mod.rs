@@ -45,6 +45,12 @@ pub struct StartState {
     pub derivs: NodeDerivs,
     /// F_r now.
     pub scale: f64,
+    /// The committed plan cannot wait for this one (it meets a newly seen obstacle, or
+    /// the safety monitor asked): from a moving start its fit may take the full
+    /// [`crate::traj::MAX_STRETCH_ROUNDS`] to meet the limits, where a periodic replan takes
+    /// `planner.replan_stretch_rounds` (a periodic replan refused keeps a plan that is
+    /// still clear; an urgent one refused leaves the formation to a stop).
+    pub urgent: bool,
 }
 
 impl StartState {
@@ -119,8 +125,7 @@ impl Replanner {
             start: from.moving().then_some(from.derivs),
             scale: Some(from.scale),
             rounds: Some(REPLAN_ROUNDS),
-            stretch_rounds: from
-                .moving()
+            stretch_rounds: (from.moving() && !from.urgent)
                 .then_some(self.world.spec.planner.replan_stretch_rounds),
             free_m: from
                 .moving()

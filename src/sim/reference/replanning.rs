@@ -156,7 +156,13 @@ impl Replanning {
     }
 
     /// One replan from the reference state at time t; a failure keeps the old plan.
-    fn attempt(&mut self, state: &mut State, t: f64, triggered: bool) -> Result<(), Stop> {
+    fn attempt(
+        &mut self,
+        state: &mut State,
+        t: f64,
+        triggered: bool,
+        urgent: bool,
+    ) -> Result<(), Stop> {
         self.last_attempt = Some(state.tick);
         let Some(map) = state.sensed.as_ref() else {
             return Ok(());
@@ -170,6 +176,7 @@ impl Replanning {
             position: now.leader,
             derivs: self.plan.derivatives(t),
             scale: now.scale,
+            urgent,
         };
         let at_rest = from.derivs.iter().flatten().all(|v| *v == 0.0);
         let clock = Instant::now();
@@ -298,7 +305,8 @@ impl Component for Replanning {
                     conflict || self.reroute_next || request == Some(PlanRequest::Replan);
                 let periodic = since >= self.period && !self.final_leg(t);
                 if periodic || (triggered && since >= self.retry) {
-                    self.attempt(state, t, triggered)?;
+                    let urgent = conflict || request == Some(PlanRequest::Replan);
+                    self.attempt(state, t, triggered, urgent)?;
                 }
             }
         }

@@ -197,11 +197,13 @@ pub struct PlannerSpec {
     /// once when the committed trajectory meets a newly seen obstacle.
     #[serde(default = "one")]
     pub replan_hz: f64,
-    /// Rounds of local stretching a fit from a moving start (a replan in flight) may take
-    /// to meet the limits before it is refused and the committed plan kept (1..=256;
-    /// default [`crate::traj::MAX_STRETCH_ROUNDS`], as a fit from rest). Each round is one
-    /// min-snap solve, through clarabel when corridor constraints are active, so the
-    /// slowest replans are those that use many (decision 080).
+    /// Rounds of local stretching the fit of a periodic replan in flight (from a moving
+    /// start) may take to meet the limits before it is refused and the committed plan
+    /// kept (1..=256; default [`crate::traj::MAX_STRETCH_ROUNDS`], as every other fit). A
+    /// replan the committed plan cannot wait for (it meets a newly seen obstacle, or the
+    /// safety monitor asked) always has the full budget. Each round is one min-snap
+    /// solve, through clarabel when corridor constraints are active, so the slowest
+    /// replans are those that use many (decision 080).
     #[serde(default = "default_replan_stretch_rounds")]
     pub replan_stretch_rounds: usize,
 }
