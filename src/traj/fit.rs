@@ -222,8 +222,9 @@ pub struct Fit {
 }
 
 /// Local stretching rounds before the uniform scale takes over (from rest), or before a
-/// fit from a moving start is refused: the default of `planner.replan_stretch_rounds`.
-pub const MAX_STRETCH_ROUNDS: usize = 24;
+/// fit from a moving start is refused: the world's [`crate::world::STRETCH_ROUNDS`], the
+/// default of `planner.replan_stretch_rounds`.
+pub const MAX_STRETCH_ROUNDS: usize = crate::world::STRETCH_ROUNDS;
 /// Margin of every local stretch (the neighbours' response takes some of it back).
 const STRETCH_MARGIN: f64 = 1.01;
 /// Most pieces the corridor remedies may grow a fit to.

@@ -199,7 +199,7 @@ pub struct PlannerSpec {
     pub replan_hz: f64,
     /// Rounds of local stretching the fit of a periodic replan in flight (from a moving
     /// start) may take to meet the limits before it is refused and the committed plan
-    /// kept (1..=256; default [`crate::traj::MAX_STRETCH_ROUNDS`], as every other fit). A
+    /// kept (1..=256; default [`STRETCH_ROUNDS`], as every other fit). A
     /// replan the committed plan cannot wait for (it meets a newly seen obstacle, or the
     /// safety monitor asked) always has the full budget. Each round is one min-snap
     /// solve, through clarabel when corridor constraints are active, so the slowest
@@ -260,8 +260,14 @@ pub(super) fn default_wind_drag() -> f64 {
     0.3
 }
 
+/// Rounds of local stretching a fit takes to meet the limits before the uniform scale
+/// takes over (from rest) or the fit is refused (from a moving start): every fit's
+/// budget (`traj::MAX_STRETCH_ROUNDS`), and the default of
+/// `planner.replan_stretch_rounds`.
+pub const STRETCH_ROUNDS: usize = 24;
+
 fn default_replan_stretch_rounds() -> usize {
-    crate::traj::MAX_STRETCH_ROUNDS
+    STRETCH_ROUNDS
 }
 pub(super) fn one() -> f64 {
     1.0
