@@ -23,6 +23,24 @@ fn free_fit(nodes: &[[f64; 2]]) -> skyguide::traj::Fit {
     .unwrap()
 }
 
+/// A fit without a corridor from a moving start, stretching at most `stretch_rounds`.
+fn moving_fit(
+    nodes: &[[f64; 2]],
+    start: skyguide::traj::NodeDerivs,
+    stretch_rounds: usize,
+) -> Result<skyguide::traj::Fit, skyguide::traj::TrajError> {
+    fit(
+        nodes,
+        &FitOptions {
+            limits: LIM,
+            start: Some(start),
+            corridor: None,
+            max_rounds: 0,
+            stretch_rounds,
+        },
+    )
+}
+
 fn node_error(traj: &Trajectory, nodes: &[[f64; 2]]) -> f64 {
     let mut err: f64 = 0.0;
     for (i, p) in traj.pieces.iter().enumerate() {
@@ -366,17 +384,7 @@ fn node_outside_the_corridor_is_a_typed_error() {
 fn joins_a_moving_formation_from_a_given_state() {
     let nodes = [[0.0, 0.0], [20.0, 5.0], [40.0, 0.0]];
     let start = [[1.0, 0.1, 0.0], [0.5, 0.0, 0.0]];
-    let f = fit(
-        &nodes,
-        &FitOptions {
-            limits: LIM,
-            start: Some(start),
-            corridor: None,
-            max_rounds: 0,
-            stretch_rounds: skyguide::traj::MAX_STRETCH_ROUNDS,
-        },
-    )
-    .unwrap();
+    let f = moving_fit(&nodes, start, skyguide::traj::MAX_STRETCH_ROUNDS).unwrap();
     let v = f.traj.velocity(0.0);
     let a = f.traj.acceleration(0.0);
     assert!((v[0] - 1.0).abs() < 1e-9 && (v[1] - 0.5).abs() < 1e-9 && (a[0] - 0.1).abs() < 1e-9);
@@ -602,18 +610,7 @@ proptest::proptest! {
 fn a_moving_start_stretches_within_its_budget() {
     let nodes = [[0.0, 0.0], [6.0, 4.0], [12.0, -2.0], [30.0, 0.0]];
     let start = [[1.5, 0.5, 0.0], [1.5, 0.0, 0.0]];
-    let run = |stretch_rounds: usize| {
-        fit(
-            &nodes,
-            &FitOptions {
-                limits: LIM,
-                start: Some(start),
-                corridor: None,
-                max_rounds: 0,
-                stretch_rounds,
-            },
-        )
-    };
+    let run = |stretch_rounds: usize| moving_fit(&nodes, start, stretch_rounds);
     let full = run(skyguide::traj::MAX_STRETCH_ROUNDS).unwrap();
     assert_eq!(full.stretch_rounds, 12);
     for cap in 1..=16 {
