@@ -162,8 +162,8 @@ pub struct Join {
     /// Corridor rounds the fit may take ([`FIT_ROUNDS`] when `None`): a replan in flight
     /// has a smaller budget, and keeps its old plan when that runs out.
     pub rounds: Option<usize>,
-    /// Stretch rounds the fit may take ([`MAX_STRETCH_ROUNDS`] when `None`): a replan in
-    /// flight takes `planner.replan_stretch_rounds`.
+    /// Stretch rounds the fit may take ([`MAX_STRETCH_ROUNDS`] when `None`): a periodic
+    /// replan in flight takes `planner.replan_stretch_rounds`.
     pub stretch_rounds: Option<usize>,
     /// No node is pinned within this arclength of the start (a moving start's first
     /// piece bends from its velocity onto the route).
