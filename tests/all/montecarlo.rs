@@ -17,10 +17,12 @@ fn setup(src: Option<&str>) -> MissionSetup {
     super::sim::setup(&w)
 }
 
+/// `runs.csv` in a scratch folder of this test process, emptied first: a folder left by an
+/// earlier process with the same id held another sweep's manifest, which a resume refuses.
 fn tmp(name: &str) -> PathBuf {
-    std::env::temp_dir()
-        .join(format!("skyguide-mc-{}-{name}", std::process::id()))
-        .join("runs.csv")
+    let dir = std::env::temp_dir().join(format!("skyguide-mc-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir.join("runs.csv")
 }
 
 fn sweep(
