@@ -19,6 +19,7 @@ fn setup(src: Option<&str>) -> MissionSetup {
 
 /// `runs.csv` in a scratch folder of this test process, emptied first: a folder left by an
 /// earlier process with the same id held another sweep's manifest, which a resume refuses.
+/// Call it once per folder and keep the path: a second call empties the folder again.
 fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("skyguide-mc-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -55,7 +56,8 @@ fn sorted(mut v: Vec<RunRow>) -> Vec<String> {
 #[test]
 fn rows_do_not_depend_on_the_thread_count_and_shards_merge_to_the_whole() {
     let s = setup(None);
-    let one = run(&sweep(&s, 4, 1, (0, 1), tmp("j1"), false)).unwrap();
+    let j1 = tmp("j1");
+    let one = run(&sweep(&s, 4, 1, (0, 1), j1.clone(), false)).unwrap();
     let two = run(&sweep(&s, 4, 2, (0, 1), tmp("j2"), false)).unwrap();
     assert_eq!(one.len(), 4);
     assert_eq!(sorted(one.clone()), sorted(two));
@@ -65,7 +67,7 @@ fn rows_do_not_depend_on_the_thread_count_and_shards_merge_to_the_whole() {
     assert_eq!(sorted(shards.clone()), sorted(one.clone()));
     assert_eq!(summarise(&shards), summarise(&one));
     // Rows read back are bit-identical.
-    let back = read_csv(&tmp("j1")).unwrap();
+    let back = read_csv(&j1).unwrap();
     assert_eq!(sorted(back), sorted(one));
 }
 
