@@ -37,6 +37,20 @@ pub enum ReplanError {
     Slower,
 }
 
+impl ReplanError {
+    /// The refusal of a refit says the committed route no longer serves: the corridor
+    /// along it or the room in it fell short. Not so when the fit only could not meet the
+    /// limits from this moving start within its stretch rounds, or came out slower: the
+    /// route is still clear, and the committed plan can fly it until the next periodic
+    /// refit (decision 081).
+    pub fn faults_route(&self) -> bool {
+        !matches!(
+            self,
+            ReplanError::Traj(TrajError::OverLimits { .. }) | ReplanError::Slower
+        )
+    }
+}
+
 /// The reference state a plan starts from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StartState {
@@ -131,6 +145,13 @@ impl Replanner {
                 .moving()
                 .then(|| FREE_S * from.speed() + self.world.spec.map.cell),
         }
+    }
+
+    /// Whether the refusal of a refit sends the next attempt into a search of the route:
+    /// when [`ReplanError::faults_route`], or always with the world's
+    /// `planner.replan_search_over_limits` (decision 081).
+    pub fn searches_after(&self, refused: &ReplanError) -> bool {
+        self.world.spec.planner.replan_search_over_limits || refused.faults_route()
     }
 
     /// The mission's goal.

@@ -731,3 +731,61 @@ fn unseen_ground_costs_what_seen_ground_of_the_forest_costs() {
         }
     }
 }
+
+/// Only the refusals that speak of the route bring on a search of it: a refit that could
+/// not meet the limits from its moving start, or came out slower, leaves the route clear.
+#[test]
+fn a_refit_refused_over_the_limits_keeps_the_committed_route() {
+    use skyguide::plan::PlanError;
+    use skyguide::replan::ReplanError;
+    use skyguide::traj::TrajError;
+    let over = ReplanError::Traj(TrajError::OverLimits { excess: 1.04 });
+    assert!(!over.faults_route());
+    assert!(!ReplanError::Slower.faults_route());
+    let unsafe_fit = ReplanError::Traj(TrajError::Unsafe {
+        rounds: 6,
+        pieces: 1,
+    });
+    assert!(unsafe_fit.faults_route());
+    assert!(ReplanError::Traj(TrajError::Infeasible).faults_route());
+    let no_path = PlanError::NoPath {
+        method: "proposed",
+        clearance: 3.0,
+        explored: 10,
+    };
+    assert!(ReplanError::Plan(no_path).faults_route());
+}
+
+/// The shipped sensed forest, with refits refused over the limits keeping the route
+/// (`planner.replan_search_over_limits: false`), flown against the same forest known: the
+/// closed loop's gap on the forest a user meets first (1.39× the time with the default,
+/// 1.21× so; decision 081).
+#[test]
+fn forest_unknown_keeping_its_route_is_flown_within_a_quarter_of_its_known_map_time() {
+    let src = std::fs::read_to_string(super::world_path("forest_unknown.ron")).unwrap();
+    let src = src.replace(
+        "replan_hz: 1.0,",
+        "replan_hz: 1.0, replan_search_over_limits: false,",
+    );
+    let sensed = World::from_str(&src, Path::new("forest_unknown_keep.ron")).unwrap();
+    assert!(!sensed.spec.planner.replan_search_over_limits);
+    let mut known = sensed.clone();
+    known.spec.sensing = None;
+    let fly = |w: &World| {
+        let setup = super::sim::setup(w);
+        let mut m = Mission::new(&setup, &MissionOptions::new("rgc", 1)).unwrap();
+        m.run()
+    };
+    let (s, k) = (fly(&sensed), fly(&known));
+    assert!(
+        s.reached_goal && k.reached_goal,
+        "{:?} / {:?}",
+        s.failure,
+        k.failure
+    );
+    assert_eq!((s.collisions, k.collisions), (0, 0));
+    let time = s.numbers.mission_time_s / k.numbers.mission_time_s;
+    let dist = s.numbers.distance_flown_m / k.numbers.distance_flown_m;
+    assert!(time <= 1.25, "sensed/known time {time:.3}");
+    assert!(dist <= 1.15, "sensed/known distance {dist:.3}");
+}

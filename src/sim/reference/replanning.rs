@@ -189,13 +189,18 @@ impl Replanning {
             .filter(|(rest, _)| self.replanner.route_clear(map, rest));
         // A refit that fails is followed by a search of the route at the next attempt,
         // a retry interval later, not in the same one (the two together made the
-        // slowest attempts).
+        // slowest attempts). With `planner.replan_search_over_limits: false`, a refit
+        // refused only because from this moving start it cannot meet the limits is not:
+        // the route is still clear and the committed plan flies it (decision 081).
         let refit = rest.as_ref().filter(|_| !self.reroute_next);
         let result = match refit {
             Some((rest, _)) => self.replanner.refit(map, &from, rest),
             None => self.replanner.reroute(map, &from),
         };
-        self.reroute_next = refit.is_some() && result.is_err();
+        self.reroute_next = refit.is_some()
+            && result
+                .as_ref()
+                .is_err_and(|e| self.replanner.searches_after(e));
         // At rest and refused for the last time before the mission would end, the search
         // is made once more under the known-map planner's rule for room (decision 077).
         let last = at_rest && self.failures_at_rest + 1 >= AT_REST_ATTEMPTS;

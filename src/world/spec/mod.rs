@@ -206,6 +206,14 @@ pub struct PlannerSpec {
     /// replans are those that use many (decision 080).
     #[serde(default = "default_replan_stretch_rounds")]
     pub replan_stretch_rounds: usize,
+    /// A refit in flight refused only because from its moving start it could not meet
+    /// the limits within its stretch rounds sends the next attempt into a search of the
+    /// route (default `true`, as before decision 081). With `false` the committed route is
+    /// kept and fitted again at the next periodic replan: forest_unknown then takes 1.21×
+    /// its known-map time instead of 1.39×, but `montecarlo forest_unknown_convoy.ron`
+    /// loses 2 of 100 apf runs to a UGV hitting a trunk, so it is not yet the default.
+    #[serde(default = "yes")]
+    pub replan_search_over_limits: bool,
 }
 
 /// The UAV formation: followers around a virtual leader, on a regular polygon unless
@@ -265,6 +273,10 @@ pub(super) fn default_wind_drag() -> f64 {
 /// budget (`traj::MAX_STRETCH_ROUNDS`), and the default of
 /// `planner.replan_stretch_rounds`.
 pub const STRETCH_ROUNDS: usize = 24;
+
+fn yes() -> bool {
+    true
+}
 
 fn default_replan_stretch_rounds() -> usize {
     STRETCH_ROUNDS
