@@ -4,6 +4,7 @@
 use super::{check_laws, emit};
 use anyhow::Context as _;
 use skyguide::log::Recorder;
+use skyguide::montecarlo;
 use skyguide::pipeline::{MissionSetup, SetupOptions};
 use skyguide::sim::{Mission, MissionOptions, MissionResult, Stage};
 use skyguide::World;
@@ -19,8 +20,16 @@ pub struct WorldArgs {
     #[arg(long)]
     pub controller: Option<String>,
     /// Seed of the sensor noise and the initial positions (default: the world's sim.seed).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "run")]
     pub seed: Option<u64>,
+    /// Fly run K of `skyguide montecarlo` as the sweep flies it: the run's seed derived
+    /// from (--sweep-seed, K), its forest redrawn when the world says
+    /// `montecarlo.regenerate_forest`, and the world's Monte-Carlo disturbances on.
+    #[arg(long, value_name = "K")]
+    pub run: Option<u64>,
+    /// With --run: the sweep's seed S (`montecarlo --seed`).
+    #[arg(long, value_name = "S", default_value_t = 1, requires = "run")]
+    pub sweep_seed: u64,
     /// Write the rerun recording here (default: out/<world>-<controller>-<seed>.rrd).
     #[arg(long, conflicts_with = "no_rrd")]
     pub rrd: Option<PathBuf>,
@@ -45,8 +54,24 @@ pub fn run(a: WorldArgs) -> anyhow::Result<ExitCode> {
         .clone()
         .unwrap_or_else(|| world.spec.control.law.clone());
     check_laws([law.as_str()])?;
-    let setup = MissionSetup::from_world(&world, &SetupOptions::default())?;
-    let seed = a.seed.unwrap_or(world.spec.sim.seed);
+    let run_seed = a.run.map(|k| montecarlo::run_seed(a.sweep_seed, k));
+    let setup_opts = match run_seed {
+        Some(seed) => montecarlo::run_setup_options(&world, seed),
+        None => SetupOptions::default(),
+    };
+    let setup = MissionSetup::from_world(&world, &setup_opts)?;
+    let seed = run_seed.or(a.seed).unwrap_or(world.spec.sim.seed);
+    if let (Some(k), false) = (a.run, a.json) {
+        eprintln!(
+            "run {k} of the sweep with seed {}: mission seed {seed}{}",
+            a.sweep_seed,
+            if setup_opts.forest_seed.is_some() {
+                ", its forest redrawn"
+            } else {
+                ""
+            }
+        );
+    }
     if !a.json && world.spec.sensing.is_some() {
         eprintln!(
             "map unknown: first plan straight through it ({:.0} m); sensing and replanning at {} Hz; flying with {law} (seed {seed})...",
@@ -61,9 +86,13 @@ pub fn run(a: WorldArgs) -> anyhow::Result<ExitCode> {
             setup.formation_plan().min(),
         );
     }
+    let base = match a.run {
+        Some(_) => montecarlo::sweep_options(&law, seed),
+        None => MissionOptions::new(&law, seed),
+    };
     let opts = MissionOptions {
         keep_samples: a.out.is_some(),
-        ..MissionOptions::new(&law, seed)
+        ..base
     };
     let rrd = (!a.no_rrd).then(|| {
         a.rrd.clone().unwrap_or_else(|| {

@@ -18,6 +18,7 @@ pub use stats::{summarise, table, wilson, ControllerSummary, MetricStats};
 use crate::metrics::MissionNumbers;
 use crate::pipeline::{MissionSetup, SetupError, SetupOptions};
 use crate::sim::{Mission, MissionOptions, MissionResult, SimError};
+use crate::world::World;
 use std::borrow::Cow;
 use std::collections::BTreeSet;
 use std::io::Write as _;
@@ -312,19 +313,11 @@ fn setup<'a>(
     known: bool,
 ) -> Result<Cow<'a, MissionSetup>, SetupError> {
     let world = &s.setup.world;
-    let regenerate = world
-        .spec
-        .montecarlo
-        .as_ref()
-        .is_some_and(|m| m.regenerate_forest);
-    let sensed = world.spec.sensing.is_some();
-    let oracle = known && sensed;
-    if !(regenerate || oracle) {
+    let opts = run_setup_options(world, seed);
+    let oracle = known && world.spec.sensing.is_some();
+    if !(opts.forest_seed.is_some() || oracle) {
         return Ok(Cow::Borrowed(s.setup));
     }
-    let opts = SetupOptions {
-        forest_seed: regenerate.then_some(seed),
-    };
     if oracle {
         let mut w = world.clone();
         w.spec.sensing = None;
@@ -333,8 +326,21 @@ fn setup<'a>(
     Ok(Cow::Owned(MissionSetup::from_world(world, &opts)?))
 }
 
+/// How a run with seed `seed` sets up `world`: with `montecarlo.regenerate_forest`, its
+/// forest redrawn from that seed.
+pub fn run_setup_options(world: &World, seed: u64) -> SetupOptions {
+    let regenerate = world
+        .spec
+        .montecarlo
+        .as_ref()
+        .is_some_and(|m| m.regenerate_forest);
+    SetupOptions {
+        forest_seed: regenerate.then_some(seed),
+    }
+}
+
 /// How every sweep mission flies: sums only, the world's disturbances on.
-fn sweep_options(controller: &str, seed: u64) -> MissionOptions {
+pub fn sweep_options(controller: &str, seed: u64) -> MissionOptions {
     MissionOptions {
         keep_samples: false,
         disturbed: true,

@@ -10,6 +10,18 @@ fn skyguide(args: &[&str]) -> std::process::Output {
         .expect("run skyguide")
 }
 
+/// [`skyguide`], which must succeed.
+fn skyguide_ok(args: &[&str]) -> std::process::Output {
+    let out = skyguide(args);
+    assert!(
+        out.status.success(),
+        "skyguide {}: {}",
+        args.join(" "),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 #[test]
 fn plan_json_is_one_document_with_three_methods() {
     let out = skyguide(&["plan", "forest.ron", "--json"]);
@@ -555,4 +567,53 @@ fn tune_prints_its_search_and_refuses_bad_flags() {
     let out = skyguide(&["reproduce", "--tune-seeds", "10..13"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("overlap"));
+}
+
+/// `world --run K` flies run K of `montecarlo` as the sweep flies it: the same forest,
+/// seed and disturbances give the same mission, number for number.
+#[test]
+fn world_run_k_flies_the_sweeps_run_k() {
+    let dir = std::env::temp_dir().join(format!("skyguide-run-k-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let d = dir.to_str().unwrap();
+    skyguide_ok(&[
+        "montecarlo",
+        "forest_windy.ron",
+        "--runs",
+        "2",
+        "--controller",
+        "rgc",
+        "--seed",
+        "5",
+        "--jobs",
+        "1",
+        "--out",
+        d,
+    ]);
+    let rows = skyguide::montecarlo::read_csv(&dir.join("runs.csv")).unwrap();
+    let row = rows.iter().find(|r| r.run == 1).expect("run 1's row");
+    let out = skyguide_ok(&[
+        "world",
+        "forest_windy.ron",
+        "--run",
+        "1",
+        "--sweep-seed",
+        "5",
+        "--no-rrd",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    assert_eq!(v["seed"].as_u64(), Some(row.seed));
+    assert_eq!(
+        v["mission_time_s"].as_f64(),
+        Some(row.numbers.mission_time_s)
+    );
+    assert_eq!(v["gmae_x"].as_f64(), Some(row.numbers.gmae_x));
+    assert_eq!(
+        v["distance_flown_m"].as_f64(),
+        Some(row.numbers.distance_flown_m)
+    );
+    // Run 0 is another forest and another wind: another mission.
+    let other = rows.iter().find(|r| r.run == 0).expect("run 0's row");
+    assert_ne!(other.numbers.mission_time_s, row.numbers.mission_time_s);
 }
