@@ -48,6 +48,13 @@ pub struct DriveGains {
     /// The arc guard keeps the UGV this far (m) beyond the convoy's safety distance of
     /// the others' broadcast estimates: room for the errors of its own and theirs.
     pub guard_margin_m: f64,
+    /// The obstacles the UGV's own short-range sensor sees within `obstacle_sense_m` of
+    /// it (m): its course passes each at least `obstacle_avoid_m` from its footprint
+    /// (m; the chassis' half-diagonal with room to spare; 0: it steers past none).
+    /// Under a formation its slot is clear, but a UGV far from its slot (held back by
+    /// the arc guard while the formation flew on) drives straight for it (decision 082).
+    pub obstacle_sense_m: f64,
+    pub obstacle_avoid_m: f64,
 }
 
 impl Default for DriveGains {
@@ -66,6 +73,8 @@ impl Default for DriveGains {
             guard_horizon_s: 1.5,
             guard_back_s: 1.0,
             guard_margin_m: 0.4,
+            obstacle_sense_m: 6.0,
+            obstacle_avoid_m: 1.0,
         }
     }
 }
@@ -88,6 +97,10 @@ pub struct DriveInput<'a> {
     pub neighbours: &'a [Neighbour],
     /// Where lost UAVs are expected to lie.
     pub wrecks: &'a [V2],
+    /// The obstacles its own sensor sees (within [`DriveGains::obstacle_sense_m`]):
+    /// each a disc, its centre as an offset from the UGV and its radius (a trunk; the
+    /// nearest point of any other footprint with radius 0).
+    pub obstacles: &'a [Avoid],
 }
 
 /// The command for the UGV's drive.
@@ -122,6 +135,8 @@ pub struct UgvDrive {
     avoid: Vec<Avoid>,
     /// The velocity of each point of `avoid` (a wreck's is zero), for the arc guard.
     avoid_vel: Vec<V2>,
+    /// How many of `avoid` (after the wrecks) are other UGVs.
+    neighbours_avoided: usize,
 }
 
 impl UgvDrive {
@@ -148,6 +163,7 @@ impl UgvDrive {
             others: Vec::new(),
             avoid: Vec::new(),
             avoid_vel: Vec::new(),
+            neighbours_avoided: 0,
         }
     }
 
@@ -240,11 +256,11 @@ impl UgvDrive {
         }
     }
 
-    /// What the UGV steers past (`avoid`, with `avoid_vel`): the wrecks, and the other
+    /// What the UGV steers past (`avoid`, with `avoid_vel`): the wrecks, the other
     /// UGVs at `clear` (m) but one it follows in line (straight ahead, beyond its own
     /// `target`, and not closing), which the priority rule keeps apart instead: steering
     /// round it swung the UGV behind from side to side under a formation flying
-    /// straight.
+    /// straight; and the obstacles it sees, by `obstacle_avoid_m` beyond their discs.
     fn gather_avoid(&mut self, x: &DriveInput<'_>, target: V2, clear: f64) {
         self.avoid.clear();
         let wreck_avoid = self.gains.wreck_avoid_m;
@@ -279,6 +295,21 @@ impl UgvDrive {
                 radius: clear,
             });
             self.avoid_vel.push(o.velocity);
+        }
+        self.neighbours_avoided = self.avoid.len() - x.wrecks.len();
+        // Last, so that they have the last word: the obstacles, the farthest first.
+        let keep = self.gains.obstacle_avoid_m;
+        if keep > 0.0 {
+            let start = self.avoid.len();
+            self.avoid.extend(x.obstacles.iter().map(|o| Avoid {
+                point: [from[0] + o.point[0], from[1] + o.point[1]],
+                radius: o.radius + keep,
+            }));
+            let gap = |a: &Avoid| norm(sub(a.point, from)) - a.radius;
+            if let Some(obstacles) = self.avoid.get_mut(start..) {
+                obstacles.sort_by(|a, b| gap(b).total_cmp(&gap(a)));
+            }
+            self.avoid_vel.resize(self.avoid.len(), [0.0, 0.0]);
         }
     }
 
@@ -353,7 +384,12 @@ impl UgvDrive {
         // Steering round the others by the distance the guard keeps (the guidance's own
         // course passes them by the chassis' contact distance): overtaking a neighbour
         // for a slot beyond it, or turning round beside one.
-        for a in self.avoid.iter_mut().skip(x.wrecks.len()) {
+        for a in self
+            .avoid
+            .iter_mut()
+            .skip(x.wrecks.len())
+            .take(self.neighbours_avoided)
+        {
             a.radius = a.radius.max(keep);
         }
         let mut wide = before;

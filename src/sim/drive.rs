@@ -1,13 +1,15 @@
 //! The driving room (Stage::Drive): the adapter of each UGV's driver law
 //! (`skyguide_controllers::drive`) to the state. It hands the law the members' broadcast
-//! (measured) positions, the UGV's exact ranges to them, the other UGVs' broadcasts and
-//! the expected wrecks, and writes the law's engine force, steering and brake into the
+//! (measured) positions, the UGV's exact ranges to them, the other UGVs' broadcasts, the
+//! expected wrecks and the obstacles its own short-range sensor sees, and writes the law's engine force, steering and brake into the
 //! UGV's drive command for the physics' wheels; before them, the convoy's slot
 //! assignment as the layout turns.
 
 use crate::sim::core::{Component, DriveCommand, Rate, State, Stop, UgvId};
+use crate::world::KnownObstacles;
 use skyguide_controllers::convoy::Neighbour;
 use skyguide_controllers::drive::{DriveInput, UgvDrive};
+use skyguide_controllers::ugv::Avoid;
 use skyguide_controllers::V2;
 
 /// One UGV's driver on the scheduler.
@@ -18,6 +20,11 @@ pub struct UgvDriver {
     anchors: Vec<V2>,
     ranges: Vec<f64>,
     neighbours: Vec<Neighbour>,
+    /// The world's obstacles, for the UGV's own short-range sensor (exact, as its ranges
+    /// to the members are); `None`: it senses none.
+    sensor: Option<KnownObstacles>,
+    discs: Vec<(V2, f64)>,
+    obstacles: Vec<Avoid>,
 }
 
 impl UgvDriver {
@@ -30,7 +37,17 @@ impl UgvDriver {
             anchors: Vec::new(),
             ranges: Vec::new(),
             neighbours: Vec::new(),
+            sensor: None,
+            discs: Vec::new(),
+            obstacles: Vec::new(),
         }
+    }
+
+    /// Give the UGV a short-range obstacle sensor over `obstacles` (the world's), which
+    /// sees those within the law's `obstacle_sense_m` of it.
+    pub fn with_obstacle_sensor(mut self, obstacles: KnownObstacles) -> Self {
+        self.sensor = Some(obstacles);
+        self
     }
 }
 
@@ -68,6 +85,17 @@ impl Component for UgvDriver {
                         velocity: [g.speed * g.heading.cos(), g.speed * g.heading.sin()],
                     }),
             );
+        // What its own sensor sees about its true position: offsets, as measured.
+        self.obstacles.clear();
+        let range = self.law.gains.obstacle_sense_m;
+        if let Some(sensor) = self.sensor.as_mut().filter(|_| range > 0.0) {
+            sensor.discs(p, range, &mut self.discs);
+            self.obstacles.extend(
+                self.discs
+                    .iter()
+                    .map(|&(point, radius)| Avoid { point, radius }),
+            );
+        }
         let out = self.law.step(&DriveInput {
             anchors: &self.anchors,
             ranges: &self.ranges,
@@ -79,6 +107,7 @@ impl Component for UgvDriver {
             reference: &state.reference.now,
             neighbours: &self.neighbours,
             wrecks: &state.wrecks,
+            obstacles: &self.obstacles,
         });
         if let Some(g) = state.ugvs.get_mut(self.ugv) {
             g.estimate = self.law.estimate();

@@ -78,12 +78,19 @@ impl KnownObstacles {
         ]
     }
 
-    /// Every obstacle closer than `range` to `p`: its exact signed distance and the
-    /// direction away from it (central differences of that distance), in list order.
-    pub fn senses(&mut self, p: V2, range: f64, out: &mut Vec<ObstacleSense>) {
-        out.clear();
+    /// The obstacles listed in the buckets the square `p` ± `range` overlaps, in list
+    /// order, each once (none for a point that is not finite).
+    fn near(&mut self, p: V2, range: f64) -> impl Iterator<Item = &Obstacle> + '_ {
+        let any = self.gather(p, range);
+        let found = if any { self.found.as_slice() } else { &[] };
+        found.iter().filter_map(|&i| self.obstacles.get(i as usize))
+    }
+
+    /// Fill `found` with the obstacles (sorted, deduplicated) listed in the buckets the
+    /// square `p` ± `range` overlaps; false when there is nothing to look at.
+    fn gather(&mut self, p: V2, range: f64) -> bool {
         if self.obstacles.is_empty() || !(p[0].is_finite() && p[1].is_finite()) {
-            return;
+            return false;
         }
         let [x0, y0, x1, y1] =
             self.span([p[0] - range, p[1] - range], [p[0] + range, p[1] + range]);
@@ -97,10 +104,14 @@ impl KnownObstacles {
         }
         self.found.sort_unstable();
         self.found.dedup();
-        for &i in &self.found {
-            let Some(o) = self.obstacles.get(i as usize) else {
-                continue;
-            };
+        true
+    }
+
+    /// Every obstacle closer than `range` to `p`: its exact signed distance and the
+    /// direction away from it (central differences of that distance), in list order.
+    pub fn senses(&mut self, p: V2, range: f64, out: &mut Vec<ObstacleSense>) {
+        out.clear();
+        for o in self.near(p, range) {
             let c = o.center();
             if (p[0] - c[0]).abs() > range + o.bounding_radius()
                 || (p[1] - c[1]).abs() > range + o.bounding_radius()
@@ -109,18 +120,37 @@ impl KnownObstacles {
             }
             let d = o.signed_distance(p);
             if d < range {
-                // Away direction by central differences of the signed distance.
-                let h = 1e-3;
-                let gx = o.signed_distance([p[0] + h, p[1]]) - o.signed_distance([p[0] - h, p[1]]);
-                let gy = o.signed_distance([p[0], p[1] + h]) - o.signed_distance([p[0], p[1] - h]);
-                let n = gx.hypot(gy).max(1e-12);
                 out.push(ObstacleSense {
                     distance: d.max(1e-3),
-                    away: [gx / n, gy / n],
+                    away: away(o, p),
                 });
             }
         }
     }
+
+    /// Every obstacle whose surface lies within `range` of `p`, as a disc about `p`:
+    /// its offset from `p` and radius, a trunk exactly (its centre and radius), any other
+    /// shape by the nearest point of its footprint (radius 0); in list order.
+    pub fn discs(&mut self, p: V2, range: f64, out: &mut Vec<(V2, f64)>) {
+        out.clear();
+        for o in self.near(p, range) {
+            let d = o.signed_distance(p);
+            if d >= range {
+                continue;
+            }
+            match *o {
+                Obstacle::Cylinder { center, radius, .. } => {
+                    out.push(([center[0] - p[0], center[1] - p[1]], radius));
+                }
+                Obstacle::Box { .. } => {
+                    // The footprint's nearest point: down the distance's gradient.
+                    let a = away(o, p);
+                    out.push(([-d * a[0], -d * a[1]], 0.0));
+                }
+            }
+        }
+    }
+
     /// Distance from `p` to the nearest obstacle surface (negative inside one), exactly
     /// the minimum of every obstacle's signed distance: the squares p ± R of R = one
     /// bucket, two, four, … are searched until the nearest obstacle found lies within R,
@@ -156,4 +186,14 @@ impl KnownObstacles {
             range *= 2.0;
         }
     }
+}
+
+/// The direction away from obstacle `o` at `p`: central differences of its signed
+/// distance, normalised.
+fn away(o: &Obstacle, p: V2) -> V2 {
+    let h = 1e-3;
+    let gx = o.signed_distance([p[0] + h, p[1]]) - o.signed_distance([p[0] - h, p[1]]);
+    let gy = o.signed_distance([p[0], p[1] + h]) - o.signed_distance([p[0], p[1] - h]);
+    let n = gx.hypot(gy).max(1e-12);
+    [gx / n, gy / n]
 }

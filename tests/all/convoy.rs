@@ -392,6 +392,24 @@ fn three_ugvs_do_not_collide_while_the_formation_replans_in_an_unknown_forest() 
     }
 }
 
+/// Five UAVs on a circle of 4 m about `leader`, as the UGVs' drivers hear them.
+fn pentagon(leader: [f64; 2]) -> Vec<[f64; 2]> {
+    (0..5)
+        .map(|i| {
+            let a = i as f64 * 1.2566;
+            [leader[0] + 4.0 * a.cos(), leader[1] + 4.0 * a.sin()]
+        })
+        .collect()
+}
+
+/// A UGV's exact ranges from `p` to the `anchors`.
+fn ranges_to(anchors: &[[f64; 2]], p: [f64; 2]) -> Vec<f64> {
+    anchors
+        .iter()
+        .map(|q| (q[0] - p[0]).hypot(q[1] - p[1]))
+        .collect()
+}
+
 /// Three UGVs in their triangle, heading east under a formation that stops and flies
 /// back west (run 12 of `montecarlo` on forest_unknown with three UGVs): each driven by
 /// its driver law on a kinematic bicycle (wheelbase 0.8 m, the drive's speed loop),
@@ -445,22 +463,14 @@ fn turn_round(guard_horizon_s: f64) -> (f64, f64) {
     let mut t = 0.0;
     while t < 45.0 {
         let r = reference(t);
-        let anchors: Vec<[f64; 2]> = (0..5)
-            .map(|i| {
-                let a = i as f64 * 1.2566;
-                [r.leader[0] + 4.0 * a.cos(), r.leader[1] + 4.0 * a.sin()]
-            })
-            .collect();
+        let anchors = pentagon(r.leader);
         convoy.follow_travel(&r);
         let here: Vec<[f64; 2]> = pose.iter().map(|p| p.0).collect();
         convoy.reassign(&here, r.leader, &r);
         let mut next = pose.clone();
         for (j, d) in drivers.iter_mut().enumerate() {
             let (p, heading, speed) = pose[j];
-            let ranges: Vec<f64> = anchors
-                .iter()
-                .map(|q| (q[0] - p[0]).hypot(q[1] - p[1]))
-                .collect();
+            let ranges = ranges_to(&anchors, p);
             let neighbours: Vec<Neighbour> = (0..3)
                 .filter(|&k| k != j)
                 .map(|k| Neighbour {
@@ -479,6 +489,7 @@ fn turn_round(guard_horizon_s: f64) -> (f64, f64) {
                 reference: &r,
                 neighbours: &neighbours,
                 wrecks: &[],
+                obstacles: &[],
             });
             let v = speed + 4.0 * out.engine_force / mass * dt;
             let h = heading + v * out.steering.tan() / wheelbase * dt;
@@ -514,4 +525,96 @@ fn the_arc_guard_keeps_ugvs_turning_round_together_apart() {
     // their chassis (1.17 m) would touch.
     let (unguarded, _) = turn_round(0.0);
     assert!(unguarded < 1.17, "unguarded {unguarded}");
+}
+
+/// One UGV on a kinematic bicycle (wheelbase 0.8 m) starting 20 m west of its slot and
+/// 6 m off the formation's track, the formation flying east at 1 m/s, with a trunk of
+/// radius 1 m at `trunk` (none: `None`) that its sensor sees within the law's range.
+/// Returns its path and the least gap between its centre and the trunk's surface.
+fn catch_up(trunk: Option<[f64; 2]>, obstacle_avoid_m: f64) -> (Vec<[f64; 2]>, f64) {
+    use skyguide_controllers::drive::{DriveInput, UgvDrive};
+    use skyguide_controllers::ugv::{Avoid, UgvGains, UgvGuidance};
+    let convoy = Convoy::new(1, 3.0, 1.5);
+    let gains = DriveGains {
+        obstacle_avoid_m,
+        ..DriveGains::default()
+    };
+    let (dt, mass, wheelbase, radius) = (0.05, 20.0, 0.8, 1.0);
+    let reference = |t: f64| FormationRef {
+        leader: [20.0 + t, 0.0],
+        velocity: [1.0, 0.0],
+        heading: 0.0,
+        ..FormationRef::default()
+    };
+    let (mut p, mut heading, mut speed) = ([0.0, 6.0], 0.0, 0.0);
+    let mut d = UgvDrive::new(
+        UgvGuidance::new(UgvGains::default()),
+        gains,
+        p,
+        dt,
+        1.17,
+        wheelbase,
+    );
+    let (mut path, mut gap) = (Vec::new(), f64::INFINITY);
+    let mut t = 0.0;
+    while t < 40.0 {
+        let r = reference(t);
+        let anchors = pentagon(r.leader);
+        let ranges = ranges_to(&anchors, p);
+        let seen: Vec<Avoid> = trunk
+            .filter(|c| (c[0] - p[0]).hypot(c[1] - p[1]) - radius < gains.obstacle_sense_m)
+            .map(|c| Avoid {
+                point: [c[0] - p[0], c[1] - p[1]],
+                radius,
+            })
+            .into_iter()
+            .collect();
+        let out = d.step(&DriveInput {
+            anchors: &anchors,
+            ranges: &ranges,
+            heading,
+            speed,
+            mass,
+            slot: 0,
+            convoy: &convoy,
+            reference: &r,
+            neighbours: &[],
+            wrecks: &[],
+            obstacles: &seen,
+        });
+        speed += 4.0 * out.engine_force / mass * dt;
+        heading += speed * out.steering.tan() / wheelbase * dt;
+        p = [
+            p[0] + speed * heading.cos() * dt,
+            p[1] + speed * heading.sin() * dt,
+        ];
+        path.push(p);
+        if let Some(c) = trunk {
+            gap = gap.min((c[0] - p[0]).hypot(c[1] - p[1]) - radius);
+        }
+        t += dt;
+    }
+    (path, gap)
+}
+
+#[test]
+fn a_ugv_catching_up_with_its_slot_steers_past_the_trunk_its_sensor_sees() {
+    // The trunk stands on the course the UGV takes with no trunk, 5 s in (on the track,
+    // as it catches up).
+    let (free, _) = catch_up(None, DriveGains::default().obstacle_avoid_m);
+    let on_course = free[free.len() / 8];
+    assert!(on_course[0] > 3.0, "the UGV had not moved: {on_course:?}");
+    // Blind to it (obstacle_avoid_m 0) it drives into it: the chassis' half-diagonal
+    // (0.58 m) would touch.
+    let (_, blind) = catch_up(Some(on_course), 0.0);
+    assert!(blind < 0.58, "blind gap {blind}");
+    // Seeing it, its course passes it by about obstacle_avoid_m (1 m; the aim is turned
+    // onto the tangent each step), and it still reaches its slot.
+    let (path, gap) = catch_up(Some(on_course), DriveGains::default().obstacle_avoid_m);
+    assert!(gap > 0.9, "gap {gap}");
+    let end = path.last().copied().unwrap_or_default();
+    assert!(
+        (end[0] - 60.0).hypot(end[1]) < 1.5,
+        "ended at {end:?}, its slot at (60, 0)"
+    );
 }

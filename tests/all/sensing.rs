@@ -472,6 +472,57 @@ fn the_known_obstacle_index_gives_the_clearance_a_scan_of_every_obstacle_gives()
 }
 
 #[test]
+fn the_ugvs_obstacle_sensor_sees_each_obstacle_within_its_range_as_its_disc() {
+    use skyguide::sim::control::KnownObstacles;
+    use skyguide::world::Obstacle;
+    // forest.ron's trunks, and late_wall's wall (a box), from points all over the map.
+    let (mut out, mut trunks, mut boxes) = (Vec::new(), 0, 0);
+    for name in ["forest.ron", "late_wall.ron"] {
+        let w = World::load(name).unwrap();
+        let mut index = KnownObstacles::new(w.obstacles.clone());
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for _ in 0..4000 {
+            let p = [rng.random_range(-5.0..405.0), rng.random_range(-5.0..205.0)];
+            let range = rng.random_range(0.5..8.0);
+            index.discs(p, range, &mut out);
+            let near: Vec<&Obstacle> = w
+                .obstacles
+                .iter()
+                .filter(|o| o.signed_distance(p) < range)
+                .collect();
+            assert_eq!(out.len(), near.len(), "{name} at {p:?} within {range}");
+            for (&(offset, radius), o) in out.iter().zip(near) {
+                let point = [p[0] + offset[0], p[1] + offset[1]];
+                match *o {
+                    Obstacle::Cylinder {
+                        center, radius: r, ..
+                    } => {
+                        let off = (point[0] - center[0]).hypot(point[1] - center[1]);
+                        assert!(off < 1e-9 && radius == r, "{name} at {p:?}");
+                        trunks += 1;
+                    }
+                    Obstacle::Box { .. } => {
+                        // The footprint's nearest point: on its edge, as far from p as
+                        // the footprint is (to 0.1 mm: the direction is a central
+                        // difference).
+                        assert_eq!(radius, 0.0);
+                        assert!(o.signed_distance(point).abs() < 1e-4, "{name} at {p:?}");
+                        let d = offset[0].hypot(offset[1]);
+                        let want = o.signed_distance(p).abs();
+                        assert!((d - want).abs() < 1e-4, "{name} at {p:?}");
+                        boxes += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        trunks > 100 && boxes > 10,
+        "{trunks} trunks, {boxes} boxes seen"
+    );
+}
+
+#[test]
 fn the_obstacle_tree_meets_a_ray_where_a_scan_of_every_obstacle_does() {
     use rapier3d::prelude::Ray;
     let w = World::load("late_wall.ron").unwrap();

@@ -338,6 +338,8 @@ fn driver(setup: &MissionSetup, j: usize, g: &UgvSpec, start: V2, rate: Rate) ->
         guard_horizon_s: d.guard_horizon_s,
         guard_back_s: d.guard_back_s,
         guard_margin_m: d.guard_margin_m,
+        obstacle_sense_m: d.obstacle_sense_m,
+        obstacle_avoid_m: d.obstacle_avoid_m,
     };
     // Two chassis may touch when their centres are two half-diagonals apart.
     let contact = 2.0
@@ -348,7 +350,12 @@ fn driver(setup: &MissionSetup, j: usize, g: &UgvSpec, start: V2, rate: Rate) ->
             .fold(0.0, f64::max);
     let period = rate.ticks() as f64 * (1.0 / s.sim.physics_hz as f64);
     let law = UgvDrive::new(guidance, gains, start, period, contact, g.wheelbase());
-    UgvDriver::new(UgvId(j as u32), law, rate)
+    let driver = UgvDriver::new(UgvId(j as u32), law, rate);
+    if d.obstacle_avoid_m > 0.0 && d.obstacle_sense_m > 0.0 {
+        driver.with_obstacle_sensor(KnownObstacles::new(setup.world.obstacles.clone()))
+    } else {
+        driver
+    }
 }
 
 /// The state before the first tick: every UAV a formation member, in slot order, one

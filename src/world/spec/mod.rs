@@ -210,8 +210,8 @@ pub struct PlannerSpec {
     /// the limits within its stretch rounds sends the next attempt into a search of the
     /// route (default `true`, as before decision 081). With `false` the committed route is
     /// kept and fitted again at the next periodic replan: forest_unknown then takes 1.21×
-    /// its known-map time instead of 1.39×, but `montecarlo forest_unknown_convoy.ron`
-    /// loses 2 of 100 apf runs to a UGV hitting a trunk, so it is not yet the default.
+    /// its known-map time instead of 1.39×, but apf's worst forest of 100, the dense
+    /// forest and the sensed swarm get slower, so it is not yet the default.
     #[serde(default = "yes")]
     pub replan_search_over_limits: bool,
 }

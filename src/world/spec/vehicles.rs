@@ -193,6 +193,11 @@ pub struct UgvDriveSpec {
     pub guard_horizon_s: f64,
     pub guard_back_s: f64,
     pub guard_margin_m: f64,
+    /// The UGV's own short-range obstacle sensor sees the obstacles within
+    /// obstacle_sense_m of it, and its course passes each at least obstacle_avoid_m from
+    /// its footprint (m; 0: it steers past none, as before decision 082).
+    pub obstacle_sense_m: f64,
+    pub obstacle_avoid_m: f64,
 }
 
 impl Default for UgvDriveSpec {
@@ -224,6 +229,8 @@ impl Default for UgvDriveSpec {
             guard_horizon_s: d.guard_horizon_s,
             guard_back_s: d.guard_back_s,
             guard_margin_m: d.guard_margin_m,
+            obstacle_sense_m: d.obstacle_sense_m,
+            obstacle_avoid_m: d.obstacle_avoid_m,
         }
     }
 }

@@ -281,6 +281,8 @@ fn check_drive(
         ("drive.guard_horizon_s", d.guard_horizon_s),
         ("drive.guard_back_s", d.guard_back_s),
         ("drive.guard_margin_m", d.guard_margin_m),
+        ("drive.obstacle_sense_m", d.obstacle_sense_m),
+        ("drive.obstacle_avoid_m", d.obstacle_avoid_m),
         ("wheels.suspension_damping", g.wheels.suspension_damping),
     ] {
         ck.non_negative(&f(name), v)?;
