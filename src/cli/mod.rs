@@ -75,6 +75,7 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
         || err.downcast_ref::<PlanError>().is_some_and(bad_plan_input)
         || err.downcast_ref::<LawError>().is_some_and(bad_law)
         || matches!(err.downcast_ref::<SimError>(), Some(SimError::Law(e)) if bad_law(e))
+        || matches!(err.downcast_ref::<SimError>(), Some(SimError::Start(_)))
         || match err.downcast_ref::<SetupError>() {
             Some(SetupError::World(_)) => true,
             Some(SetupError::Plan(e)) => bad_plan_input(e),

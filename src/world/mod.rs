@@ -76,6 +76,14 @@ impl World {
         c
     }
 
+    /// The line of the world file where the dotted `field` is written (1 when the file
+    /// cannot be read again or does not write it): for a set-up error that names a
+    /// field, found after validation.
+    pub fn field_line(&self, field: &str) -> usize {
+        let src = std::fs::read_to_string(&self.source).unwrap_or_default();
+        validate::locate(&src, field)
+    }
+
     /// Validate a parsed spec. `src` is the file text (used to point at lines).
     pub fn from_spec(spec: WorldSpec, path: &Path, src: &str) -> Result<World, WorldError> {
         validate::validate(spec, path, src)

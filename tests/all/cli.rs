@@ -76,6 +76,39 @@ fn bad_world_exits_2_naming_file_line_and_field() {
 }
 
 #[test]
+fn a_scattered_start_with_no_room_exits_2_naming_its_field_and_line() {
+    // paper_iv_b.ron with 40 followers on a lattice, 2 m apart, scattered over 1.5 r_max:
+    // the world validates, but its start cannot be drawn, and nothing has flown.
+    let dir = std::env::temp_dir().join(format!("skyguide-cli-start-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = std::fs::read_to_string(super::world_path("paper_iv_b.ron"))
+        .unwrap()
+        .replace(
+            "formation: (followers: 5, r_max: 5.0, safety_distance: 1.5)",
+            "formation: (shape: Lattice, followers: 40, r_max: 5.0, safety_distance: 1.0)",
+        )
+        .replace(
+            "start: Scattered(spread: 3.0,",
+            "start: Scattered(spread: 1.5,",
+        );
+    let path = dir.join("crowded.ron");
+    std::fs::write(&path, &src).unwrap();
+    let line = src.lines().position(|l| l.contains("spread: 1.5")).unwrap() + 1;
+    let out = skyguide(&["world", path.to_str().unwrap(), "--no-rrd"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(&format!("crowded.ron:{line}")) && err.contains("sim.start.spread"),
+        "{err}"
+    );
+    assert!(
+        out.stdout.is_empty(),
+        "nothing flown: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+}
+
+#[test]
 fn unreachable_goal_exits_1_with_no_path() {
     let out = skyguide(&["plan", "unreachable.ron"]);
     assert_eq!(out.status.code(), Some(1));

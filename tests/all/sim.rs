@@ -376,7 +376,7 @@ fn a_scattered_start_keeps_its_stated_distances() {
     let skyguide::world::StartSpec::Scattered { spread, altitude } = w.spec.sim.start else {
         panic!("paper_iv_b.ron starts scattered");
     };
-    for seed in 0..20 {
+    for seed in 0..100 {
         let p = skyguide::sim::mission::start::start_positions(&s, &r0, seed).unwrap();
         assert_eq!(
             p,
@@ -471,7 +471,7 @@ fn a_slot_start_keeps_every_pair_the_safety_distance_apart_and_flies_its_first_s
     let plan = plan_of(&s);
     let r0 = plan.reference(0.0);
     let mut closest = f64::INFINITY;
-    for seed in 1..=40 {
+    for seed in 1..=100 {
         let start = skyguide::sim::mission::start::start_positions(&s, &r0, seed).unwrap();
         assert_eq!(start.len(), 20);
         for (i, p) in start.iter().enumerate() {

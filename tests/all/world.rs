@@ -141,6 +141,11 @@ fn invalid_values_name_field_and_line() {
         ),
         ("followers: 5", "followers: 1", "formation.followers"),
         ("r_max: 8.0", "r_max: 0.0", "formation.r_max"),
+        (
+            "safety_distance: 1.5)",
+            "safety_distance: 0.5)",
+            "formation.safety_distance",
+        ),
         ("beta: 0.6", "beta: 1.5", "sensors.beta"),
         ("control_hz: 50", "control_hz: 7", "sim.control_hz"),
         (

@@ -11,14 +11,19 @@ use skyguide_controllers::FormationRef;
 /// Draws per UAV before a scattered start gives up.
 const MAX_DRAWS: usize = 100_000;
 
-/// A scattered start that cannot be drawn.
+/// A scattered start that cannot be drawn: bad input, named by the world file's line
+/// and field (`sim.start.spread`), as validation names its fields.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error(
-    "no scattered start for UAV {uav} after {MAX_DRAWS} draws: the disc of radius {radius:.1} m \
-     around ({x:.1}, {y:.1}) leaves no place at least {slot_m:.1} m from its slot, {pair_m:.1} m \
-     from the other UAVs and d_min from the obstacles (raise `sim.start.spread`)"
+    "{}:{line}: field `sim.start.spread`: no scattered start for UAV {uav} after {MAX_DRAWS} \
+     draws: the disc of radius {radius:.1} m around ({x:.1}, {y:.1}) leaves no place at least \
+     {slot_m:.1} m from its slot, {pair_m:.1} m from the other UAVs and d_min from the \
+     obstacles (expected a larger spread, fewer followers or a smaller safety distance)",
+    path.display()
 )]
 pub struct StartError {
+    pub path: std::path::PathBuf,
+    pub line: usize,
     pub uav: usize,
     pub radius: f64,
     pub x: f64,
@@ -151,7 +156,9 @@ fn scattered(
                 .all(|q| (p[0] - q[0]).hypot(p[1] - q[1]) >= pair_m);
             (far_from_slot && apart && clear(p)).then_some([p[0], p[1], z])
         });
-        out.push(found.ok_or(StartError {
+        out.push(found.ok_or_else(|| StartError {
+            path: setup.world.source.clone(),
+            line: setup.world.field_line("sim.start.spread"),
             uav,
             radius,
             x: r0.leader[0],

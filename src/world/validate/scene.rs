@@ -135,6 +135,18 @@ pub(super) fn check_formation(ck: &Checker<'_>, spec: &WorldSpec) -> Result<Form
     }
     ck.positive("formation.r_max", f.r_max)?;
     ck.positive("formation.safety_distance", f.safety_distance)?;
+    // Two UAV bodies touch at twice their radius: a pair kept at a smaller safety distance
+    // may collide (40 followers scattered with 0.5 m collided 2.2 s in).
+    let body = spec.vehicles.uav.radius;
+    if body.is_finite() && f.safety_distance < 2.0 * body {
+        return Err(ck.fail(
+            "formation.safety_distance",
+            format!(
+                "two UAV bodies (radius {body:.2} m, vehicles.uav.radius) touch closer than {:.2} m: expected a safety distance of at least that",
+                2.0 * body
+            ),
+        ));
+    }
     if let Some(edges) = &f.edges {
         for &(a, b) in edges {
             if a > f.followers || b > f.followers || a == b {
