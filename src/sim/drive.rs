@@ -1,9 +1,9 @@
 //! The driving room (Stage::Drive): the adapter of each UGV's driver law
 //! (`skyguide_controllers::drive`) to the state. It hands the law the members' broadcast
 //! (measured) positions, the UGV's exact ranges to them, the other UGVs' broadcasts, the
-//! expected wrecks and the obstacles its own short-range sensor sees, and writes the law's engine force, steering and brake into the
-//! UGV's drive command for the physics' wheels; before them, the convoy's slot
-//! assignment as the layout turns.
+//! expected wrecks and the obstacles its own short-range sensor sees, and writes the
+//! law's engine force, steering and brake into the UGV's drive command for the physics'
+//! wheels; before them, the convoy's slot assignment as the layout turns.
 
 use crate::sim::core::{Component, DriveCommand, Rate, State, Stop, UgvId};
 use crate::world::KnownObstacles;
@@ -23,7 +23,6 @@ pub struct UgvDriver {
     /// The world's obstacles, for the UGV's own short-range sensor (exact, as its ranges
     /// to the members are); `None`: it senses none.
     sensor: Option<KnownObstacles>,
-    discs: Vec<(V2, f64)>,
     obstacles: Vec<Avoid>,
 }
 
@@ -38,7 +37,6 @@ impl UgvDriver {
             ranges: Vec::new(),
             neighbours: Vec::new(),
             sensor: None,
-            discs: Vec::new(),
             obstacles: Vec::new(),
         }
     }
@@ -89,12 +87,7 @@ impl Component for UgvDriver {
         self.obstacles.clear();
         let range = self.law.gains.obstacle_sense_m;
         if let Some(sensor) = self.sensor.as_mut().filter(|_| range > 0.0) {
-            sensor.discs(p, range, &mut self.discs);
-            self.obstacles.extend(
-                self.discs
-                    .iter()
-                    .map(|&(point, radius)| Avoid { point, radius }),
-            );
+            sensor.discs(p, range, &mut self.obstacles);
         }
         let out = self.law.step(&DriveInput {
             anchors: &self.anchors,

@@ -2,6 +2,7 @@
 //! far the nearest is, without a scan of the whole list.
 
 use super::Obstacle;
+use skyguide_controllers::ugv::Avoid;
 use skyguide_controllers::{ObstacleSense, V2};
 
 /// Side of a bucket of the obstacles' spatial index (m).
@@ -129,9 +130,10 @@ impl KnownObstacles {
     }
 
     /// Every obstacle whose surface lies within `range` of `p`, as a disc about `p`:
-    /// its offset from `p` and radius, a trunk exactly (its centre and radius), any other
-    /// shape by the nearest point of its footprint (radius 0); in list order.
-    pub fn discs(&mut self, p: V2, range: f64, out: &mut Vec<(V2, f64)>) {
+    /// its offset from `p` (`Avoid::point`) and radius, a trunk exactly (its centre and
+    /// radius), any other shape by the nearest point of its footprint (radius 0); in
+    /// list order.
+    pub fn discs(&mut self, p: V2, range: f64, out: &mut Vec<Avoid>) {
         out.clear();
         for o in self.near(p, range) {
             let d = o.signed_distance(p);
@@ -140,12 +142,18 @@ impl KnownObstacles {
             }
             match *o {
                 Obstacle::Cylinder { center, radius, .. } => {
-                    out.push(([center[0] - p[0], center[1] - p[1]], radius));
+                    out.push(Avoid {
+                        point: [center[0] - p[0], center[1] - p[1]],
+                        radius,
+                    });
                 }
                 Obstacle::Box { .. } => {
                     // The footprint's nearest point: down the distance's gradient.
                     let a = away(o, p);
-                    out.push(([-d * a[0], -d * a[1]], 0.0));
+                    out.push(Avoid {
+                        point: [-d * a[0], -d * a[1]],
+                        radius: 0.0,
+                    });
                 }
             }
         }

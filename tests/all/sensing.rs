@@ -491,7 +491,8 @@ fn the_ugvs_obstacle_sensor_sees_each_obstacle_within_its_range_as_its_disc() {
                 .filter(|o| o.signed_distance(p) < range)
                 .collect();
             assert_eq!(out.len(), near.len(), "{name} at {p:?} within {range}");
-            for (&(offset, radius), o) in out.iter().zip(near) {
+            for (seen, o) in out.iter().zip(near) {
+                let (offset, radius) = (seen.point, seen.radius);
                 let point = [p[0] + offset[0], p[1] + offset[1]];
                 match *o {
                     Obstacle::Cylinder {
