@@ -109,8 +109,7 @@ pub fn run(a: WorldArgs) -> anyhow::Result<ExitCode> {
     if let Some(dir) = &a.out {
         let files = skyguide::report::mission_report::write_mission(
             dir,
-            &world,
-            setup.traj(),
+            &setup,
             &mission.state().metrics.samples,
             &law,
         )
@@ -222,11 +221,12 @@ fn replanning(r: &MissionResult) -> String {
         return String::new();
     }
     format!(
-        "  replans: {:.0} (latency p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms)\n  emergency stops: {:.0}\n",
+        "  replans: {:.0} (latency p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms)\n  emergency stops: {:.0}\n  brakes: {:.0}\n",
         n.replans,
         n.replan_latency_ms_p50,
         n.replan_latency_ms_p99,
         n.replan_latency_ms_max,
-        n.emergency_stops
+        n.emergency_stops,
+        n.brakes
     )
 }

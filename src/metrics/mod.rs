@@ -315,6 +315,9 @@ pub struct ReplanMetrics {
     pub latencies_ms: Vec<f64>,
     /// Stop trajectories commanded by the safety monitor.
     pub emergency_stops: usize,
+    /// Stops along the committed path after the searches for a new route had been
+    /// refused for `planner.replan_brake_s` in a row.
+    pub brakes: usize,
     /// Why the last failed attempt failed.
     pub last_failure: Option<String>,
 }

@@ -89,6 +89,9 @@ mission_numbers! {
     /// Largest slot error before the acquisition (m; over the whole run when the
     /// formation was never acquired).
     acquisition_max_error_m,
+    /// Stops along the committed path the replanner commanded after its searches for a
+    /// route had been refused for `planner.replan_brake_s` in a row (decision 083).
+    brakes,
 }
 
 impl MissionNumbers {

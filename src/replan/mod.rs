@@ -134,17 +134,39 @@ impl Replanner {
         pb
     }
 
-    fn join(&self, from: &StartState) -> Join {
+    fn join(&self, from: &StartState, ahead: &Rounded) -> Join {
         Join {
             start: from.moving().then_some(from.derivs),
             scale: Some(from.scale),
             rounds: Some(REPLAN_ROUNDS),
             stretch_rounds: (from.moving() && !from.urgent)
                 .then_some(self.world.spec.planner.replan_stretch_rounds),
-            free_m: from
-                .moving()
-                .then(|| FREE_S * from.speed() + self.world.spec.map.cell),
+            free_m: from.moving().then(|| self.free_stretch(from, ahead)),
         }
+    }
+
+    /// How much of the route's start a fit from a moving start leaves free of nodes:
+    /// [`FREE_S`] at the current speed and a cell, and the arc of the turn from the
+    /// velocity onto the route at the limits, |v|²/a_max · θ, for the angle θ (up to 90°)
+    /// between the velocity and the route's direction over that first stretch. With
+    /// only the first, a route leaving at an angle to the velocity pinned a node where
+    /// the turn could not reach it: the fit overshot, stopped and came back to the node,
+    /// and that loop was committed (forest_unknown at 10 Hz, 30 s in: 11 m back and forth;
+    /// decision 083).
+    fn free_stretch(&self, from: &StartState, ahead: &Rounded) -> f64 {
+        let speed = from.speed();
+        let base = FREE_S * speed + self.world.spec.map.cell;
+        let Some(q) = cut_route(ahead, base).path.last().copied() else {
+            return base;
+        };
+        let d = [q[0] - from.position[0], q[1] - from.position[1]];
+        let (len, v) = (d[0].hypot(d[1]), [from.derivs[0][0], from.derivs[1][0]]);
+        if len < 1e-9 || speed < 1e-9 {
+            return base;
+        }
+        let cos = ((v[0] * d[0] + v[1] * d[1]) / (speed * len)).clamp(-1.0, 1.0);
+        let theta = cos.acos().min(std::f64::consts::FRAC_PI_2);
+        base + speed * speed / self.limits.a * theta
     }
 
     /// Whether the refusal of a refit sends the next attempt into a search of the route:
@@ -339,8 +361,13 @@ impl Replanner {
             corridor.widen_to_clearance(&pb.f_o, p.d_min);
         }
         self.grant_start(pb, &mut corridor, from.position);
-        let (fit, formation) =
-            fit_plan_along(pb, &self.world, &ahead, &corridor, &self.join(from))?;
+        let mut join = self.join(from, &ahead);
+        if pb.exact_room_fallback {
+            // The last attempt before a mission at rest ends with no plan: nothing waits
+            // on it, so its fit takes the pre-flight budget of corridor rounds.
+            join.rounds = None;
+        }
+        let (fit, formation) = fit_plan_along(pb, &self.world, &ahead, &corridor, &join)?;
         Ok(NewPlan {
             reaches_goal: self.reaches(&fit.traj),
             traj: fit.traj,

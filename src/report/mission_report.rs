@@ -4,6 +4,7 @@
 use super::plot::{draw_err, ensure_font, labelled_line, legend, map_chart, uav_label, Chart};
 use super::{io_err, ReportError};
 use crate::metrics::Sample;
+use crate::pipeline::MissionSetup;
 use crate::traj::Trajectory;
 use crate::world::{Obstacle, World};
 use plotters::prelude::*;
@@ -86,14 +87,16 @@ fn color(i: usize) -> RGBColor {
     UAV_COLORS[i % UAV_COLORS.len()]
 }
 
-/// Write `mission.csv`, `fig7_trajectories.png`, `fig8_errors.png`, `fig9_size_clearance.png`.
+/// Write `mission.csv`, `fig7_trajectories.png`, `fig8_errors.png`, `fig9_size_clearance.png`
+/// of a mission flown from `setup`: Fig. 7 draws the obstacles of the world the mission
+/// flew (a Monte-Carlo run's forest redrawn), with the plan made before the flight.
 pub fn write_mission(
     dir: &Path,
-    world: &World,
-    traj: &Trajectory,
+    setup: &MissionSetup,
     samples: &[Sample],
     controller: &str,
 ) -> Result<Vec<String>, ReportError> {
+    let (world, traj) = (&setup.world, setup.traj());
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
     let mut out = Vec::new();
     let p = dir.join("mission.csv");

@@ -160,13 +160,7 @@ fn iv_b_part(
         .collect();
     super::laws_figure::write_laws_figures(dir, "iv_b_", &side_by_side)?;
     for (law, setup, samples) in &b.figures {
-        mission_report::write_mission(
-            &dir.join(format!("iv_b_{law}")),
-            &setup.world,
-            setup.traj(),
-            samples,
-            law,
-        )?;
+        mission_report::write_mission(&dir.join(format!("iv_b_{law}")), setup, samples, law)?;
     }
     iv_b_section(md, &b, cells);
     Ok(iv_b_json(&b))

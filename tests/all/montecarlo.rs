@@ -139,6 +139,7 @@ fn failed_runs_are_rows_with_a_reason_and_the_sweep_goes_on() {
             tracking_fse_y: 0.1,
             tracking_size_error_std_m: 0.1,
             acquisition_max_error_m: 1.0,
+            brakes: 0.0,
         },
         real_time_factor: 1.0,
         controller: "rgc".into(),

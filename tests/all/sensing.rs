@@ -324,8 +324,15 @@ fn a_wall_no_plan_can_pass_stops_the_formation_before_it_without_a_collision() {
         "{stop:?}"
     );
     assert_eq!(res.collisions, 0);
-    assert!(stopped, "the safety monitor never commanded a stop");
-    assert!(res.numbers.emergency_stops >= 1.0);
+    assert!(stopped, "the formation never stopped");
+    // Every search is refused once the wall is seen: the replanner brakes along the
+    // committed path before the safety monitor has to (decision 083).
+    assert!(
+        res.numbers.brakes >= 1.0,
+        "brakes {} / emergency stops {}",
+        res.numbers.brakes,
+        res.numbers.emergency_stops
+    );
     // Every UAV stayed in front of the wall's face (x = 98) with room to spare.
     assert!(
         closest > 1.0,
@@ -808,19 +815,12 @@ fn a_refit_refused_over_the_limits_keeps_the_committed_route() {
     assert!(ReplanError::Plan(no_path).faults_route());
 }
 
-/// The shipped sensed forest, with refits refused over the limits keeping the route
-/// (`planner.replan_search_over_limits: false`), flown against the same forest known: the
-/// closed loop's gap on the forest a user meets first (1.39× the time with the default,
-/// 1.21× so; decision 081).
+/// The shipped sensed forest flown against the same forest known: the closed loop's gap
+/// on the forest a user meets first (1.39× the time at 1 Hz refits before decision 083,
+/// 1.21× now).
 #[test]
-fn forest_unknown_keeping_its_route_is_flown_within_a_quarter_of_its_known_map_time() {
-    let src = std::fs::read_to_string(super::world_path("forest_unknown.ron")).unwrap();
-    let src = src.replace(
-        "replan_hz: 1.0,",
-        "replan_hz: 1.0, replan_search_over_limits: false,",
-    );
-    let sensed = World::from_str(&src, Path::new("forest_unknown_keep.ron")).unwrap();
-    assert!(!sensed.spec.planner.replan_search_over_limits);
+fn forest_unknown_is_flown_within_a_quarter_of_its_known_map_time() {
+    let sensed = World::load(super::world_path("forest_unknown.ron").to_str().unwrap()).unwrap();
     let mut known = sensed.clone();
     known.spec.sensing = None;
     let fly = |w: &World| {
@@ -840,4 +840,79 @@ fn forest_unknown_keeping_its_route_is_flown_within_a_quarter_of_its_known_map_t
     let dist = s.numbers.distance_flown_m / k.numbers.distance_flown_m;
     assert!(time <= 1.25, "sensed/known time {time:.3}");
     assert!(dist <= 1.15, "sensed/known distance {dist:.3}");
+}
+
+/// A refit from a moving start onto a route that leaves at an angle to the velocity turns
+/// onto the route and goes on along it: it never flies back towards where it came from
+/// (decision 083). Before the fit left the turn's arc free of nodes, this refit (the
+/// state and route of forest_unknown at 10 Hz, 30.9 s in) overshot its first node by 4 m,
+/// stopped and came back to it.
+#[test]
+fn a_refit_turning_onto_its_route_from_a_moving_start_does_not_turn_back() {
+    use skyguide::replan::{Replanner, StartState};
+    use skyguide::traj::Rounded;
+    let w = World::load(super::world_path("forest_unknown.ron").to_str().unwrap()).unwrap();
+    let (sx, sy) = w.spec.map.size;
+    let cell = w.spec.map.cell;
+    let map = SensedMap::unknown(
+        (sx / cell) as usize,
+        (sy / cell) as usize,
+        cell,
+        w.spec.planner.r_f,
+    );
+    let replanner = Replanner::new(&w, 60.0);
+    let start = [51.6, 70.4];
+    // 2.98 m/s, 31° east of north; the route leaves 17° west of north.
+    let v = [1.53, 2.55];
+    let from = StartState {
+        position: start,
+        derivs: [[v[0], 0.0, 0.0], [v[1], 0.0, 0.0]],
+        scale: 0.6,
+        urgent: false,
+    };
+    let route = Rounded {
+        path: vec![
+            start,
+            [50.0, 75.6],
+            [50.9, 79.4],
+            [52.6, 82.8],
+            [58.6, 92.1],
+            [61.8, 99.3],
+            [120.0, 140.0],
+        ],
+        arcs: vec![],
+    };
+    let plan = replanner.refit(&map, &from, &route).unwrap();
+    let traj = &plan.traj;
+    let n = 400;
+    for k in 0..=n {
+        let t = traj.duration() * k as f64 / n as f64;
+        let u = traj.velocity(t);
+        assert!(
+            u[0] * v[0] + u[1] * v[1] > 0.0 && u[1] > 0.0,
+            "at {t:.2} s the refit flies back: velocity ({:.2}, {:.2})",
+            u[0],
+            u[1]
+        );
+    }
+}
+
+/// A formation that braked to rest in a dense forest, where the fits from rest kept
+/// leaving the corridor within a replan's 6 rounds, finds its way on: the last attempt
+/// before the mission would end takes the pre-flight budget (dense_forest_unknown's run 4
+/// at 1 Hz refits ended with "no plan on the sensed map" without it; decision 083).
+#[test]
+fn a_formation_braked_to_rest_in_a_dense_forest_finds_its_way_on() {
+    let src = std::fs::read_to_string(super::world_path("dense_forest_unknown.ron")).unwrap();
+    let src = src.replace("replan_hz: 10.0,", "replan_hz: 1.0,");
+    let w = World::from_str(&src, Path::new("dense_forest_1hz.ron")).unwrap();
+    assert_eq!(w.spec.planner.replan_hz, 1.0);
+    let seed = skyguide::montecarlo::run_seed(1, 4);
+    let opts = skyguide::montecarlo::run_setup_options(&w, seed);
+    let setup = skyguide::pipeline::MissionSetup::from_world(&w, &opts).unwrap();
+    let mut m = Mission::new(&setup, &skyguide::montecarlo::sweep_options("rgc", seed)).unwrap();
+    let res = m.run();
+    assert!(res.reached_goal, "{:?}", res.failure);
+    assert_eq!(res.collisions, 0);
+    assert!(res.numbers.brakes >= 1.0, "it never braked");
 }

@@ -195,7 +195,8 @@ fn add_reference(
                 feedforward,
                 s.planner.d_min,
             )
-            .acquiring_for(s.mission.acquisition_s);
+            .acquiring_for(s.mission.acquisition_s)
+            .braking_after(s.planner.replan_brake_s);
             scheduler.add(Stage::Reference, Box::new(replanning));
             let params = SafetyParams {
                 horizon_s: spec.safety_horizon_s,

@@ -202,6 +202,7 @@ impl Mission {
                 tracking_fse_y: tracking(fse_t[1]),
                 tracking_size_error_std_m: tracking(m.guidance.tracking_size.std()),
                 acquisition_max_error_m: m.guidance.acquisition_max_error,
+                brakes: m.replanning.brakes as f64,
             },
             ugvs: self.ugv_results(),
             real_time_factor,

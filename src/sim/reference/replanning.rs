@@ -51,6 +51,11 @@ pub struct Replanning {
     reroute_next: bool,
     /// Formation acquisition before T_r starts (s).
     acquisition_s: f64,
+    /// Since when every search for a route has been refused while the formation moved
+    /// (`None` after any success).
+    searches_refused_since: Option<f64>,
+    /// `planner.replan_brake_s` (0: never brake).
+    brake_s: f64,
 }
 
 impl Replanning {
@@ -83,6 +88,8 @@ impl Replanning {
             route_seg: 0,
             reroute_next: false,
             acquisition_s: ACQUISITION_S,
+            searches_refused_since: None,
+            brake_s: 0.0,
         }
     }
 
@@ -97,6 +104,13 @@ impl Replanning {
             None,
         ));
         self.acquisition_s = seconds;
+        self
+    }
+
+    /// Brake along the committed path once searches for a route have been refused for
+    /// `seconds` in a row while moving (`planner.replan_brake_s`; 0 never brakes).
+    pub fn braking_after(mut self, seconds: f64) -> Self {
+        self.brake_s = seconds;
         self
     }
 
@@ -225,6 +239,7 @@ impl Replanning {
         match result {
             Err(ReplanError::Slower) => m.kept += 1,
             Ok(p) => {
+                self.searches_refused_since = None;
                 m.replans += 1;
                 m.reroutes += usize::from(p.rerouted);
                 self.failures_at_rest = 0;
@@ -238,31 +253,73 @@ impl Replanning {
                 self.commit(next, PlanKind::Replan, p.reaches_goal);
                 state.planning.corridor = Some(Arc::new(p.corridor));
             }
-            Err(e) => {
-                m.failures += 1;
-                m.last_failure = Some(e.to_string());
-                if at_rest {
-                    self.failures_at_rest += 1;
-                    if self.failures_at_rest >= AT_REST_ATTEMPTS {
-                        return Err(Failure::NoPlan {
-                            reason: e.to_string(),
-                        }
-                        .into());
-                    }
-                }
-            }
+            Err(e) => return self.refused(state, t, &e, refit.is_none(), at_rest),
         }
         Ok(())
+    }
+
+    /// An attempt found no plan (the committed one is kept): at rest, the mission fails
+    /// after [`AT_REST_ATTEMPTS`] in a row; in motion, a refused search may brake.
+    fn refused(
+        &mut self,
+        state: &mut State,
+        t: f64,
+        e: &ReplanError,
+        searched: bool,
+        at_rest: bool,
+    ) -> Result<(), Stop> {
+        let m = &mut state.metrics.replanning;
+        m.failures += 1;
+        m.last_failure = Some(e.to_string());
+        if !at_rest {
+            if searched {
+                self.search_refused(state, t);
+            }
+            return Ok(());
+        }
+        self.failures_at_rest += 1;
+        if self.failures_at_rest >= AT_REST_ATTEMPTS {
+            return Err(Failure::NoPlan {
+                reason: e.to_string(),
+            }
+            .into());
+        }
+        Ok(())
+    }
+
+    /// A search for a route was refused while the formation moved: once they have all
+    /// been refused for `brake_s`, the committed route given up (or its refit refused)
+    /// and no other found, brake along the committed path and search on from the slower
+    /// states (decision 083).
+    fn search_refused(&mut self, state: &mut State, t: f64) {
+        if self.brake_s <= 0.0 {
+            return;
+        }
+        let since = *self.searches_refused_since.get_or_insert(t);
+        if t - since >= self.brake_s && self.kind != PlanKind::Stop {
+            self.searches_refused_since = None;
+            if self.brake(state, t) {
+                state.metrics.replanning.brakes += 1;
+            }
+        }
     }
 
     /// The stop along the committed path the safety monitor asked for (once: a stop in
     /// progress is not stopped again).
     fn stop(&mut self, state: &mut State, t: f64) {
+        if self.brake(state, t) {
+            state.metrics.replanning.emergency_stops += 1;
+        }
+    }
+
+    /// Commit the stop along the committed path ([`Replanner::stop`]); whether one was
+    /// committed (not when a stop is in progress, T_r is at rest, or it failed).
+    fn brake(&mut self, state: &mut State, t: f64) -> bool {
         if self.kind == PlanKind::Stop {
-            return;
+            return false;
         }
         let Some(map) = state.sensed.as_ref() else {
-            return;
+            return false;
         };
         let now = self.plan.reference(t);
         let tau = self.plan.local_time(t);
@@ -271,14 +328,15 @@ impl Replanning {
             .stop(self.plan.trajectory(), tau, now.scale, map)
         {
             Ok(Some((traj, formation))) => {
-                state.metrics.replanning.emergency_stops += 1;
                 let reaches = self.replanner.reaches(&traj);
                 let next = PlanReference::new(traj, formation, t, Some(now.heading));
                 self.commit(next, PlanKind::Stop, reaches);
+                true
             }
-            Ok(None) => {}
+            Ok(None) => false,
             Err(e) => {
                 state.metrics.replanning.last_failure = Some(format!("stop: {e}"));
+                false
             }
         }
     }

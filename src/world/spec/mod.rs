@@ -214,6 +214,13 @@ pub struct PlannerSpec {
     /// forest and the sensed swarm get slower, so it is not yet the default.
     #[serde(default = "yes")]
     pub replan_search_over_limits: bool,
+    /// A moving formation whose committed route is no longer clear, and whose searches
+    /// for another have all been refused for this long (s), brakes along its committed
+    /// path (the stop the safety monitor would command) and goes on searching from ever
+    /// slower states, instead of flying on at speed down a route it has given up
+    /// (default 2; 0 never brakes; decision 083).
+    #[serde(default = "two")]
+    pub replan_brake_s: f64,
 }
 
 /// The UAV formation: followers around a virtual leader, on a regular polygon unless
@@ -283,6 +290,9 @@ fn default_replan_stretch_rounds() -> usize {
 }
 pub(super) fn one() -> f64 {
     1.0
+}
+fn two() -> f64 {
+    2.0
 }
 pub(super) fn default_height() -> f64 {
     15.0

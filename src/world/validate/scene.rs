@@ -75,6 +75,7 @@ pub(super) fn check_planner(ck: &Checker<'_>, spec: &WorldSpec) -> Result<(), Wo
     ck.positive("planner.sampling_s", p.sampling_s)?;
     ck.positive("planner.formation_rate", p.formation_rate)?;
     ck.within("planner.replan_hz", p.replan_hz, 0.01, 100.0)?;
+    ck.within("planner.replan_brake_s", p.replan_brake_s, 0.0, 600.0)?;
     if !(1..=256).contains(&p.replan_stretch_rounds) {
         return Err(ck.fail(
             "planner.replan_stretch_rounds",
