@@ -194,7 +194,9 @@ pub struct PlannerSpec {
     #[serde(default)]
     pub paper_opt_recon: bool,
     /// Rate of the in-flight replans of a world with `sensing` (Hz); a replan also runs at
-    /// once when the committed trajectory meets a newly seen obstacle.
+    /// once when the committed trajectory meets a newly seen obstacle. The shipped 5-UAV
+    /// sensing worlds set 10; the default, 1, is what the 20-UAV sensed swarm flies
+    /// faster and cheaper (decision 083).
     #[serde(default = "one")]
     pub replan_hz: f64,
     /// Rounds of local stretching the fit of a periodic replan in flight (from a moving
@@ -209,9 +211,10 @@ pub struct PlannerSpec {
     /// A refit in flight refused only because from its moving start it could not meet
     /// the limits within its stretch rounds sends the next attempt into a search of the
     /// route (default `true`, as before decision 081). With `false` the committed route is
-    /// kept and fitted again at the next periodic replan: forest_unknown then takes 1.21×
-    /// its known-map time instead of 1.39×, but apf's worst forest of 100, the dense
-    /// forest and the sensed swarm get slower, so it is not yet the default.
+    /// kept and fitted again at the next periodic replan. Measured at 1 Hz refits, before
+    /// decision 083: forest_unknown then took 1.21× its known-map time instead of 1.39×,
+    /// but apf's worst forest of 100, the dense forest and the sensed swarm got slower,
+    /// so it is not the default.
     #[serde(default = "yes")]
     pub replan_search_over_limits: bool,
     /// A moving formation whose committed route is no longer clear, and whose searches
