@@ -96,7 +96,7 @@ fn bench(c: &mut Criterion) {
     });
     if let Ok(p) = replanner.reroute(&map, &from) {
         c.bench_function("replan/refit_forest_unknown_t120", |b| {
-            b.iter(|| black_box(replanner.refit(&map, &from, &p.route).is_ok()))
+            b.iter(|| black_box(replanner.refit(&map, &from, &p.route, p.exact_room).is_ok()))
         });
     }
 }

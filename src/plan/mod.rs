@@ -109,9 +109,9 @@ pub struct Problem {
     pub search_field: Option<DistanceField>,
     /// Where the grid's margins leave W_fin no room, make a last attempt that counts the
     /// corridor's room as F_o − d_min (see `proposed.rs`, decision 075). On for a map
-    /// known in advance; the replanner turns it off on the sensed map, where its route
-    /// check already reads F_o and a last squeeze let a 20-UAV apf formation collide
-    /// (swarm_forest with forest_unknown's lidars).
+    /// known in advance and for the replanner's searches on the sensed map (decision
+    /// 084: one rule for room, in flight too); off for the first plan across a map not
+    /// yet seen, which has no obstacle to leave room from.
     pub exact_room_fallback: bool,
 }
 
@@ -356,6 +356,10 @@ pub struct ProposedDetail {
     /// W_fin as A* found it inside R_s, before pruning (dense cells).
     pub w_fin_raw: Vec<usize>,
     pub corridor: Corridor,
+    /// The corridor's F_u counts the true clearance beyond d_min: the plan came from the
+    /// last attempt, the one a route the smallest formation fits is never refused by
+    /// (decision 075).
+    pub exact_room: bool,
 }
 
 /// A plan: waypoints plus diagnostics.

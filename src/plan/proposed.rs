@@ -52,12 +52,12 @@ impl Proposed {
                     Ok(p) => Ok(p),
                     // The second attempt's error says what its clearance needed.
                     Err(Failed::Route(e) | Failed::Corridor(e)) if pb.exact_room_fallback => {
-                        attempt(pb, tight, Room::Exact, &mut stages).map_err(|_| e)
+                        attempt(pb, tight, Room::Exact, &mut stages).map_err(|_| e.explain(pb))
                     }
-                    Err(Failed::Route(e) | Failed::Corridor(e)) => Err(e),
+                    Err(Failed::Route(e) | Failed::Corridor(e)) => Err(e.explain(pb)),
                 }
             }
-            Err(Failed::Route(e)) => Err(e),
+            Err(Failed::Route(e)) => Err(e.explain(pb)),
             Ok(p) => Ok(p),
         }
     }
@@ -79,8 +79,30 @@ enum Room {
 
 /// How an attempt of the proposed pipeline failed: before the corridor, or in it.
 enum Failed {
-    Route(PlanError),
-    Corridor(PlanError),
+    Route(Refusal),
+    Corridor(Refusal),
+}
+
+/// Why an attempt failed, explained only if it is the error reported: the widest route's
+/// narrowest place ([`Problem::too_narrow`]) is a search of the whole map, and a refused
+/// replan made it once per attempt, up to three times, where it reports one.
+enum Refusal {
+    Error(PlanError),
+    /// No route from `s` to `g` keeps `need` from obstacles.
+    TooNarrow {
+        s: usize,
+        g: usize,
+        need: f64,
+    },
+}
+
+impl Refusal {
+    fn explain(self, pb: &Problem) -> PlanError {
+        match self {
+            Refusal::Error(e) => e,
+            Refusal::TooNarrow { s, g, need } => pb.too_narrow(s, g, need),
+        }
+    }
 }
 
 /// genAStar → optRecon → genCorridor → W_fin with genAStar and optRecon keeping `need`
@@ -106,17 +128,17 @@ fn attempt(
     // the smallest formation beyond d_min.
     let s = pb
         .endpoint(Method::Proposed, "start", pb.start, need)
-        .map_err(Failed::Route)?;
+        .map_err(|e| Failed::Route(Refusal::Error(e)))?;
     let g = pb
         .endpoint(Method::Proposed, "goal", pb.goal, need)
-        .map_err(Failed::Route)?;
+        .map_err(|e| Failed::Route(Refusal::Error(e)))?;
     let passable = pb.passable(need);
     let cost_field = pb.search_field.as_ref().unwrap_or(&pb.f_o);
     let Some(first) = pb
         .grid(&passable)
         .astar(s, g, pb.heuristic(cost_field, p.r_f))
     else {
-        return Err(Failed::Route(pb.too_narrow(s, g, need)));
+        return Err(Failed::Route(Refusal::TooNarrow { s, g, need }));
     };
     let w_ini = turning_points(&first.path, pb.map.nx);
     lap("gen_astar", stages);
@@ -139,7 +161,7 @@ fn attempt(
     // W_fin: A* inside R_s, where F_u leaves room for the formation, with F_u in the
     // heuristic.
     let Some(fin) = pb.search_in_corridor(&corridor, s, g) else {
-        return Err(Failed::Corridor(pb.too_narrow(s, g, need)));
+        return Err(Failed::Corridor(Refusal::TooNarrow { s, g, need }));
     };
     let sparse = prune_in_corridor(&fin, &corridor);
     let cells = densify(pb.map.nx, &sparse);
@@ -159,6 +181,7 @@ fn attempt(
             w_opt,
             w_fin_raw: fin,
             corridor,
+            exact_room: room == Room::Exact,
         },
     })
 }

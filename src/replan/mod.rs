@@ -89,6 +89,10 @@ pub struct NewPlan {
     pub reaches_goal: bool,
     /// The route was searched again (genAStar → W_fin), not only re-fitted.
     pub rerouted: bool,
+    /// The route's corridor counts the true clearance beyond d_min (the search's last
+    /// attempt, [`crate::plan::ProposedDetail::exact_room`]): its refits are fitted in a
+    /// corridor widened the same way.
+    pub exact_room: bool,
 }
 
 /// The planner the formation carries: the world's planner section, formation and limits.
@@ -121,7 +125,8 @@ impl Replanner {
     /// does not read it).
     fn problem(&self, map: &SensedMap, start: [f64; 2], search: bool) -> Problem {
         let mut pb = Problem::on_map(&self.world, map.grid.clone(), map.f_o.clone(), start);
-        pb.exact_room_fallback = false;
+        // The known-map planner's rule for room, in flight too (decision 084).
+        pb.exact_room_fallback = true;
         let typical = self
             .world
             .spec
@@ -199,28 +204,29 @@ impl Replanner {
     }
 
     /// Search the route again from `from` to the goal on `map` (genAStar → optRecon →
-    /// genCorridor → W_fin, unknown cells free) and fit its first horizon.
+    /// genCorridor → W_fin, unknown cells free, in the known-map planner's attempts: the
+    /// last counts the corridor's true room, decision 084) and fit its first horizon.
     pub fn reroute(&self, map: &SensedMap, from: &StartState) -> Result<NewPlan, ReplanError> {
-        self.reroute_with(self.problem(map, from.position, true), from)
+        self.reroute_with(
+            self.problem(map, from.position, true),
+            from,
+            Budget::InFlight,
+        )
     }
 
-    /// [`Replanner::reroute`] under the known-map planner's rule for room
-    /// (decision 075): where the grid's margins leave no room, a last attempt in a corridor
-    /// whose F_u counts the true clearance beyond d_min, and the horizon fitted in a
-    /// corridor widened the same way. Only for a formation at rest that the usual rule
-    /// has refused (decision 077): in flight it let a 20-UAV APF formation squeeze into a
-    /// collision, while at rest it decides whether the mission goes on or ends with no plan.
-    pub fn reroute_exact(
+    /// [`Replanner::reroute`] for the last attempt of a formation at rest before the
+    /// mission would end with no plan (decision 077): nothing waits on it, so its fit
+    /// takes the pre-flight budget of corridor rounds.
+    pub fn reroute_last(&self, map: &SensedMap, from: &StartState) -> Result<NewPlan, ReplanError> {
+        self.reroute_with(self.problem(map, from.position, true), from, Budget::Full)
+    }
+
+    fn reroute_with(
         &self,
-        map: &SensedMap,
+        pb: Problem,
         from: &StartState,
+        budget: Budget,
     ) -> Result<NewPlan, ReplanError> {
-        let mut pb = self.problem(map, from.position, true);
-        pb.exact_room_fallback = true;
-        self.reroute_with(pb, from)
-    }
-
-    fn reroute_with(&self, pb: Problem, from: &StartState) -> Result<NewPlan, ReplanError> {
         let (plan, escape) = match Proposed.plan_proposed(&pb) {
             Err(PlanError::TooClose { what: "start", .. }) => {
                 // The formation stopped (or flew) where the route searches' clearance is
@@ -245,7 +251,12 @@ impl Replanner {
             waypoints.insert(0, from.position);
         }
         let route = fit_route(&pb, &self.world, &waypoints, &plan.detail.corridor);
-        self.fit_ahead(&pb, from, &route, true)
+        let room = Ahead {
+            rerouted: true,
+            exact_room: plan.detail.exact_room,
+            budget,
+        };
+        self.fit_ahead(&pb, from, &route, room)
     }
 
     /// Where the formation already is narrower than the fit's floor (it stopped there at
@@ -304,39 +315,74 @@ impl Replanner {
         best.map(|b| b.1)
     }
 
-    /// Whether the route keeps, on `map`, the clearance a fit along it needs (d_min and
-    /// the smallest formation's corridor half-width with the fit's margin), at points a
-    /// cell apart.
-    pub fn route_clear(&self, map: &SensedMap, route: &Rounded) -> bool {
-        let pb_floor = {
-            let p = &self.formation;
-            let width = p.safety_distance / p.min_pair_full * p.r_max / p.c;
-            self.world.spec.planner.d_min + width + 0.3 * map.grid.cell
-        };
+    /// The clearance a fit along a route needs: d_min and the smallest formation's
+    /// corridor half-width with the fit's margin (0.3 cell).
+    fn fit_clearance(&self) -> f64 {
+        let p = &self.formation;
+        let width = p.safety_distance / p.min_pair_full * p.r_max / p.c;
+        self.world.spec.planner.d_min + width + 0.3 * self.world.spec.map.cell
+    }
+
+    /// The least F_o the route keeps on `map`, at points a cell apart.
+    pub fn route_room(&self, map: &SensedMap, route: &Rounded) -> f64 {
         let step = map.grid.cell;
-        route.path.windows(2).all(|w| {
+        let mut least = f64::INFINITY;
+        for w in route.path.windows(2) {
             let l = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
             let n = ((l / step).ceil() as usize).max(1);
-            (0..=n).all(|k| {
+            for k in 0..=n {
                 let t = k as f64 / n as f64;
                 let q = [
                     w[0][0] + t * (w[1][0] - w[0][0]),
                     w[0][1] + t * (w[1][1] - w[0][1]),
                 ];
-                map.f_o.sample(q) >= pb_floor
-            })
-        })
+                least = least.min(map.f_o.sample(q));
+            }
+        }
+        least
+    }
+
+    /// The floor [`Replanner::route_clear`] holds a route to once it is committed with
+    /// `room` ([`Replanner::route_room`] then): the fit's clearance, or, for a route
+    /// committed narrower than that, half a cell (the samples' shift as the route's start
+    /// moves) below its own narrowest, and never below d_min. A route found by the
+    /// search's last attempt, whose corridor counts the true room, or one leaving a stop
+    /// at the smallest scale, is narrower than the fit's clearance from the start; held
+    /// to it, it was given up at the next attempt, every search in flight was refused
+    /// and the formation braked on it again and again (dense_forest_unknown's runs 1 and
+    /// 4: 168 brakes in 900 s; decision 084). So a committed route is given up when the
+    /// map narrows it, not for the room it was granted.
+    pub fn route_floor(&self, room: f64) -> f64 {
+        let fit = self.fit_clearance();
+        let d_min = self.world.spec.planner.d_min;
+        match room >= fit {
+            true => fit,
+            false => (room - 0.5 * self.world.spec.map.cell).max(d_min),
+        }
+    }
+
+    /// Whether the route keeps F_o ≥ `floor` on `map` ([`Replanner::route_floor`]), at
+    /// points a cell apart.
+    pub fn route_clear(&self, map: &SensedMap, route: &Rounded, floor: f64) -> bool {
+        self.route_room(map, route) >= floor
     }
 
     /// Fit the first horizon of `route` (the rest of the committed route, starting where
-    /// the reference is) again from `from`.
+    /// the reference is) again from `from`; with `exact_room` (the route's search counted
+    /// the true clearance, [`NewPlan::exact_room`]) in a corridor widened the same way.
     pub fn refit(
         &self,
         map: &SensedMap,
         from: &StartState,
         route: &Rounded,
+        exact_room: bool,
     ) -> Result<NewPlan, ReplanError> {
-        self.fit_ahead(&self.problem(map, from.position, false), from, route, false)
+        let ahead = Ahead {
+            rerouted: false,
+            exact_room,
+            budget: Budget::InFlight,
+        };
+        self.fit_ahead(&self.problem(map, from.position, false), from, route, ahead)
     }
 
     /// Fit `route` (starting where the reference is) up to the horizon, in a corridor
@@ -346,7 +392,7 @@ impl Replanner {
         pb: &Problem,
         from: &StartState,
         route: &Rounded,
-        rerouted: bool,
+        how: Ahead,
     ) -> Result<NewPlan, ReplanError> {
         let ahead = cut_route(route, self.horizon_m);
         let mut cells: Vec<usize> = ahead
@@ -357,14 +403,14 @@ impl Replanner {
         cells.dedup();
         let p = &pb.params;
         let mut corridor = gen_corridor(&cells, &pb.f_o, p.d_min, p.corridor_layers);
-        if pb.exact_room_fallback {
+        if how.exact_room {
+            // Without the widened horizon corridor, a route found by the last attempt
+            // was not fitted ("trajectory still leaves the corridor after 6 rounds").
             corridor.widen_to_clearance(&pb.f_o, p.d_min);
         }
         self.grant_start(pb, &mut corridor, from.position);
         let mut join = self.join(from, &ahead);
-        if pb.exact_room_fallback {
-            // The last attempt before a mission at rest ends with no plan: nothing waits
-            // on it, so its fit takes the pre-flight budget of corridor rounds.
+        if how.budget == Budget::Full {
             join.rounds = None;
         }
         let (fit, formation) = fit_plan_along(pb, &self.world, &ahead, &corridor, &join)?;
@@ -374,7 +420,8 @@ impl Replanner {
             formation,
             corridor,
             route: route.clone(),
-            rerouted,
+            rerouted: how.rerouted,
+            exact_room: how.exact_room,
         })
     }
 
@@ -403,6 +450,24 @@ impl Replanner {
         )?;
         Ok(Some((stop, formation)))
     }
+}
+
+/// The corridor rounds a fit may take.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Budget {
+    /// [`REPLAN_ROUNDS`]: the formation flies on while the replan is made.
+    InFlight,
+    /// The pre-flight budget ([`crate::traj::FIT_ROUNDS`]).
+    Full,
+}
+
+/// What a fit of a route's first horizon is for.
+#[derive(Debug, Clone, Copy)]
+struct Ahead {
+    rerouted: bool,
+    /// Widen the horizon corridor to the true clearance beyond d_min.
+    exact_room: bool,
+    budget: Budget,
 }
 
 /// The cells (x, y, row-major index) of the square of half-size `r` round cell `c`

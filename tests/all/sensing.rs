@@ -6,7 +6,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use skyguide::sensing::{Ray, Scan, SensedMap};
 use skyguide::sim::physics::range;
-use skyguide::sim::{Failure, Mission, MissionOptions, PlanKind, PlanReference, Stop};
+use skyguide::sim::{
+    Failure, Mission, MissionOptions, MissionResult, PlanKind, PlanReference, Stop,
+};
 use skyguide::world::World;
 use std::path::Path;
 use std::sync::Arc;
@@ -815,6 +817,19 @@ fn a_refit_refused_over_the_limits_keeps_the_committed_route() {
     assert!(ReplanError::Plan(no_path).faults_route());
 }
 
+/// The sensed mission's time over the known one's, both flown to the goal without a
+/// collision.
+fn sensed_over_known_time(s: &MissionResult, k: &MissionResult) -> f64 {
+    assert!(
+        s.reached_goal && k.reached_goal,
+        "{:?} / {:?}",
+        s.failure,
+        k.failure
+    );
+    assert_eq!((s.collisions, k.collisions), (0, 0));
+    s.numbers.mission_time_s / k.numbers.mission_time_s
+}
+
 /// The shipped sensed forest flown against the same forest known: the closed loop's gap
 /// on the forest a user meets first (1.39× the time at 1 Hz refits before decision 083,
 /// 1.21× now).
@@ -829,14 +844,7 @@ fn forest_unknown_is_flown_within_a_quarter_of_its_known_map_time() {
         m.run()
     };
     let (s, k) = (fly(&sensed), fly(&known));
-    assert!(
-        s.reached_goal && k.reached_goal,
-        "{:?} / {:?}",
-        s.failure,
-        k.failure
-    );
-    assert_eq!((s.collisions, k.collisions), (0, 0));
-    let time = s.numbers.mission_time_s / k.numbers.mission_time_s;
+    let time = sensed_over_known_time(&s, &k);
     let dist = s.numbers.distance_flown_m / k.numbers.distance_flown_m;
     assert!(time <= 1.25, "sensed/known time {time:.3}");
     assert!(dist <= 1.15, "sensed/known distance {dist:.3}");
@@ -882,7 +890,7 @@ fn a_refit_turning_onto_its_route_from_a_moving_start_does_not_turn_back() {
         ],
         arcs: vec![],
     };
-    let plan = replanner.refit(&map, &from, &route).unwrap();
+    let plan = replanner.refit(&map, &from, &route, false).unwrap();
     let traj = &plan.traj;
     let n = 400;
     for k in 0..=n {
@@ -915,4 +923,55 @@ fn a_formation_braked_to_rest_in_a_dense_forest_finds_its_way_on() {
     assert!(res.reached_goal, "{:?}", res.failure);
     assert_eq!(res.collisions, 0);
     assert!(res.numbers.brakes >= 1.0, "it never braked");
+}
+
+/// A passage the known-map planner grants only by counting the corridor's true room
+/// (decision 075) is granted in flight too (decision 084): forest_unknown's run 70 of
+/// the sweep with seed 2, whose known plan comes from that last attempt. Before, every
+/// search in flight near the goal was refused ("narrows to 3.00 m beyond d_min … needs
+/// 3.53 m"); the formation braked six times and flew 1.65× the known map's time.
+#[test]
+fn a_passage_the_known_map_flies_is_not_refused_in_flight() {
+    let sensed = World::load(super::world_path("forest_unknown.ron").to_str().unwrap()).unwrap();
+    let mut known = sensed.clone();
+    known.spec.sensing = None;
+    let seed = skyguide::montecarlo::run_seed(2, 70);
+    let fly = |w: &World| {
+        let opts = skyguide::montecarlo::run_setup_options(w, seed);
+        let setup = skyguide::pipeline::MissionSetup::from_world(w, &opts).unwrap();
+        let law = skyguide::montecarlo::sweep_options("rgc", seed);
+        Mission::new(&setup, &law).unwrap().run()
+    };
+    let (s, k) = (fly(&sensed), fly(&known));
+    let time = sensed_over_known_time(&s, &k);
+    assert_eq!(s.numbers.brakes, 0.0, "searches refused in flight");
+    assert!(time <= 1.4, "sensed/known time {time:.3}");
+}
+
+/// A route committed narrower than the fit's usual clearance (found by the search's last
+/// attempt, or leaving a stop at the smallest scale) is held to the room it was granted,
+/// not given up at the next attempt: dense_forest_unknown's run 4 with apf stood braked at
+/// (95.3, 129.2) until the 900 s limit (169 brakes), its route given up as soon as it was
+/// committed each time (decision 084).
+#[test]
+fn a_route_committed_in_a_squeeze_is_not_given_up_for_the_room_it_was_granted() {
+    let w = World::load(
+        super::world_path("dense_forest_unknown.ron")
+            .to_str()
+            .unwrap(),
+    )
+    .unwrap();
+    let seed = skyguide::montecarlo::run_seed(1, 4);
+    let opts = skyguide::montecarlo::run_setup_options(&w, seed);
+    let setup = skyguide::pipeline::MissionSetup::from_world(&w, &opts).unwrap();
+    let mut m = Mission::new(&setup, &skyguide::montecarlo::sweep_options("apf", seed)).unwrap();
+    let res = m.run();
+    assert!(res.reached_goal, "{:?}", res.failure);
+    assert_eq!(res.collisions, 0);
+    assert!(res.numbers.brakes <= 10.0, "{} brakes", res.numbers.brakes);
+    assert!(
+        res.numbers.mission_time_s < 400.0,
+        "{} s",
+        res.numbers.mission_time_s
+    );
 }

@@ -47,6 +47,10 @@ pub struct Replanning {
     /// flight), and the segment of it the reference was last found on.
     route: Option<crate::traj::Rounded>,
     route_seg: usize,
+    /// The committed route's search counted the true room ([`crate::replan::NewPlan::exact_room`]).
+    route_exact_room: bool,
+    /// The F_o the committed route is held to ([`crate::replan::Replanner::route_floor`]).
+    route_floor: f64,
     /// The last attempt's refit failed: the next attempt searches the route again.
     reroute_next: bool,
     /// Formation acquisition before T_r starts (s).
@@ -86,6 +90,8 @@ impl Replanning {
             d_min,
             route: None,
             route_seg: 0,
+            route_exact_room: false,
+            route_floor: f64::INFINITY,
             reroute_next: false,
             acquisition_s: ACQUISITION_S,
             searches_refused_since: None,
@@ -200,7 +206,7 @@ impl Replanning {
             .route
             .as_ref()
             .and_then(|r| r.rest_from(now.leader, self.route_seg, map.grid.cell))
-            .filter(|(rest, _)| self.replanner.route_clear(map, rest));
+            .filter(|(rest, _)| self.replanner.route_clear(map, rest, self.route_floor));
         // A refit that fails is followed by a search of the route at the next attempt,
         // a retry interval later, not in the same one (the two together made the
         // slowest attempts). With `planner.replan_search_over_limits: false`, a refit
@@ -208,7 +214,9 @@ impl Replanning {
         // the route is still clear and the committed plan flies it (decision 081).
         let refit = rest.as_ref().filter(|_| !self.reroute_next);
         let result = match refit {
-            Some((rest, _)) => self.replanner.refit(map, &from, rest),
+            Some((rest, _)) => self
+                .replanner
+                .refit(map, &from, rest, self.route_exact_room),
             None => self.replanner.reroute(map, &from),
         };
         self.reroute_next = refit.is_some()
@@ -216,10 +224,10 @@ impl Replanning {
                 .as_ref()
                 .is_err_and(|e| self.replanner.searches_after(e));
         // At rest and refused for the last time before the mission would end, the search
-        // is made once more under the known-map planner's rule for room (decision 077).
+        // is made once more, its fit with the pre-flight budget (decisions 077, 084).
         let last = at_rest && self.failures_at_rest + 1 >= AT_REST_ATTEMPTS;
         let result = match result {
-            Err(_) if last => self.replanner.reroute_exact(map, &from),
+            Err(_) if last => self.replanner.reroute_last(map, &from),
             other => other,
         };
         let ms = clock.elapsed().as_secs_f64() * 1e3;
@@ -244,8 +252,12 @@ impl Replanning {
                 m.reroutes += usize::from(p.rerouted);
                 self.failures_at_rest = 0;
                 if p.rerouted {
+                    self.route_floor = self
+                        .replanner
+                        .route_floor(self.replanner.route_room(map, &p.route));
                     self.route = Some(p.route);
                     self.route_seg = 0;
+                    self.route_exact_room = p.exact_room;
                 } else if let Some((_, seg)) = rest {
                     self.route_seg = seg;
                 }
