@@ -251,12 +251,12 @@ impl Replanner {
             waypoints.insert(0, from.position);
         }
         let route = fit_route(&pb, &self.world, &waypoints, &plan.detail.corridor);
-        let room = Ahead {
+        let how = Ahead {
             rerouted: true,
             exact_room: plan.detail.exact_room,
             budget,
         };
-        self.fit_ahead(&pb, from, &route, room)
+        self.fit_ahead(&pb, from, &route, how)
     }
 
     /// Where the formation already is narrower than the fit's floor (it stopped there at
@@ -377,12 +377,12 @@ impl Replanner {
         route: &Rounded,
         exact_room: bool,
     ) -> Result<NewPlan, ReplanError> {
-        let ahead = Ahead {
+        let how = Ahead {
             rerouted: false,
             exact_room,
             budget: Budget::InFlight,
         };
-        self.fit_ahead(&self.problem(map, from.position, false), from, route, ahead)
+        self.fit_ahead(&self.problem(map, from.position, false), from, route, how)
     }
 
     /// Fit `route` (starting where the reference is) up to the horizon, in a corridor
