@@ -905,6 +905,17 @@ fn a_refit_turning_onto_its_route_from_a_moving_start_does_not_turn_back() {
     }
 }
 
+/// Run `run` of `skyguide montecarlo W --seed SWEEP` with `law`, flown as the sweep flies
+/// it (`world W --run RUN --sweep-seed SWEEP`): its seed, its redrawn forest and the
+/// world's disturbances.
+fn fly_sweep_run(w: &World, sweep: u64, run: u64, law: &str) -> MissionResult {
+    let seed = skyguide::montecarlo::run_seed(sweep, run);
+    let opts = skyguide::montecarlo::run_setup_options(w, seed);
+    let setup = skyguide::pipeline::MissionSetup::from_world(w, &opts).unwrap();
+    let options = skyguide::montecarlo::sweep_options(law, seed);
+    Mission::new(&setup, &options).unwrap().run()
+}
+
 /// A formation that braked to rest in a dense forest, where the fits from rest kept
 /// leaving the corridor within a replan's 6 rounds, finds its way on: the last attempt
 /// before the mission would end takes the pre-flight budget (dense_forest_unknown's run 4
@@ -915,11 +926,7 @@ fn a_formation_braked_to_rest_in_a_dense_forest_finds_its_way_on() {
     let src = src.replace("replan_hz: 10.0,", "replan_hz: 1.0,");
     let w = World::from_str(&src, Path::new("dense_forest_1hz.ron")).unwrap();
     assert_eq!(w.spec.planner.replan_hz, 1.0);
-    let seed = skyguide::montecarlo::run_seed(1, 4);
-    let opts = skyguide::montecarlo::run_setup_options(&w, seed);
-    let setup = skyguide::pipeline::MissionSetup::from_world(&w, &opts).unwrap();
-    let mut m = Mission::new(&setup, &skyguide::montecarlo::sweep_options("rgc", seed)).unwrap();
-    let res = m.run();
+    let res = fly_sweep_run(&w, 1, 4, "rgc");
     assert!(res.reached_goal, "{:?}", res.failure);
     assert_eq!(res.collisions, 0);
     assert!(res.numbers.brakes >= 1.0, "it never braked");
@@ -935,14 +942,10 @@ fn a_passage_the_known_map_flies_is_not_refused_in_flight() {
     let sensed = World::load(super::world_path("forest_unknown.ron").to_str().unwrap()).unwrap();
     let mut known = sensed.clone();
     known.spec.sensing = None;
-    let seed = skyguide::montecarlo::run_seed(2, 70);
-    let fly = |w: &World| {
-        let opts = skyguide::montecarlo::run_setup_options(w, seed);
-        let setup = skyguide::pipeline::MissionSetup::from_world(w, &opts).unwrap();
-        let law = skyguide::montecarlo::sweep_options("rgc", seed);
-        Mission::new(&setup, &law).unwrap().run()
-    };
-    let (s, k) = (fly(&sensed), fly(&known));
+    let (s, k) = (
+        fly_sweep_run(&sensed, 2, 70, "rgc"),
+        fly_sweep_run(&known, 2, 70, "rgc"),
+    );
     let time = sensed_over_known_time(&s, &k);
     assert_eq!(s.numbers.brakes, 0.0, "searches refused in flight");
     assert!(time <= 1.4, "sensed/known time {time:.3}");
@@ -961,11 +964,7 @@ fn a_route_committed_in_a_squeeze_is_not_given_up_for_the_room_it_was_granted() 
             .unwrap(),
     )
     .unwrap();
-    let seed = skyguide::montecarlo::run_seed(1, 4);
-    let opts = skyguide::montecarlo::run_setup_options(&w, seed);
-    let setup = skyguide::pipeline::MissionSetup::from_world(&w, &opts).unwrap();
-    let mut m = Mission::new(&setup, &skyguide::montecarlo::sweep_options("apf", seed)).unwrap();
-    let res = m.run();
+    let res = fly_sweep_run(&w, 1, 4, "apf");
     assert!(res.reached_goal, "{:?}", res.failure);
     assert_eq!(res.collisions, 0);
     assert!(res.numbers.brakes <= 10.0, "{} brakes", res.numbers.brakes);
