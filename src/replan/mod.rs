@@ -22,6 +22,11 @@ pub const REPLAN_ROUNDS: usize = 6;
 /// pinned on it forced a turn the limits do not allow.
 const FREE_S: f64 = 1.5;
 
+/// How much (cells) below its narrowest at the commit a route committed narrower than the
+/// fit's clearance may be read later ([`Replanner::route_floor`]): its samples, a cell
+/// apart, shift as the route's start moves, and F_o changes by at most a cell per cell.
+const ROUTE_SHIFT_CELLS: f64 = 0.5;
+
 /// How far (cells) a replan looks for a start with the route searches' clearance.
 const ESCAPE_CELLS: usize = 6;
 
@@ -357,7 +362,7 @@ impl Replanner {
         let d_min = self.world.spec.planner.d_min;
         match room >= fit {
             true => fit,
-            false => (room - 0.5 * self.world.spec.map.cell).max(d_min),
+            false => (room - ROUTE_SHIFT_CELLS * self.world.spec.map.cell).max(d_min),
         }
     }
 
