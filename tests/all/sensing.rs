@@ -916,6 +916,17 @@ fn fly_sweep_run(w: &World, sweep: u64, run: u64, law: &str) -> MissionResult {
     Mission::new(&setup, &options).unwrap().run()
 }
 
+/// forest_unknown's run `run` of the sweep with seed `sweep`, flown with `law` on the sensed
+/// map and with the map known: the sensed result and its sensed/known time ratio.
+fn forest_unknown_run_against_known(sweep: u64, run: u64, law: &str) -> (MissionResult, f64) {
+    let sensed = World::load(super::world_path("forest_unknown.ron").to_str().unwrap()).unwrap();
+    let mut known = sensed.clone();
+    known.spec.sensing = None;
+    let s = fly_sweep_run(&sensed, sweep, run, law);
+    let time = sensed_over_known_time(&s, &fly_sweep_run(&known, sweep, run, law));
+    (s, time)
+}
+
 /// A formation that braked to rest in a dense forest, where the fits from rest kept
 /// leaving the corridor within a replan's 6 rounds, finds its way on: the last attempt
 /// before the mission would end takes the pre-flight budget (dense_forest_unknown's run 4
@@ -939,14 +950,7 @@ fn a_formation_braked_to_rest_in_a_dense_forest_finds_its_way_on() {
 /// 3.53 m"); the formation braked six times and flew 1.65× the known map's time.
 #[test]
 fn a_passage_the_known_map_flies_is_not_refused_in_flight() {
-    let sensed = World::load(super::world_path("forest_unknown.ron").to_str().unwrap()).unwrap();
-    let mut known = sensed.clone();
-    known.spec.sensing = None;
-    let (s, k) = (
-        fly_sweep_run(&sensed, 2, 70, "rgc"),
-        fly_sweep_run(&known, 2, 70, "rgc"),
-    );
-    let time = sensed_over_known_time(&s, &k);
+    let (s, time) = forest_unknown_run_against_known(2, 70, "rgc");
     assert_eq!(s.numbers.brakes, 0.0, "searches refused in flight");
     assert!(time <= 1.4, "sensed/known time {time:.3}");
 }
@@ -973,4 +977,15 @@ fn a_route_committed_in_a_squeeze_is_not_given_up_for_the_room_it_was_granted() 
         "{} s",
         res.numbers.mission_time_s
     );
+}
+
+/// The brake's clock counts only searches refused in a row: a refit kept because it was
+/// slower (the committed route still clear and flyable) starts it again (decision 085).
+/// forest_unknown's run 52 with rgc braked once, 262.5 s against 208.3 s known, on a
+/// clock that had run on through such refits since an earlier refused search.
+#[test]
+fn a_refit_kept_as_slower_restarts_the_brakes_clock() {
+    let (s, time) = forest_unknown_run_against_known(1, 52, "rgc");
+    assert_eq!(s.numbers.brakes, 0.0, "it braked on a route still clear");
+    assert!(time <= 1.1, "sensed/known time {time:.3}");
 }

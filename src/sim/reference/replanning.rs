@@ -56,7 +56,7 @@ pub struct Replanning {
     /// Formation acquisition before T_r starts (s).
     acquisition_s: f64,
     /// Since when every search for a route has been refused while the formation moved
-    /// (`None` after any success).
+    /// (`None` after any success, a refit kept because it was slower included).
     searches_refused_since: Option<f64>,
     /// `planner.replan_brake_s` (0: never brake).
     brake_s: f64,
@@ -245,7 +245,12 @@ impl Replanning {
             }
         });
         match result {
-            Err(ReplanError::Slower) => m.kept += 1,
+            // The route is clear and fits: the formation is not flying down a route it
+            // has given up, so the clock of refused searches starts again (decision 085).
+            Err(ReplanError::Slower) => {
+                m.kept += 1;
+                self.searches_refused_since = None;
+            }
             Ok(p) => {
                 self.searches_refused_since = None;
                 m.replans += 1;
